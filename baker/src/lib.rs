@@ -1,0 +1,6 @@
+//! The baker: everything `std` around the `translucent` kernel — the Monte Carlo reference,
+//! the studies, the table bakes, the comparison models and the reports. The CLI is in
+//! `main.rs`; this library is what the workspace tests call.
+
+pub mod accuracy;
+pub mod optics64;
