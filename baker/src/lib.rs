@@ -4,3 +4,4 @@
 
 pub mod accuracy;
 pub mod optics64;
+pub mod sim;

@@ -1,11 +1,14 @@
 //! `baker`: the command line of the translucent project.
 
-use clap::{Parser, Subcommand};
+use baker::sim;
+use clap::{Args, Parser, Subcommand};
+use std::io::Write as _;
+use std::path::PathBuf;
 
 /// Bakes, checks and measures the tables and models of the `translucent` kernel.
 ///
 /// Lengths are in mean free paths; η = n_inside / n_outside; the medium is z < 0 with the
-/// normal +z pointing out.
+/// normal +z pointing out; the beam's horizontal component travels along +x.
 #[derive(Parser)]
 #[command(name = "baker", version, about, long_about)]
 struct Cli {
@@ -18,16 +21,284 @@ enum Command {
     /// Print each optical primitive of the kernel for a few inputs, and its worst error against
     /// the f64 reference over a dense sweep of its domain.
     Primitives,
+    /// Monte Carlo reference: the BSSRDF of a half-space with every scattering order kept apart,
+    /// and the reflectance of each order by two estimators (analog and next-event).
+    Simulate(SimulateArgs),
+    /// Speed of the simulator: photon paths and detector connections per second, the speed-up
+    /// from 1 to 2 threads, and the bias of the connection-skipping threshold.
+    BenchSim(BenchArgs),
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    /// Single-scattering albedo σs/σt, in [0, 1].
+    #[arg(long)]
+    albedo: f64,
+    /// Henyey–Greenstein mean cosine, in (−1, 1).
+    #[arg(long, allow_negative_numbers = true)]
+    g: f64,
+    /// Relative index of refraction n_inside / n_outside.
+    #[arg(long)]
+    eta: f64,
+    /// Incidence angles, degrees from the normal.
+    #[arg(long, value_delimiter = ',', default_value = "0,15,30,45,60,70,80,88")]
+    theta_i: Vec<f64>,
+    /// Photons per incidence angle (rounded up to whole chunks of ~1/64 of the run).
+    #[arg(long, default_value_t = 100_000)]
+    photons: u64,
+    /// Seed of the random streams.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output folder: summary.csv and bssrdf.bin (format in baker/src/sim/file.rs).
+    #[arg(long)]
+    out: PathBuf,
+    /// Worker threads (the output is the same for any count).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Order classes kept apart: 1, 2, …, N−1 and N+ (3 gives 1, 2, 3+); N > 3 also writes orders.csv.
+    #[arg(long, default_value_t = 3)]
+    orders: usize,
+    /// Collisions followed at most; energy scattered beyond is reported as "truncated".
+    #[arg(long, default_value_t = 10_000)]
+    max_order: u32,
+    /// Skip detector connections whose attenuation e^-|d| is below this (0 keeps all).
+    #[arg(long, default_value_t = 1e-6)]
+    skip_attenuation: f64,
+    /// Detector distances r, mean free paths.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "0.01,0.05,0.1,0.2,0.4,0.6,0.8,1,2,4,8,10"
+    )]
+    r: Vec<f64>,
+    /// Detector azimuths θs, degrees in [0, 180] (the mirror half is folded in).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "0,15,30,45,60,75,90,105,120,135,150,165,180"
+    )]
+    theta_s: Vec<f64>,
+    /// Detector disk radius as a fraction of r...
+    #[arg(long, default_value_t = 0.25)]
+    detector_radius_frac: f64,
+    /// ...capped at this radius.
+    #[arg(long, default_value_t = 0.25)]
+    detector_radius_max: f64,
+    /// θo buckets over [0°, 90°].
+    #[arg(long, default_value_t = 18)]
+    theta_o_bins: usize,
+    /// φo buckets over the circle, centred on multiples of 360°/N.
+    #[arg(long, default_value_t = 72)]
+    phi_o_bins: usize,
+    /// Tally only the reflectances (no detector grid, no bssrdf.bin).
+    #[arg(long)]
+    no_grid: bool,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Photons per material and thread count.
+    #[arg(long, default_value_t = 10_000)]
+    photons: u64,
 }
 
 fn main() {
     let cli = Cli::parse();
-    match cli.command {
+    let result = match cli.command {
         Command::Primitives => primitives(),
+        Command::Simulate(a) => simulate(a),
+        Command::BenchSim(a) => bench_sim(a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e}");
+        std::process::exit(2);
     }
 }
 
-fn primitives() {
+fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// A progress line on stderr at most every 2 s: percentage, elapsed time, ETA.
+fn progress_printer(label: String, quiet: bool) -> impl FnMut(u64, u64, f64) {
+    let mut last = 0.0;
+    move |done, total, secs| {
+        if quiet || (secs - last < 2.0 && done < total) {
+            return;
+        }
+        last = secs;
+        let eta = secs / done as f64 * (total - done) as f64;
+        eprintln!(
+            "{label}: {done}/{total} chunks ({:.0}%), {secs:.1} s elapsed, ETA {eta:.1} s",
+            100.0 * done as f64 / total as f64
+        );
+        let _ = std::io::stderr().flush();
+    }
+}
+
+fn simulate(a: SimulateArgs) -> Result<(), String> {
+    let grid = (!a.no_grid).then(|| sim::grid::Grid {
+        r: a.r.clone(),
+        theta_s_deg: a.theta_s.clone(),
+        detector_radius_frac: a.detector_radius_frac,
+        detector_radius_max: a.detector_radius_max,
+        theta_o_bins: a.theta_o_bins,
+        phi_o_bins: a.phi_o_bins,
+    });
+    let cfg = sim::Config {
+        material: sim::Material {
+            albedo: a.albedo,
+            g: a.g,
+            eta: a.eta,
+        },
+        theta_i_deg: a.theta_i.clone(),
+        grid,
+        photons: a.photons,
+        seed: a.seed,
+        orders: a.orders,
+        max_order: a.max_order,
+        skip_attenuation: a.skip_attenuation,
+        threads: a.threads.unwrap_or_else(default_threads),
+    };
+    cfg.validate()?;
+    let out = sim::run(&cfg, progress_printer("simulate".into(), a.quiet))?;
+    sim::file::write_all(&out, &a.out).map_err(|e| format!("writing {}: {e}", a.out.display()))?;
+    print_summary(&out);
+    println!(
+        "wrote {} ({:.1} s, {} photons per angle)",
+        a.out.display(),
+        out.seconds,
+        cfg.photons_used()
+    );
+    Ok(())
+}
+
+fn print_summary(out: &sim::Output) {
+    println!(
+        "{:>7} {:>7} | {:>21} {:>21} | {:>21} {:>21} | {:>21} {:>21} | {:>21}",
+        "theta_i",
+        "T",
+        "R1 analog",
+        "R1 nee",
+        "R2 analog",
+        "R2 nee",
+        "R3+ analog",
+        "R3+ nee",
+        "truncated"
+    );
+    let f = |e: sim::Estimate| format!("{:.5} ± {:.5}", e.value, e.stderr);
+    for a in &out.angles {
+        println!(
+            "{:>7} {:>7.4} | {:>21} {:>21} | {:>21} {:>21} | {:>21} {:>21} | {:>21}",
+            a.theta_i_deg,
+            a.transmission,
+            f(a.analog[0]),
+            f(a.nee[0]),
+            f(a.analog[1]),
+            f(a.nee[1]),
+            f(a.ge3[0]),
+            f(a.ge3[1]),
+            f(a.truncated)
+        );
+        println!(
+            "{:>15} | all analog {:>21}   all nee {:>21}",
+            "",
+            f(a.all[0]),
+            f(a.all[1])
+        );
+    }
+}
+
+fn bench_sim(a: BenchArgs) -> Result<(), String> {
+    let materials = [
+        sim::Material {
+            albedo: 0.99,
+            g: 0.0,
+            eta: 1.0,
+        },
+        sim::Material {
+            albedo: 0.95,
+            g: 0.3,
+            eta: 1.3,
+        },
+        sim::Material {
+            albedo: 0.8,
+            g: -0.3,
+            eta: 1.5,
+        },
+    ];
+    let cfg = |m, threads, skip| sim::Config {
+        material: m,
+        theta_i_deg: vec![0.0],
+        grid: Some(sim::grid::Grid::paper()),
+        photons: a.photons,
+        seed: 7,
+        orders: 3,
+        max_order: 10_000,
+        skip_attenuation: skip,
+        threads,
+    };
+    println!(
+        "paper grid (156 detectors, 1296 direction buckets each), theta_i = 0, {} photons",
+        a.photons
+    );
+    println!(
+        "{:<20} {:>7} {:>10} {:>14} {:>10} {:>8}",
+        "albedo, g, eta", "threads", "paths/s", "connections/s", "seconds", "speed-up"
+    );
+    for m in materials {
+        let name = format!("{}, {}, {}", m.albedo, m.g, m.eta);
+        let mut base = 0.0;
+        let mut outs = Vec::new();
+        for threads in [1, 2] {
+            let out = sim::run(&cfg(m, threads, 1e-6), |_, _, _| {})?;
+            let paths = out.config.photons_used() as f64 / out.seconds;
+            let conn = out.angles[0].connections as f64 / out.seconds;
+            if threads == 1 {
+                base = out.seconds;
+            }
+            println!(
+                "{name:<20} {threads:>7} {paths:>10.0} {conn:>14.3e} {:>10.2} {:>7.2}x",
+                out.seconds,
+                base / out.seconds
+            );
+            outs.push(out);
+        }
+        // Bias of the skip threshold, as a paired difference: same seed, same photons.
+        let exact = sim::run(&cfg(m, 2, 0.0), |_, _, _| {})?;
+        let (s, e) = (&outs[1].angles[0], &exact.angles[0]);
+        let total: f64 = e.bssrdf.iter().sum();
+        let diff: f64 = s
+            .bssrdf
+            .iter()
+            .zip(&e.bssrdf)
+            .map(|(x, y)| (x - y).abs())
+            .sum();
+        let peak = e.bssrdf.iter().copied().fold(0.0, f64::max);
+        let worst = s
+            .bssrdf
+            .iter()
+            .zip(&e.bssrdf)
+            .filter(|(_, y)| **y > 1e-6 * peak)
+            .map(|(x, y)| (x - y).abs() / y)
+            .fold(0.0, f64::max);
+        println!(
+            "{:<20} skip 1e-6: bias {:.2e} of the grid's energy, worst bin above 1e-6 of the peak {:.2e} relative; time {:.2} s vs {:.2} s unskipped ({:.2}x)",
+            "",
+            diff / total,
+            worst,
+            outs[1].seconds,
+            exact.seconds,
+            exact.seconds / outs[1].seconds
+        );
+    }
+    Ok(())
+}
+
+fn primitives() -> Result<(), String> {
     use translucent as k;
     println!("Henyey-Greenstein p(cos, g) [1/sr]");
     println!(
@@ -61,10 +332,12 @@ fn primitives() {
         "{:<44} {:>9} {:>11} {:>9} {:>9}  at",
         "primitive", "metric", "worst", "target", "points"
     );
-    let mut failed = false;
+    let mut failed = Vec::new();
     for r in baker::accuracy::primitive_errors() {
         let ok = r.worst <= r.target;
-        failed |= !ok;
+        if !ok {
+            failed.push(r.name);
+        }
         println!(
             "{:<44} {:>9} {:>11.3e} {:>9.0e} {:>9}  {}{}",
             r.name,
@@ -76,7 +349,9 @@ fn primitives() {
             if ok { "" } else { "  ABOVE TARGET" }
         );
     }
-    if failed {
-        std::process::exit(1);
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("above target: {}", failed.join(", ")))
     }
 }

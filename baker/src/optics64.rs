@@ -9,7 +9,11 @@ use std::f64::consts::PI;
 
 /// Henyey–Greenstein `(1 − g²) / (4π (1 + g² − 2gμ)^{3/2})`, 1/sr.
 pub fn henyey_greenstein(mu: f64, g: f64) -> f64 {
-    (1.0 - g * g) / (4.0 * PI * (1.0 + g * g - 2.0 * g * mu).powf(1.5))
+    (1.0 - g * g)
+        / (4.0 * PI * {
+            let den = 1.0 + g * g - 2.0 * g * mu;
+            den * den.sqrt()
+        })
 }
 
 /// Inverse CDF of the HG distribution of `μ`: `u = P(μ' ≤ μ)`.
