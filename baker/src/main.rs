@@ -32,16 +32,21 @@ enum Command {
 #[derive(Args)]
 struct SimulateArgs {
     /// Single-scattering albedo σs/σt, in [0, 1].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     albedo: f64,
     /// Henyey–Greenstein mean cosine, in (−1, 1).
     #[arg(long, allow_negative_numbers = true)]
     g: f64,
     /// Relative index of refraction n_inside / n_outside.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     eta: f64,
     /// Incidence angles, degrees from the normal.
-    #[arg(long, value_delimiter = ',', default_value = "0,15,30,45,60,70,80,88")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        default_value = "0,15,30,45,60,70,80,88"
+    )]
     theta_i: Vec<f64>,
     /// Photons per incidence angle (rounded up to whole chunks of ~1/64 of the run).
     #[arg(long, default_value_t = 100_000)]

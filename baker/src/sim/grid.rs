@@ -107,6 +107,8 @@ impl Grid {
 pub struct DirectionBins {
     /// `sin² θo` at the upper edge of each θo bucket but the last.
     sin2_edges: Vec<f64>,
+    /// `(sin e, cos e)` of the φ bucket edges `e = (k + ½)Δφ` inside the first quadrant.
+    phi_edges: Vec<(f64, f64)>,
     phi_bins: usize,
 }
 
@@ -118,6 +120,12 @@ impl DirectionBins {
             sin2_edges: (1..grid.theta_o_bins)
                 .map(|i| (i as f64 * dt).sin().powi(2))
                 .collect(),
+            phi_edges: (0..grid.phi_o_bins / 4)
+                .map(|k| {
+                    let e = (k as f64 + 0.5) * 2.0 * std::f64::consts::PI / grid.phi_o_bins as f64;
+                    (e.sin(), e.cos())
+                })
+                .collect(),
             phi_bins: grid.phi_o_bins,
         }
     }
@@ -128,11 +136,55 @@ impl DirectionBins {
         self.sin2_edges.partition_point(|&e| e <= sin2)
     }
 
-    /// `φo` bucket of horizontal direction `(x, y)`.
+    /// `φo` bucket of horizontal direction `(x, y)`: `round(atan2(y, x)/Δφ) mod n`, found
+    /// without `atan2`: fold into the first quadrant, count the bucket edges the direction lies
+    /// beyond (`y cos e > x sin e`), unfold (exact because `n` is a multiple of 4).
     #[inline]
     pub fn phi(&self, x: f64, y: f64) -> usize {
-        let turns = y.atan2(x) / (2.0 * std::f64::consts::PI); // (-1/2, 1/2]
-        let j = (turns * self.phi_bins as f64).round() as i64;
-        j.rem_euclid(self.phi_bins as i64) as usize
+        let (ax, ay) = (x.abs(), y.abs());
+        let k = self.phi_edges.partition_point(|&(s, c)| ay * c > ax * s);
+        let q = self.phi_bins / 4;
+        let j = match (x < 0.0, y < 0.0) {
+            (false, false) => k,
+            (true, false) => 2 * q - k,
+            (true, true) => 2 * q + k,
+            (false, true) => 4 * q - k,
+        };
+        j % self.phi_bins
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn phi_bucket_matches_atan2_rounding() {
+        for n in [4usize, 12, 72] {
+            let grid = Grid {
+                phi_o_bins: n,
+                ..Grid::paper()
+            };
+            let bins = DirectionBins::new(&grid);
+            let d = 2.0 * std::f64::consts::PI / n as f64;
+            for i in 0..100_000 {
+                let phi = -3.2 + 6.4 * i as f64 / 100_000.0;
+                let want = ((phi / d).round() as i64).rem_euclid(n as i64) as usize;
+                // Skip directions within 1e-9 rad of an edge, where rounding may go either way.
+                let frac = (phi / d).rem_euclid(1.0);
+                if (frac - 0.5).abs() < 1e-9 {
+                    continue;
+                }
+                assert_eq!(bins.phi(phi.cos(), phi.sin()), want, "n={n} phi={phi}");
+            }
+        }
+    }
+
+    #[test]
+    fn theta_bucket_edges() {
+        let bins = DirectionBins::new(&Grid::paper());
+        assert_eq!(bins.theta(0.0), 0);
+        assert_eq!(bins.theta((7.0f64.to_radians().sin()).powi(2)), 1);
+        assert_eq!(bins.theta(0.999_999_9), 17);
     }
 }

@@ -1,0 +1,116 @@
+//! The command line: clear errors and a non-zero exit for bad input, complete files otherwise.
+
+use std::process::Command;
+
+fn baker(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_baker"))
+        .args(args)
+        .output()
+        .expect("baker runs")
+}
+
+#[test]
+fn bad_arguments_fail_clearly() {
+    let dir = std::env::temp_dir().join(format!("baker-cli-bad-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &[
+                "simulate", "--albedo", "1.5", "--g", "0", "--eta", "1", "--out", out,
+            ],
+            "albedo must be in [0, 1]",
+        ),
+        (
+            &[
+                "simulate", "--albedo", "0.5", "--g", "1", "--eta", "1", "--out", out,
+            ],
+            "g must be in (-1, 1)",
+        ),
+        (
+            &[
+                "simulate", "--albedo", "0.5", "--g", "0", "--eta", "-1", "--out", out,
+            ],
+            "eta must be positive",
+        ),
+        (
+            &[
+                "simulate",
+                "--albedo",
+                "0.5",
+                "--g",
+                "0",
+                "--eta",
+                "1",
+                "--theta-i",
+                "90",
+                "--out",
+                out,
+            ],
+            "theta-i",
+        ),
+        (
+            &[
+                "simulate", "--albedo", "x", "--g", "0", "--eta", "1", "--out", out,
+            ],
+            "invalid value",
+        ),
+        (
+            &[
+                "simulate", "--albedo", "0.5", "--g", "0", "--eta", "1", "--r", "0,1", "--out", out,
+            ],
+            "every r must be",
+        ),
+    ];
+    for (args, message) in cases {
+        let o = baker(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} should fail");
+        assert!(
+            err.contains(message),
+            "{args:?}: stderr {err:?} lacks {message:?}"
+        );
+    }
+    assert!(!dir.exists(), "a rejected run writes nothing");
+}
+
+#[test]
+fn a_run_writes_complete_files_and_no_temporaries() {
+    let dir = std::env::temp_dir().join(format!("baker-cli-ok-{}", std::process::id()));
+    let o = baker(&[
+        "simulate",
+        "--albedo",
+        "0.9",
+        "--g",
+        "0.3",
+        "--eta",
+        "1.3",
+        "--theta-i",
+        "0,60",
+        "--photons",
+        "200",
+        "--r",
+        "0.5,1",
+        "--theta-s",
+        "0,180",
+        "--orders",
+        "4",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["bssrdf.bin", "orders.csv", "summary.csv"]);
+    let csv = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
+    assert!(csv.starts_with("theta_i_deg,order,estimator,reflectance,stderr\n"));
+    // 2 angles × (2 estimators × 4 rows + truncated).
+    assert_eq!(csv.lines().count(), 1 + 2 * 9);
+    let f = baker::sim::file::SimFile::read(&dir.join("bssrdf.bin")).expect("parses");
+    assert_eq!(f.classes, ["1", "2", "3", "4+"]);
+    assert_eq!(f.photons % 16, 0);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
