@@ -3,5 +3,6 @@
 //! `main.rs`; this library is what the workspace tests call.
 
 pub mod accuracy;
+pub mod density;
 pub mod optics64;
 pub mod sim;
