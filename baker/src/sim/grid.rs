@@ -102,11 +102,16 @@ impl Grid {
     }
 }
 
+const THETA_LUT: usize = 4096;
+
 /// Precomputed lookup from an outgoing direction to its bucket.
 #[derive(Clone, Debug)]
 pub struct DirectionBins {
     /// `sin² θo` at the upper edge of each θo bucket but the last.
     sin2_edges: Vec<f64>,
+    /// Bucket of the lower end of each of `THETA_LUT` equal cells of `sin² θo ∈ [0, 1]`: a start
+    /// for a short linear search, instead of a branchy binary search per connection.
+    theta_lut: Vec<u16>,
     /// `(sin e, cos e)` of the φ bucket edges `e = (k + ½)Δφ` inside the first quadrant.
     phi_edges: Vec<(f64, f64)>,
     phi_bins: usize,
@@ -116,10 +121,15 @@ impl DirectionBins {
     /// For `grid`.
     pub fn new(grid: &Grid) -> DirectionBins {
         let dt = std::f64::consts::FRAC_PI_2 / grid.theta_o_bins as f64;
+        let sin2_edges: Vec<f64> = (1..grid.theta_o_bins)
+            .map(|i| (i as f64 * dt).sin().powi(2))
+            .collect();
+        let theta_lut = (0..THETA_LUT)
+            .map(|c| sin2_edges.partition_point(|&e| e <= c as f64 / THETA_LUT as f64) as u16)
+            .collect();
         DirectionBins {
-            sin2_edges: (1..grid.theta_o_bins)
-                .map(|i| (i as f64 * dt).sin().powi(2))
-                .collect(),
+            sin2_edges,
+            theta_lut,
             phi_edges: (0..grid.phi_o_bins / 4)
                 .map(|k| {
                     let e = (k as f64 + 0.5) * 2.0 * std::f64::consts::PI / grid.phi_o_bins as f64;
@@ -133,7 +143,12 @@ impl DirectionBins {
     /// `θo` bucket of an outside direction with `sin² θo`.
     #[inline]
     pub fn theta(&self, sin2: f64) -> usize {
-        self.sin2_edges.partition_point(|&e| e <= sin2)
+        let cell = ((sin2 * THETA_LUT as f64) as usize).min(THETA_LUT - 1);
+        let mut k = self.theta_lut[cell] as usize;
+        while k < self.sin2_edges.len() && self.sin2_edges[k] <= sin2 {
+            k += 1;
+        }
+        k
     }
 
     /// `φo` bucket of horizontal direction `(x, y)`: `round(atan2(y, x)/Δφ) mod n`, found
@@ -176,6 +191,25 @@ mod tests {
                     continue;
                 }
                 assert_eq!(bins.phi(phi.cos(), phi.sin()), want, "n={n} phi={phi}");
+            }
+        }
+    }
+
+    #[test]
+    fn theta_bucket_matches_binary_search() {
+        for n in [1usize, 9, 18, 90] {
+            let grid = Grid {
+                theta_o_bins: n,
+                ..Grid::paper()
+            };
+            let bins = DirectionBins::new(&grid);
+            for i in 0..=200_000 {
+                let s2 = i as f64 / 200_000.0;
+                assert_eq!(
+                    bins.theta(s2),
+                    bins.sin2_edges.partition_point(|&e| e <= s2),
+                    "n={n} sin2={s2}"
+                );
             }
         }
     }
