@@ -105,8 +105,9 @@ struct SimulateArgs {
 
 #[derive(Args)]
 struct BenchArgs {
-    /// Photons per material and thread count.
-    #[arg(long, default_value_t = 10_000)]
+    /// Photons per material and thread count (at fewer than ~40 000 the per-chunk merge of the
+    /// 4.8 MB bin array starts to show in the 2-thread figure; a full run takes ~2.5 minutes).
+    #[arg(long, default_value_t = 40_000)]
     photons: u64,
 }
 
