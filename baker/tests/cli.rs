@@ -114,3 +114,25 @@ fn a_run_writes_complete_files_and_no_temporaries() {
     assert_eq!(f.photons % 16, 0);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn atomic_write_replaces_whole_files_and_cleans_up_on_failure() {
+    use baker::sim::file::write_atomic;
+    let dir = std::env::temp_dir().join(format!("baker-atomic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let target = dir.join("summary.csv");
+    write_atomic(&target, b"first").unwrap();
+    write_atomic(&target, b"second, longer").unwrap();
+    assert_eq!(std::fs::read(&target).unwrap(), b"second, longer");
+    // A rename onto a non-empty directory fails: the error is returned and no temporary is left.
+    let blocked = dir.join("blocked");
+    std::fs::create_dir_all(blocked.join("inside")).unwrap();
+    assert!(write_atomic(&blocked, b"x").is_err());
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["blocked", "summary.csv"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
