@@ -268,3 +268,111 @@ fn reciprocity_at_unit_index() {
     }
     println!("worst {worst:.1}σ");
 }
+
+#[test]
+fn single_scattering_bins_match_quadrature() {
+    // At η = 1 the order-1 bin is an explicit integral: first collisions on the beam line
+    // x(t) = t·d (density e^{−t}), connected to every point of the detector disk:
+    // S = 1/(Ω π ε²) ∫_disk dA ∫ dt e^{−t} α p(d·d̂) e^{−|d|} cos θ' / |d|² · [d̂ in the bucket].
+    // This checks the bins' absolute normalisation (projected solid angle, disk average, per
+    // unit power) and their bucketing, independently of the estimator.
+    let (albedo, g, theta_i) = (0.9, 0.3, 45.0f64);
+    let mut cfg = config(
+        Material {
+            albedo,
+            g,
+            eta: 1.0,
+        },
+        &[theta_i],
+        200_000,
+    );
+    let grid = Grid {
+        r: vec![1.0],
+        theta_s_deg: vec![0.0, 90.0, 180.0],
+        detector_radius_frac: 0.25,
+        detector_radius_max: 0.25,
+        theta_o_bins: 9,
+        phi_o_bins: 12,
+    };
+    cfg.grid = Some(grid.clone());
+    let out = run(&cfg);
+    let bins = baker::sim::grid::DirectionBins::new(&grid);
+    let d = [theta_i.to_radians().sin(), 0.0, -theta_i.to_radians().cos()];
+    let eps = grid.detector_radius(1.0);
+    // Gauss–Legendre 8 on the disk radius (weight ρ), 32 uniform angles, 20 000 midpoints in
+    // u = 1 − e^{−t}.
+    const X: [f64; 4] = [
+        0.183_434_642_495_649_8,
+        0.525_532_409_916_329,
+        0.796_666_477_413_626_7,
+        0.960_289_856_497_536_3,
+    ];
+    const W: [f64; 4] = [
+        0.362_683_783_378_362,
+        0.313_706_645_877_887_3,
+        0.222_381_034_453_374_5,
+        0.101_228_536_290_376_3,
+    ];
+    let radial: Vec<(f64, f64)> = X
+        .iter()
+        .zip(W)
+        .flat_map(|(&x, w)| [(-x, w), (x, w)])
+        .map(|(x, w)| (0.5 * eps * (1.0 + x), 0.5 * eps * w))
+        .collect();
+    const NT: usize = 20_000;
+    const NA: usize = 32;
+    let (mut worst, mut zsum, mut zsq, mut n): (f64, f64, f64, usize) = (0.0, 0.0, 0.0, 0);
+    for (is, &ts) in grid.theta_s_deg.iter().enumerate() {
+        let mut expect = vec![0.0f64; grid.directions()];
+        let (cx, cy) = (ts.to_radians().cos(), ts.to_radians().sin());
+        for &(rr, wr) in &radial {
+            for ia in 0..NA {
+                let a = 2.0 * std::f64::consts::PI * (ia as f64 + 0.5) / NA as f64;
+                let (xo, yo) = (cx + rr * a.cos(), cy + rr * a.sin());
+                let w_area = wr * rr * 2.0 * std::f64::consts::PI
+                    / NA as f64
+                    / (std::f64::consts::PI * eps * eps);
+                for it in 0..NT {
+                    let u = (it as f64 + 0.5) / NT as f64;
+                    let t = -(1.0 - u).ln();
+                    let v = [xo - t * d[0], yo - t * d[1], -t * d[2]];
+                    let dist = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                    let cos_in = v[2] / dist;
+                    let mu = (d[0] * v[0] + d[1] * v[1] + d[2] * v[2]) / dist;
+                    let val =
+                        albedo * baker::optics64::henyey_greenstein(mu, g) * (-dist).exp() * cos_in
+                            / (dist * dist);
+                    let k =
+                        bins.theta(1.0 - cos_in * cos_in) * grid.phi_o_bins + bins.phi(v[0], v[1]);
+                    expect[k] += w_area * val / NT as f64;
+                }
+            }
+        }
+        let total: f64 = expect.iter().sum();
+        for (k, &e) in expect.iter().enumerate() {
+            let omega = grid.projected_solid_angle(k / grid.phi_o_bins);
+            let i = grid.index(0, is, k / grid.phi_o_bins, k % grid.phi_o_bins);
+            let (s, se) = (out.angles[0].bssrdf[i], out.angles[0].bssrdf_stderr[i]);
+            if e > 1e-3 * total {
+                let z = (s - e / omega) / se;
+                worst = worst.max(z.abs());
+                (zsum, zsq, n) = (zsum + z, zsq + z * z, n + 1);
+                assert!(
+                    z.abs() < Z,
+                    "θs {ts} bucket {k}: MC {s:.5} ± {se:.5} vs quadrature {:.5} ({z:+.1}σ)",
+                    e / omega
+                );
+            }
+        }
+    }
+    // Also no systematic offset: the mean z of n bins is within Z/√n of 0.
+    let mean_z = zsum / n as f64;
+    println!(
+        "order-1 bins vs quadrature: {n} bins, worst {worst:.1}σ, mean z {mean_z:+.2}, rms z {:.2}",
+        (zsq / n as f64).sqrt()
+    );
+    assert!(
+        mean_z.abs() < Z / (n as f64).sqrt(),
+        "systematic offset: mean z {mean_z}"
+    );
+}
