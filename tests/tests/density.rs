@@ -4,6 +4,7 @@
 use baker::density::second_collisions;
 use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
+use translucent_tests::gauss_legendre_8;
 
 fn uniform(rng: &mut Xoshiro256PlusPlus) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
@@ -106,30 +107,12 @@ fn cell(edges: &[f64], x: f64) -> Option<usize> {
 
 /// `∫∫ d₂ dρ dz` over a cell and the d₂-weighted mean direction, 8×8 Gauss–Legendre.
 fn cell_integral(g: f64, r0: f64, r1: f64, z0: f64, z1: f64) -> (f64, [f64; 2]) {
-    const X: [f64; 4] = [
-        0.183_434_642_495_649_8,
-        0.525_532_409_916_329,
-        0.796_666_477_413_626_7,
-        0.960_289_856_497_536_3,
-    ];
-    const W: [f64; 4] = [
-        0.362_683_783_378_362,
-        0.313_706_645_877_887_3,
-        0.222_381_034_453_374_5,
-        0.101_228_536_290_376_3,
-    ];
-    let nodes: Vec<(f64, f64)> = X
-        .iter()
-        .zip(W)
-        .flat_map(|(&x, w)| [(-x, w), (x, w)])
-        .collect();
     let (mut total, mut dr, mut dz) = (0.0, 0.0, 0.0);
-    for &(a, wa) in &nodes {
-        for &(b, wb) in &nodes {
-            let rho = 0.5 * (r0 + r1) + 0.5 * (r1 - r0) * a;
-            let z = 0.5 * (z0 + z1) + 0.5 * (z1 - z0) * b;
+    let (rhos, zs) = (gauss_legendre_8(r0, r1), gauss_legendre_8(z0, z1));
+    for &(rho, wa) in &rhos {
+        for &(z, wb) in &zs {
             let s = second_collisions(g, rho, z, 1024);
-            let w = wa * wb * 0.25 * (r1 - r0) * (z1 - z0) * s.d2d;
+            let w = wa * wb * s.d2d;
             total += w;
             dr += w * s.mean_dir[0];
             dz += w * s.mean_dir[1];

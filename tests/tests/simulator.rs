@@ -299,26 +299,9 @@ fn single_scattering_bins_match_quadrature() {
     let bins = baker::sim::grid::DirectionBins::new(&grid);
     let d = [theta_i.to_radians().sin(), 0.0, -theta_i.to_radians().cos()];
     let eps = grid.detector_radius(1.0);
-    // Gauss–Legendre 8 on the disk radius (weight ρ), 32 uniform angles, 20 000 midpoints in
+    // Gauss–Legendre 8 on the disk radius (times ρ), 32 uniform angles, 20 000 midpoints in
     // u = 1 − e^{−t}.
-    const X: [f64; 4] = [
-        0.183_434_642_495_649_8,
-        0.525_532_409_916_329,
-        0.796_666_477_413_626_7,
-        0.960_289_856_497_536_3,
-    ];
-    const W: [f64; 4] = [
-        0.362_683_783_378_362,
-        0.313_706_645_877_887_3,
-        0.222_381_034_453_374_5,
-        0.101_228_536_290_376_3,
-    ];
-    let radial: Vec<(f64, f64)> = X
-        .iter()
-        .zip(W)
-        .flat_map(|(&x, w)| [(-x, w), (x, w)])
-        .map(|(x, w)| (0.5 * eps * (1.0 + x), 0.5 * eps * w))
-        .collect();
+    let radial = translucent_tests::gauss_legendre_8(0.0, eps);
     const NT: usize = 20_000;
     const NA: usize = 32;
     let (mut worst, mut zsum, mut zsq, mut n): (f64, f64, f64, usize) = (0.0, 0.0, 0.0, 0);
