@@ -178,19 +178,12 @@ impl<'a> Walker<'a> {
         self.t_in
     }
 
-    /// The flux per unit area leaving at surface point `xo` (z = 0) from a collision at `p`
+    /// The flux per unit area leaving at a surface point from a collision `d = xo − p` below it
     /// (photon arriving along `dir`, weight `w·α` after scattering), if it escapes straight
-    /// there; with the connection vector. `None` if it reflects totally.
+    /// there, with `sin² θo` outside; `None` if it reflects totally. `dist2 = |d|²`, which the
+    /// callers have already formed.
     #[inline]
-    fn point_nee(
-        &self,
-        p: DVec3,
-        dir: DVec3,
-        w_alpha: f64,
-        xo: DVec3,
-    ) -> Option<(f64, DVec3, f64)> {
-        let d = xo - p;
-        let dist2 = d.length_squared();
+    fn point_nee(&self, d: DVec3, dist2: f64, dir: DVec3, w_alpha: f64) -> Option<(f64, f64)> {
         let dist = dist2.sqrt();
         let cos_in = d.z / dist;
         let sin2_out = self.m.eta * self.m.eta * (1.0 - cos_in * cos_in);
@@ -199,11 +192,7 @@ impl<'a> Walker<'a> {
         }
         let t = 1.0 - o::fresnel_dielectric(cos_in, 1.0 / self.m.eta);
         let ph = o::henyey_greenstein(dir.dot(d) / dist, self.m.g);
-        Some((
-            w_alpha * ph * (-dist).exp() * t * cos_in / dist2,
-            d,
-            sin2_out,
-        ))
+        Some((w_alpha * ph * (-dist).exp() * t * cos_in / dist2, sin2_out))
     }
 
     /// Connect a collision to every detector (and its mirror image about the plane of
@@ -249,12 +238,13 @@ impl<'a> Walker<'a> {
                     continue;
                 }
                 for (is, (&cx, &cy)) in ring.cx.iter().zip(&ring.cy).enumerate() {
-                    let xo = DVec3::new(cx + eps * jx, cy + eps * jy, 0.0);
-                    if (xo - p).length_squared() > self.d_max * self.d_max {
+                    let d = DVec3::new(cx + eps * jx, cy + eps * jy, 0.0) - p;
+                    let dist2 = d.length_squared();
+                    if dist2 > self.d_max * self.d_max {
                         continue;
                     }
                     tally.connections += 1;
-                    if let Some((v, d, sin2)) = self.point_nee(p, dir, 0.5 * w_alpha, xo) {
+                    if let Some((v, sin2)) = self.point_nee(d, dist2, dir, 0.5 * w_alpha) {
                         let idx = grid.index(ir, is, bins.theta(sin2), bins.phi(d.x, d.y));
                         tally.bins[base + idx] += v;
                     }
@@ -273,8 +263,9 @@ impl<'a> Walker<'a> {
         let dist = -p.z / w.z;
         let xo = DVec3::new(p.x + dist * w.x, p.y + dist * w.y, 0.0);
         let pdf_area = o::henyey_greenstein(dir.dot(w), self.m.g) * w.z / (dist * dist);
-        match self.point_nee(p, dir, w_alpha, xo) {
-            Some((v, _, _)) if pdf_area > 0.0 => v / pdf_area,
+        let d = xo - p;
+        match self.point_nee(d, d.length_squared(), dir, w_alpha) {
+            Some((v, _)) if pdf_area > 0.0 => v / pdf_area,
             _ => 0.0,
         }
     }
