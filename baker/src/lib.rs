@@ -3,6 +3,9 @@
 //! `main.rs`; this library is what the workspace tests call.
 
 pub mod accuracy;
+pub mod bake;
 pub mod density;
+pub mod density_report;
 pub mod optics64;
+pub mod quadrature;
 pub mod sim;

@@ -27,6 +27,53 @@ enum Command {
     /// Speed of the simulator: photon paths and detector connections per second, the speed-up
     /// from 1 to 2 threads, and the bias of the connection-skipping threshold.
     BenchSim(BenchArgs),
+    /// Bake the second-collision density tables by quadrature (defaults: the committed
+    /// tables/density.tbl, regenerated bit for bit).
+    BakeDensity(BakeDensityArgs),
+    /// Measure the density tables: size against interpolation error for several grids, error
+    /// between g slices, quadrature convergence, and agreement with a Monte Carlo histogram.
+    DensityReport(DensityReportArgs),
+}
+
+#[derive(Args)]
+struct DensityReportArgs {
+    /// Fewer points, grids and photons (about a minute).
+    #[arg(long)]
+    quick: bool,
+    /// Also write the report (markdown) here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Density table whose g interpolation is measured.
+    #[arg(long, default_value = "tables/density.tbl")]
+    table: PathBuf,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
+struct BakeDensityArgs {
+    /// g axis as count:mapping:lo:hi[:param] (mapping linear, sinh or tanh).
+    #[arg(long, allow_negative_numbers = true)]
+    g: Option<String>,
+    /// ρ axis (lo must be 0), same syntax.
+    #[arg(long, allow_negative_numbers = true)]
+    rho: Option<String>,
+    /// z axis, same syntax.
+    #[arg(long, allow_negative_numbers = true)]
+    z: Option<String>,
+    /// Simpson intervals per node quadrature.
+    #[arg(long)]
+    intervals: Option<usize>,
+    /// Output file.
+    #[arg(long, default_value = "tables/density.tbl")]
+    out: PathBuf,
+    /// Worker threads (the bytes are the same for any count).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Args)]
@@ -117,6 +164,8 @@ fn main() {
         Command::Primitives => primitives(),
         Command::Simulate(a) => simulate(a),
         Command::BenchSim(a) => bench_sim(a),
+        Command::BakeDensity(a) => bake_density(a),
+        Command::DensityReport(a) => density_report(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");
@@ -129,7 +178,7 @@ fn default_threads() -> usize {
 }
 
 /// A progress line on stderr at most every 2 s: percentage, elapsed time, ETA.
-fn progress_printer(label: String, quiet: bool) -> impl FnMut(u64, u64, f64) {
+fn progress_printer(label: String, unit: &'static str, quiet: bool) -> impl FnMut(u64, u64, f64) {
     let mut last = 0.0;
     move |done, total, secs| {
         if quiet || (secs - last < 2.0 && done < total) {
@@ -138,7 +187,7 @@ fn progress_printer(label: String, quiet: bool) -> impl FnMut(u64, u64, f64) {
         last = secs;
         let eta = secs / done as f64 * (total - done) as f64;
         eprintln!(
-            "{label}: {done}/{total} chunks ({:.0}%), {secs:.1} s elapsed, ETA {eta:.1} s",
+            "{label}: {done}/{total} {unit} ({:.0}%), {secs:.1} s elapsed, ETA {eta:.1} s",
             100.0 * done as f64 / total as f64
         );
         let _ = std::io::stderr().flush();
@@ -170,7 +219,7 @@ fn simulate(a: SimulateArgs) -> Result<(), String> {
         threads: a.threads.unwrap_or_else(default_threads),
     };
     cfg.validate()?;
-    let out = sim::run(&cfg, progress_printer("simulate".into(), a.quiet))?;
+    let out = sim::run(&cfg, progress_printer("simulate".into(), "chunks", a.quiet))?;
     sim::file::write_all(&out, &a.out).map_err(|e| format!("writing {}: {e}", a.out.display()))?;
     print_summary(&out);
     println!(
@@ -360,4 +409,58 @@ fn primitives() -> Result<(), String> {
     } else {
         Err(format!("above target: {}", failed.join(", ")))
     }
+}
+
+fn bake_density(a: BakeDensityArgs) -> Result<(), String> {
+    use baker::bake;
+    let mut grid = bake::DensityGrid::default_set();
+    if let Some(g) = &a.g {
+        grid.g = bake::parse_axis(g)?;
+    }
+    if let Some(r) = &a.rho {
+        grid.rho = bake::parse_axis(r)?;
+    }
+    if let Some(z) = &a.z {
+        grid.z = bake::parse_axis(z)?;
+    }
+    if let Some(n) = a.intervals {
+        if n < 2 {
+            return Err("--intervals must be at least 2".into());
+        }
+        grid.intervals = n;
+    }
+    let provenance = format!(
+        "cargo run --release -p baker -- bake-density {} (baker {})",
+        grid.args(),
+        env!("CARGO_PKG_VERSION")
+    );
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let (bytes, stats) = bake::bake_density(
+        &grid,
+        threads,
+        &provenance,
+        progress_printer("bake-density".into(), "rows", a.quiet),
+    )?;
+    sim::file::write_atomic(&a.out, &bytes).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    println!("wrote {} ({} bytes)", a.out.display(), bytes.len());
+    println!("provenance: {provenance}");
+    println!(
+        "bake time {:.1} s on {threads} threads; f16 storage against f64: worst relative error of d2 {:.2e}, d2-weighted mean {:.2e}, worst lobe component {:.2e}",
+        stats.seconds, stats.quant_rel_d2, stats.quant_mean_d2, stats.quant_abs_lobe
+    );
+    Ok(())
+}
+
+fn density_report(a: DensityReportArgs) -> Result<(), String> {
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let start = std::time::Instant::now();
+    let md = baker::density_report::run(a.quick, threads, &a.table, &mut |line| {
+        eprintln!("{line} ({:.0} s)", start.elapsed().as_secs_f64());
+    })?;
+    println!("{md}");
+    if let Some(out) = &a.out {
+        sim::file::write_atomic(out, md.as_bytes())
+            .map_err(|e| format!("{}: {e}", out.display()))?;
+    }
+    Ok(())
 }

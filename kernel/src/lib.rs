@@ -25,12 +25,15 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+pub mod density;
 pub mod frame;
 pub mod fresnel;
 pub mod math;
 pub mod phase;
 pub mod refract;
+pub mod table;
 
+pub use density::{DensitySlice, DensityTable, SecondScatter, default_density};
 pub use frame::Frame;
 pub use fresnel::fresnel_dielectric;
 pub use glam::Vec3;
@@ -38,3 +41,4 @@ pub use phase::{
     AngleSample, henyey_greenstein, sample_henyey_greenstein, sample_henyey_greenstein_direction,
 };
 pub use refract::{refract, refract_cos};
+pub use table::{Table, TableError};

@@ -28,6 +28,30 @@ pub fn ln_1p(x: f32) -> f32 {
     libm::log1pf(x)
 }
 
+/// `asinh x`.
+#[inline]
+pub fn asinh(x: f32) -> f32 {
+    libm::asinhf(x)
+}
+
+/// `sinh x`.
+#[inline]
+pub fn sinh(x: f32) -> f32 {
+    libm::sinhf(x)
+}
+
+/// `atanh x` (±inf at ±1, NaN beyond).
+#[inline]
+pub fn atanh(x: f32) -> f32 {
+    libm::atanhf(x)
+}
+
+/// `tanh x`.
+#[inline]
+pub fn tanh(x: f32) -> f32 {
+    libm::tanhf(x)
+}
+
 /// `(sin x, cos x)`.
 #[inline]
 pub fn sin_cos(x: f32) -> (f32, f32) {

@@ -1,0 +1,242 @@
+//! Lookup of the second-collision density tables (NOTES §4–§5 of the design notes).
+//!
+//! Frame: cylindrical `(ρ, z)` around the refracted incident ray `R`, which starts at the entry
+//! point and runs along `+z` (`z` is the distance along `R`, negative behind the entry point;
+//! `ρ ≥ 0` is the distance from `R`). Infinite medium, lengths in mean free paths, before albedo:
+//! a unit-power beam travelling along `R` has its first collision at `t ~ e^{−t}` and scatters
+//! by Henyey–Greenstein `g`; the table holds, for that `g`,
+//! - `d₂(ρ, z)`: density of second collisions per unit `ρ` and unit `z` (azimuth integrated),
+//!   `∫₀^∞∫ d₂ dz dρ = 1`. The density per unit volume is `d₂ / (2πρ)`, which diverges like
+//!   `1/ρ` at the axis while `d₂` stays finite, which is why `d₂` is stored.
+//! - `m = (m_ρ, m_z)`: the mean propagation direction *after* the second scatter, on the unit
+//!   vectors `ρ̂` (away from `R`) and `ẑ` (along `R`). For Henyey–Greenstein it is `g` times the
+//!   mean arrival direction. The lobe leaving the point is modelled as HG with direction
+//!   `m/|m|` and anisotropy `g_P = |m|` (the paper's eq. 3: matched mean cosine).
+//!
+//! Interpolation: bilinear in the table's own node coordinates within a `g` slice, linear in `g`
+//! between the two neighbouring slices (a table with one `g` node uses it for every `g`). `d₂` is
+//! stored as `d₂ · e^{√(ρ² + z²)}` ([`Encoding::ExpRadial`]): what is interpolated is that
+//! slowly varying part, and the exponential is applied exactly at the query point. Beyond the
+//! table's `ρ` or `z` range the stored part and `m` are held at their edge values while the
+//! exponential keeps decaying: continuous, non-negative, `e^{−distance}` decay, no garbage.
+//!
+//! This module never panics and never allocates.
+
+use crate::math;
+use crate::phase::G_MAX;
+use crate::table::{Encoding, Kind, Table, TableError};
+
+/// The density and lobe at one point (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SecondScatter {
+    /// `d₂`: second collisions per unit `ρ` and `z`, `≥ 0`, finite.
+    pub d2: f32,
+    /// Mean direction after the second scatter `(m_ρ, m_z)`, `|m| < 1`.
+    pub lobe: [f32; 2],
+    /// HG anisotropy of the lobe, `|m|` (clamped below 1).
+    pub g_p: f32,
+}
+
+impl SecondScatter {
+    /// No collisions here.
+    pub const ZERO: Self = Self {
+        d2: 0.0,
+        lobe: [0.0, 0.0],
+        g_p: 0.0,
+    };
+
+    /// Density per unit volume `d₂ / (2πρ)` at distance `rho` from the axis; `ρ` below `1e−20`
+    /// is taken as `1e−20` so the result stays finite (it diverges like `1/ρ`). NaN `rho` gives 0.
+    pub fn per_volume(&self, rho: f32) -> f32 {
+        let rho = math::clamp(rho.abs(), 1.0e-20, f32::MAX);
+        if rho.is_nan() {
+            return 0.0;
+        }
+        self.d2 / (core::f32::consts::TAU * rho)
+    }
+}
+
+/// A validated density table (one or several `g` slices).
+#[derive(Clone, Copy, Debug)]
+pub struct DensityTable<'a> {
+    table: Table<'a>,
+}
+
+const fn check_shape(table: &Table<'_>) -> Result<(), TableError> {
+    let h = table.header();
+    if !matches!(h.kind, Kind::Density) {
+        return Err(TableError::WrongKind {
+            expected: Kind::Density,
+            found: h.kind,
+        });
+    }
+    if h.axis_count != 3 || h.channel_count != 3 {
+        return Err(TableError::BadDimensions);
+    }
+    let g = &h.axes[0];
+    if !(g.lo > -1.0 && g.hi < 1.0) {
+        return Err(TableError::BadAxis(0));
+    }
+    if h.axes[1].lo < 0.0 || h.axes[1].count < 2 {
+        return Err(TableError::BadAxis(1));
+    }
+    if h.axes[2].count < 2 {
+        return Err(TableError::BadAxis(2));
+    }
+    if !matches!(h.channels[1].encoding, Encoding::Linear)
+        || !matches!(h.channels[2].encoding, Encoding::Linear)
+    {
+        return Err(TableError::BadChannel(1));
+    }
+    Ok(())
+}
+
+impl<'a> DensityTable<'a> {
+    /// Validates `bytes` completely (see [`Table::try_from_bytes`]) and checks the density shape:
+    /// axes `(g, ρ, z)` with `−1 < g < 1`, `ρ ≥ 0`, at least two `ρ` and `z` nodes; channels
+    /// `(d₂, m_ρ, m_z)` with linear lobe channels. Never panics.
+    pub fn try_from_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
+        let table = Table::try_from_bytes(bytes)?;
+        check_shape(&table)?;
+        Ok(Self { table })
+    }
+
+    /// As [`DensityTable::try_from_bytes`] but without reading the payload or checksum; `const`
+    /// for embedded tables (header and shape checked at compile time).
+    pub const fn try_from_trusted_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
+        let table = match Table::try_from_trusted_bytes(bytes) {
+            Ok(t) => t,
+            Err(e) => return Err(e),
+        };
+        match check_shape(&table) {
+            Ok(()) => Ok(Self { table }),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The underlying table.
+    pub fn table(&self) -> &Table<'a> {
+        &self.table
+    }
+
+    /// `(lowest, highest)` `g` of the slices.
+    pub fn g_range(&self) -> (f32, f32) {
+        let a = &self.table.header().axes[0];
+        (a.lo, a.hi)
+    }
+
+    /// Prepares the lookup for one `g`: the two slices and their weight. `g` outside the table's
+    /// range uses the nearest slice (the caller can compare with [`DensityTable::g_range`]);
+    /// NaN uses the first slice. Never panics.
+    pub fn slice(&self, g: f32) -> DensitySlice<'_, 'a> {
+        let h = self.table.header();
+        let (i, w) = h.axes[0].locate(g);
+        let per_slice = (h.axes[1].count * h.axes[2].count) as usize;
+        let hi = if h.axes[0].count > 1 { i + 1 } else { i };
+        DensitySlice {
+            table: self,
+            base: [i * per_slice, hi * per_slice],
+            weight: w,
+        }
+    }
+
+    /// `slice(g).at(rho, z)`.
+    pub fn density(&self, g: f32, rho: f32, z: f32) -> SecondScatter {
+        self.slice(g).at(rho, z)
+    }
+}
+
+/// A density table prepared for one `g` (see [`DensityTable::slice`]).
+#[derive(Clone, Copy, Debug)]
+pub struct DensitySlice<'t, 'a> {
+    table: &'t DensityTable<'a>,
+    base: [usize; 2],
+    weight: f32,
+}
+
+impl DensitySlice<'_, '_> {
+    /// The density and lobe at `(ρ, z)` (module docs for the frame and the interpolation).
+    /// Domain: all `f32`. `ρ` is a distance, so `−ρ` reads as `ρ`; outside the table the decay
+    /// described in the module docs applies; `±inf` gives [`SecondScatter::ZERO`] density with
+    /// the edge lobe; NaN in either coordinate gives [`SecondScatter::ZERO`]. The result is
+    /// always finite with `d₂ ≥ 0` and `|m| < 1`. Never panics.
+    pub fn at(&self, rho: f32, z: f32) -> SecondScatter {
+        if rho.is_nan() || z.is_nan() {
+            return SecondScatter::ZERO;
+        }
+        let rho = rho.abs();
+        let t = &self.table.table;
+        let h = t.header();
+        let (i, wr) = h.axes[1].locate(rho);
+        let (j, wz) = h.axes[2].locate(z);
+        let nz = h.axes[2].count as usize;
+        let corners = [
+            (i * nz + j, (1.0 - wr) * (1.0 - wz)),
+            (i * nz + j + 1, (1.0 - wr) * wz),
+            ((i + 1) * nz + j, wr * (1.0 - wz)),
+            ((i + 1) * nz + j + 1, wr * wz),
+        ];
+        let mut acc = [0.0f32; 3];
+        for (s, ws) in [(0, 1.0 - self.weight), (1, self.weight)] {
+            if ws == 0.0 {
+                continue;
+            }
+            for &(node, wc) in &corners {
+                let w = ws * wc;
+                if w == 0.0 {
+                    continue;
+                }
+                let flat = (self.base[s] + node) * 3;
+                for (c, a) in acc.iter_mut().enumerate() {
+                    *a += w * t.stored(flat + c);
+                }
+            }
+        }
+        let ch = &h.channels;
+        let mut d2 = (acc[0] * ch[0].scale).max(0.0);
+        if ch[0].encoding == Encoding::ExpRadial {
+            let r = math::sqrt(rho * rho + z * z);
+            // Overflowing ρ² + z² gives inf and e^{−inf} = 0, as it should.
+            d2 *= math::exp(-r);
+        }
+        // m = (acc₁ s₁, acc₂ s₂), formed through the larger scale so that a table with huge
+        // scales cannot overflow into inf·0 = NaN (found by fuzzing): |u| is finite because
+        // stored values are finite f16 and the weights sum to 1.
+        let smax = ch[1].scale.max(ch[2].scale);
+        let u = [acc[1] * (ch[1].scale / smax), acc[2] * (ch[2].scale / smax)];
+        let ulen = math::sqrt(u[0] * u[0] + u[1] * u[1]);
+        let len = ulen * smax;
+        let (lobe, g_p) = if !(ulen > 0.0 && ulen.is_finite()) {
+            ([0.0, 0.0], 0.0)
+        } else if len > G_MAX {
+            // Not a physical lobe (|m| ≤ 1 always); keep its direction at the largest g.
+            let k = G_MAX / ulen;
+            ([u[0] * k, u[1] * k], G_MAX)
+        } else {
+            ([u[0] * smax, u[1] * smax], len)
+        };
+        SecondScatter {
+            d2: if d2.is_finite() { d2 } else { 0.0 },
+            lobe,
+            g_p,
+        }
+    }
+}
+
+static DEFAULT_BYTES: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../tables/density.tbl"
+));
+
+/// The embedded default set, `tables/density.tbl`; its header and shape are checked when the
+/// kernel compiles (a bad header is a compile error), its checksum and payload by the test suite.
+const DEFAULT: DensityTable<'static> = match DensityTable::try_from_trusted_bytes(DEFAULT_BYTES) {
+    Ok(t) => t,
+    Err(_) => panic!("tables/density.tbl has an invalid header: rerun `baker bake-density`"),
+};
+
+/// The embedded default density tables (`tables/density.tbl`: 20 `g` slices from −0.9 to 0.95;
+/// the provenance text in the table says how it was made). Free: no parsing at run time.
+pub fn default_density() -> DensityTable<'static> {
+    DEFAULT
+}

@@ -1,0 +1,680 @@
+//! The table format of `tables/FORMAT.md`: validation of untrusted bytes, node access, and the
+//! header writer and checksum the baker uses, so the reader and the writer share one definition.
+//!
+//! This module must never panic and never allocate, whatever the bytes. A [`Table`] is a
+//! validated view: every later access is bounds-checked and falls back to `0.0` instead of
+//! panicking, although validation already guarantees the bounds.
+//!
+//! Values are f16 little-endian, read with `u16::from_le_bytes`, so the bytes need no alignment
+//! and no `unsafe` is involved on any target or endianness.
+
+use crate::math;
+
+/// The first eight bytes of every table.
+pub const MAGIC: [u8; 8] = *b"TRNSLCNT";
+/// The format version this kernel reads and the baker writes.
+pub const VERSION: u16 = 1;
+/// Most axes a table may have.
+pub const MAX_AXES: usize = 4;
+/// Most channels (values per node) a table may have.
+pub const MAX_CHANNELS: usize = 8;
+/// Length of the fixed part of the header; the provenance text follows it.
+pub const FIXED_HEADER_LEN: usize = 196;
+/// Longest provenance text, bytes.
+pub const MAX_PROVENANCE: usize = 4096;
+/// Most nodes in one table (bounds the payload at `2^24 × 8 × 2` bytes = 256 MiB).
+pub const MAX_NODES: usize = 1 << 24;
+
+const CHECKSUM_AT: usize = 24;
+const AXES_AT: usize = 32;
+const AXIS_LEN: usize = 24;
+const CHANNELS_AT: usize = AXES_AT + MAX_AXES * AXIS_LEN;
+const CHANNEL_LEN: usize = 8;
+const PROVENANCE_LEN_AT: usize = CHANNELS_AT + MAX_CHANNELS * CHANNEL_LEN;
+
+/// Why bytes are not a valid table. `Copy`, so it can be returned from `const fn` and stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TableError {
+    /// Fewer bytes than the fixed header.
+    TooShort,
+    /// The first eight bytes are not [`MAGIC`].
+    BadMagic,
+    /// A version this kernel does not read.
+    UnsupportedVersion(u16),
+    /// A table kind this kernel does not know.
+    UnknownKind(u16),
+    /// A kind other than the one the caller asked for.
+    WrongKind {
+        /// Kind the caller needs.
+        expected: Kind,
+        /// Kind the bytes declare.
+        found: Kind,
+    },
+    /// Header length not a multiple of 8, shorter than its contents, or beyond the bytes.
+    BadHeaderLength,
+    /// Axis count outside `1..=MAX_AXES` or channel count outside `1..=MAX_CHANNELS`, or a shape
+    /// the table kind does not allow.
+    BadDimensions,
+    /// An axis with zero nodes, an unknown mapping, non-finite or unordered bounds, or a bad
+    /// mapping parameter; or an unused axis slot that is not zero.
+    BadAxis(u8),
+    /// A channel with an unknown encoding or a non-finite or non-positive scale.
+    BadChannel(u8),
+    /// The node count or the payload size overflows or exceeds [`MAX_NODES`].
+    SizeOverflow,
+    /// The declared payload length is not what the dimensions require.
+    BadPayloadLength,
+    /// Fewer bytes than the header and payload need.
+    Truncated,
+    /// More bytes than the header and payload need.
+    TrailingBytes,
+    /// The provenance text is too long or not UTF-8.
+    BadProvenance,
+    /// The checksum does not match the bytes.
+    ChecksumMismatch,
+    /// A payload value is infinite or NaN (flat index of the first one).
+    NonFinite(u32),
+    /// A payload value that must be non-negative is negative (flat index of the first one).
+    Negative(u32),
+}
+
+impl core::fmt::Display for TableError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::TooShort => write!(f, "table shorter than its {FIXED_HEADER_LEN}-byte header"),
+            Self::BadMagic => write!(f, "not a translucent table (bad magic)"),
+            Self::UnsupportedVersion(v) => {
+                write!(f, "table version {v}, this kernel reads {VERSION}")
+            }
+            Self::UnknownKind(k) => write!(f, "unknown table kind {k}"),
+            Self::WrongKind { expected, found } => {
+                write!(f, "table is a {found:?} table, expected {expected:?}")
+            }
+            Self::BadHeaderLength => write!(f, "bad header length"),
+            Self::BadDimensions => write!(f, "bad axis or channel count"),
+            Self::BadAxis(i) => write!(f, "axis {i} is invalid"),
+            Self::BadChannel(i) => write!(f, "channel {i} is invalid"),
+            Self::SizeOverflow => write!(f, "table dimensions overflow"),
+            Self::BadPayloadLength => write!(f, "payload length does not match the dimensions"),
+            Self::Truncated => write!(f, "table truncated"),
+            Self::TrailingBytes => write!(f, "bytes after the end of the table"),
+            Self::BadProvenance => write!(f, "provenance text too long or not UTF-8"),
+            Self::ChecksumMismatch => write!(f, "checksum mismatch (corrupted table)"),
+            Self::NonFinite(i) => write!(f, "payload value {i} is not finite"),
+            Self::Negative(i) => write!(f, "payload value {i} is negative"),
+        }
+    }
+}
+
+impl core::error::Error for TableError {}
+
+/// What a table holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// Second-collision density: axes `(g, ρ, z)`, channels `(d₂, m_ρ, m_z)` (see `density`).
+    Density = 1,
+    /// Extrapolation coefficients from double to multiple scattering.
+    Coefficients = 2,
+}
+
+impl Kind {
+    const fn from_u16(k: u16) -> Option<Self> {
+        match k {
+            1 => Some(Self::Density),
+            2 => Some(Self::Coefficients),
+            _ => None,
+        }
+    }
+}
+
+/// Where the nodes of an axis sit. Node `i` of `n` has the uniform parameter
+/// `u = i/(n − 1)` (`u = 0` when `n = 1`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mapping {
+    /// `x = lo + (hi − lo) u`.
+    Linear = 0,
+    /// `x = c · sinh(A + (B − A) u)`, `A = asinh(lo/c)`, `B = asinh(hi/c)`, `c = param > 0`:
+    /// spacing about `c·(B − A)/(n − 1)` near 0, growing geometrically away from it.
+    Sinh = 1,
+    /// `x = tanh(A + (B − A) u)`, `A = atanh(lo)`, `B = atanh(hi)`, `−1 < lo, hi < 1`: nodes
+    /// crowd toward ±1.
+    Tanh = 2,
+}
+
+impl Mapping {
+    const fn from_u32(m: u32) -> Option<Self> {
+        match m {
+            0 => Some(Self::Linear),
+            1 => Some(Self::Sinh),
+            2 => Some(Self::Tanh),
+            _ => None,
+        }
+    }
+}
+
+/// One axis of a table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Axis {
+    /// Number of nodes, `≥ 1`.
+    pub count: u32,
+    /// Node placement.
+    pub mapping: Mapping,
+    /// Coordinate of the first node.
+    pub lo: f32,
+    /// Coordinate of the last node (`= lo` when `count = 1`).
+    pub hi: f32,
+    /// Mapping parameter (`c` of [`Mapping::Sinh`]; `0` otherwise).
+    pub param: f32,
+}
+
+impl Axis {
+    const UNUSED: Self = Self {
+        count: 0,
+        mapping: Mapping::Linear,
+        lo: 0.0,
+        hi: 0.0,
+        param: 0.0,
+    };
+
+    /// `(A, B)`: the bounds in the mapped variable.
+    fn mapped_bounds(&self) -> (f32, f32) {
+        match self.mapping {
+            Mapping::Linear => (self.lo, self.hi),
+            Mapping::Sinh => (
+                math::asinh(self.lo / self.param),
+                math::asinh(self.hi / self.param),
+            ),
+            Mapping::Tanh => (math::atanh(self.lo), math::atanh(self.hi)),
+        }
+    }
+
+    fn forward(&self, x: f32) -> f32 {
+        match self.mapping {
+            Mapping::Linear => x,
+            Mapping::Sinh => math::asinh(x / self.param),
+            Mapping::Tanh => math::atanh(x),
+        }
+    }
+
+    /// Coordinate of node `i` (clamped to the last node). The first and last nodes are exactly
+    /// `lo` and `hi`.
+    pub fn node(&self, i: u32) -> f32 {
+        if self.count <= 1 || i == 0 {
+            return self.lo;
+        }
+        if i >= self.count - 1 {
+            return self.hi;
+        }
+        let (a, b) = self.mapped_bounds();
+        let v = a + (b - a) * (i as f32 / (self.count - 1) as f32);
+        match self.mapping {
+            Mapping::Linear => v,
+            Mapping::Sinh => self.param * math::sinh(v),
+            Mapping::Tanh => math::tanh(v),
+        }
+    }
+
+    /// The cell holding `x` and the weight of its upper node: `(i, w)` with
+    /// `0 ≤ i ≤ count − 2` and `w ∈ [0, 1]`, so the value is `(1 − w)·v[i] + w·v[i + 1]`.
+    /// `x` outside `[lo, hi]` is clamped to the nearest end (`w` = 0 or 1); NaN gives `(0, 0)`;
+    /// a one-node axis gives `(0, 0)` for every `x`. Never panics.
+    pub fn locate(&self, x: f32) -> (usize, f32) {
+        if self.count <= 1 || x.is_nan() || x <= self.lo {
+            return (0, 0.0);
+        }
+        let cells = (self.count - 1) as usize;
+        if x >= self.hi {
+            return (cells - 1, 1.0);
+        }
+        let (a, b) = self.mapped_bounds();
+        let u = (self.forward(x) - a) / (b - a) * cells as f32;
+        // `u` is finite and within [0, cells] up to rounding; the clamps absorb that rounding.
+        let u = math::clamp(u, 0.0, cells as f32);
+        let i = (u as usize).min(cells - 1);
+        (i, math::clamp(u - i as f32, 0.0, 1.0))
+    }
+}
+
+/// How a channel's stored f16 `s` becomes its value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Encoding {
+    /// `v = scale · s`.
+    Linear = 0,
+    /// `v = scale · s · e^{−√(x² + y²)}` with `(x, y)` the coordinates of the table's last two
+    /// axes: the stored part varies slowly where `v` falls exponentially with distance from the
+    /// origin, so f16 keeps its relative precision over the whole dynamic range, and the
+    /// exponential is exact at any query point (also beyond the table).
+    ExpRadial = 1,
+}
+
+impl Encoding {
+    const fn from_u32(e: u32) -> Option<Self> {
+        match e {
+            0 => Some(Self::Linear),
+            1 => Some(Self::ExpRadial),
+            _ => None,
+        }
+    }
+}
+
+/// One channel of a table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Channel {
+    /// Decoding rule.
+    pub encoding: Encoding,
+    /// Positive finite scale.
+    pub scale: f32,
+}
+
+impl Channel {
+    const UNUSED: Self = Self {
+        encoding: Encoding::Linear,
+        scale: 0.0,
+    };
+}
+
+/// A table header, validated by [`Header::parse`] or written by [`Header::write`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Header {
+    /// What the table holds.
+    pub kind: Kind,
+    /// Bytes before the payload (a multiple of 8).
+    pub header_len: u32,
+    /// Payload bytes: `2 × nodes × channels`.
+    pub payload_len: u32,
+    /// Axes in use, `1..=MAX_AXES`.
+    pub axis_count: u8,
+    /// Channels per node, `1..=MAX_CHANNELS`.
+    pub channel_count: u8,
+    /// FNV-1a 64 of the whole table with the checksum field read as zero.
+    pub checksum: u64,
+    /// Axes; slots `axis_count..` are unused (zero).
+    pub axes: [Axis; MAX_AXES],
+    /// Channels; slots `channel_count..` are unused (zero).
+    pub channels: [Channel; MAX_CHANNELS],
+    /// Bytes of provenance text after the fixed header.
+    pub provenance_len: u32,
+}
+
+const fn u16_at(b: &[u8], i: usize) -> u16 {
+    u16::from_le_bytes([b[i], b[i + 1]])
+}
+const fn u32_at(b: &[u8], i: usize) -> u32 {
+    u32::from_le_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]])
+}
+const fn f32_at(b: &[u8], i: usize) -> f32 {
+    f32::from_bits(u32_at(b, i))
+}
+const fn u64_at(b: &[u8], i: usize) -> u64 {
+    (u32_at(b, i) as u64) | ((u32_at(b, i + 4) as u64) << 32)
+}
+
+impl Header {
+    /// Header length for a provenance text of `provenance_len` bytes.
+    pub const fn len_for(provenance_len: usize) -> usize {
+        (FIXED_HEADER_LEN + provenance_len).div_ceil(8) * 8
+    }
+
+    /// Parses and validates a header: magic, version, kind, lengths, dimensions with checked
+    /// arithmetic, axes and channels, and that `bytes` holds exactly header plus payload.
+    /// Does not read the payload or the checksum (see [`Table::try_from_bytes`]). `const`, so an
+    /// embedded table's header is checked at compile time. Never panics.
+    pub const fn parse(b: &[u8]) -> Result<Self, TableError> {
+        if b.len() < FIXED_HEADER_LEN {
+            return Err(TableError::TooShort);
+        }
+        let mut i = 0;
+        while i < 8 {
+            if b[i] != MAGIC[i] {
+                return Err(TableError::BadMagic);
+            }
+            i += 1;
+        }
+        let version = u16_at(b, 8);
+        if version != VERSION {
+            return Err(TableError::UnsupportedVersion(version));
+        }
+        let kind = match Kind::from_u16(u16_at(b, 10)) {
+            Some(k) => k,
+            None => return Err(TableError::UnknownKind(u16_at(b, 10))),
+        };
+        let header_len = u32_at(b, 12);
+        let payload_len = u32_at(b, 16);
+        let axis_count = b[20];
+        let channel_count = b[21];
+        if u16_at(b, 22) != 0 {
+            return Err(TableError::BadDimensions);
+        }
+        let provenance_len = u32_at(b, PROVENANCE_LEN_AT);
+        if provenance_len as usize > MAX_PROVENANCE {
+            return Err(TableError::BadProvenance);
+        }
+        if header_len as usize != Self::len_for(provenance_len as usize)
+            || header_len as usize > b.len()
+        {
+            return Err(TableError::BadHeaderLength);
+        }
+        if axis_count == 0
+            || axis_count as usize > MAX_AXES
+            || channel_count == 0
+            || channel_count as usize > MAX_CHANNELS
+        {
+            return Err(TableError::BadDimensions);
+        }
+        let mut axes = [Axis::UNUSED; MAX_AXES];
+        let mut nodes: usize = 1;
+        let mut a = 0;
+        while a < MAX_AXES {
+            let at = AXES_AT + a * AXIS_LEN;
+            let count = u32_at(b, at);
+            let mapping = u32_at(b, at + 4);
+            let (lo, hi, param) = (f32_at(b, at + 8), f32_at(b, at + 12), f32_at(b, at + 16));
+            let reserved = u32_at(b, at + 20);
+            let bad = Err(TableError::BadAxis(a as u8));
+            if a >= axis_count as usize {
+                if count != 0
+                    || mapping != 0
+                    || u32_at(b, at + 8) != 0
+                    || u32_at(b, at + 12) != 0
+                    || u32_at(b, at + 16) != 0
+                    || reserved != 0
+                {
+                    return bad;
+                }
+                a += 1;
+                continue;
+            }
+            let Some(mapping) = Mapping::from_u32(mapping) else {
+                return bad;
+            };
+            if count == 0 || reserved != 0 || !lo.is_finite() || !hi.is_finite() {
+                return bad;
+            }
+            if (count == 1 && lo != hi) || (count > 1 && lo >= hi) {
+                return bad;
+            }
+            let param_ok = match mapping {
+                Mapping::Linear => param == 0.0,
+                Mapping::Sinh => param.is_finite() && param > 0.0,
+                Mapping::Tanh => param == 0.0 && lo > -1.0 && hi < 1.0,
+            };
+            if !param_ok {
+                return bad;
+            }
+            nodes = match nodes.checked_mul(count as usize) {
+                Some(n) if n <= MAX_NODES => n,
+                _ => return Err(TableError::SizeOverflow),
+            };
+            axes[a] = Axis {
+                count,
+                mapping,
+                lo,
+                hi,
+                param,
+            };
+            a += 1;
+        }
+        let mut channels = [Channel::UNUSED; MAX_CHANNELS];
+        let mut c = 0;
+        while c < MAX_CHANNELS {
+            let at = CHANNELS_AT + c * CHANNEL_LEN;
+            let (encoding, scale) = (u32_at(b, at), f32_at(b, at + 4));
+            if c >= channel_count as usize {
+                if encoding != 0 || u32_at(b, at + 4) != 0 {
+                    return Err(TableError::BadChannel(c as u8));
+                }
+                c += 1;
+                continue;
+            }
+            let Some(encoding) = Encoding::from_u32(encoding) else {
+                return Err(TableError::BadChannel(c as u8));
+            };
+            if !(scale.is_finite() && scale > 0.0) {
+                return Err(TableError::BadChannel(c as u8));
+            }
+            channels[c] = Channel { encoding, scale };
+            c += 1;
+        }
+        // nodes ≤ 2^24 and channels ≤ 8, so this fits in u32 without overflow.
+        let expected = nodes * channel_count as usize * 2;
+        if payload_len as usize != expected {
+            return Err(TableError::BadPayloadLength);
+        }
+        let total = header_len as usize + expected;
+        if b.len() < total {
+            return Err(TableError::Truncated);
+        }
+        if b.len() > total {
+            return Err(TableError::TrailingBytes);
+        }
+        Ok(Self {
+            kind,
+            header_len,
+            payload_len,
+            axis_count,
+            channel_count,
+            checksum: u64_at(b, CHECKSUM_AT),
+            axes,
+            channels,
+            provenance_len,
+        })
+    }
+
+    /// Nodes in the table (product of the used axes' counts).
+    pub fn nodes(&self) -> usize {
+        let mut n = 1usize;
+        for a in &self.axes[..self.axis_count as usize] {
+            n = n.saturating_mul(a.count as usize);
+        }
+        n
+    }
+
+    /// Writes this header (checksum field zero) and `provenance` into `out`, which must be exactly
+    /// [`Header::len_for`]`(provenance.len())` bytes. The baker appends the payload and then calls
+    /// [`seal`]. `header_len`, `payload_len` and `provenance_len` are computed here, not taken
+    /// from `self`. Errors if the result would not parse.
+    pub fn write(&self, provenance: &str, out: &mut [u8]) -> Result<(), TableError> {
+        let header_len = Self::len_for(provenance.len());
+        if provenance.len() > MAX_PROVENANCE {
+            return Err(TableError::BadProvenance);
+        }
+        if out.len() != header_len {
+            return Err(TableError::BadHeaderLength);
+        }
+        out.fill(0);
+        let payload_len = self
+            .nodes()
+            .checked_mul(self.channel_count as usize * 2)
+            .and_then(|n| u32::try_from(n).ok())
+            .ok_or(TableError::SizeOverflow)?;
+        out[..8].copy_from_slice(&MAGIC);
+        out[8..10].copy_from_slice(&VERSION.to_le_bytes());
+        out[10..12].copy_from_slice(&(self.kind as u16).to_le_bytes());
+        out[12..16].copy_from_slice(&(header_len as u32).to_le_bytes());
+        out[16..20].copy_from_slice(&payload_len.to_le_bytes());
+        out[20] = self.axis_count;
+        out[21] = self.channel_count;
+        for (i, a) in self.axes[..(self.axis_count as usize).min(MAX_AXES)]
+            .iter()
+            .enumerate()
+        {
+            let at = AXES_AT + i * AXIS_LEN;
+            out[at..at + 4].copy_from_slice(&a.count.to_le_bytes());
+            out[at + 4..at + 8].copy_from_slice(&(a.mapping as u32).to_le_bytes());
+            out[at + 8..at + 12].copy_from_slice(&a.lo.to_le_bytes());
+            out[at + 12..at + 16].copy_from_slice(&a.hi.to_le_bytes());
+            out[at + 16..at + 20].copy_from_slice(&a.param.to_le_bytes());
+        }
+        for (i, c) in self.channels[..(self.channel_count as usize).min(MAX_CHANNELS)]
+            .iter()
+            .enumerate()
+        {
+            let at = CHANNELS_AT + i * CHANNEL_LEN;
+            out[at..at + 4].copy_from_slice(&(c.encoding as u32).to_le_bytes());
+            out[at + 4..at + 8].copy_from_slice(&c.scale.to_le_bytes());
+        }
+        out[PROVENANCE_LEN_AT..PROVENANCE_LEN_AT + 4]
+            .copy_from_slice(&(provenance.len() as u32).to_le_bytes());
+        out[FIXED_HEADER_LEN..FIXED_HEADER_LEN + provenance.len()]
+            .copy_from_slice(provenance.as_bytes());
+        Ok(())
+    }
+}
+
+/// FNV-1a 64 of `bytes`, reading the eight checksum bytes (offset 24) as zero.
+pub fn checksum(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for (i, &b) in bytes.iter().enumerate() {
+        let b = if (CHECKSUM_AT..CHECKSUM_AT + 8).contains(&i) {
+            0
+        } else {
+            b
+        };
+        h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Writes the checksum of a complete table into its header. Does nothing to bytes shorter than
+/// the fixed header.
+pub fn seal(bytes: &mut [u8]) {
+    if bytes.len() >= FIXED_HEADER_LEN {
+        let h = checksum(bytes);
+        bytes[CHECKSUM_AT..CHECKSUM_AT + 8].copy_from_slice(&h.to_le_bytes());
+    }
+}
+
+/// The f16 bits that store `x` (round to nearest even; overflow gives ±inf, which the loader
+/// rejects). The one encoder the baker uses.
+pub fn encode_f16(x: f32) -> u16 {
+    half::f16::from_f32(x).to_bits()
+}
+
+/// The value of f16 bits.
+#[inline]
+pub fn decode_f16(bits: u16) -> f32 {
+    half::f16::from_bits(bits).to_f32()
+}
+
+/// A validated table: header plus the bytes it describes.
+#[derive(Clone, Copy, Debug)]
+pub struct Table<'a> {
+    header: Header,
+    bytes: &'a [u8],
+}
+
+impl<'a> Table<'a> {
+    /// Validates everything: the header (see [`Header::parse`]), the checksum, that every
+    /// payload value is finite, that the provenance is UTF-8, and for a [`Kind::Density`] table
+    /// that channel 0 (the density) is non-negative. `O(size)`; never panics.
+    pub fn try_from_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
+        let header = Header::parse(bytes)?;
+        let table = Self { header, bytes };
+        if core::str::from_utf8(table.provenance_bytes()).is_err() {
+            return Err(TableError::BadProvenance);
+        }
+        if checksum(bytes) != header.checksum {
+            return Err(TableError::ChecksumMismatch);
+        }
+        let channels = header.channel_count as usize;
+        for (i, pair) in table.payload().chunks_exact(2).enumerate() {
+            let bits = u16::from_le_bytes([pair[0], pair[1]]);
+            if bits & 0x7c00 == 0x7c00 {
+                return Err(TableError::NonFinite(i as u32));
+            }
+            let nonnegative = header.kind == Kind::Density && i % channels == 0;
+            if nonnegative && bits & 0x8000 != 0 && bits != 0x8000 {
+                return Err(TableError::Negative(i as u32));
+            }
+        }
+        Ok(table)
+    }
+
+    /// Validates the header only (see [`Header::parse`]); `const`, for tables embedded with
+    /// `include_bytes!` whose payload and checksum the test suite verifies with
+    /// [`Table::try_from_bytes`]. Never panics.
+    pub const fn try_from_trusted_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
+        match Header::parse(bytes) {
+            Ok(header) => Ok(Self { header, bytes }),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The header.
+    pub const fn header(&self) -> &Header {
+        &self.header
+    }
+
+    /// The whole table's bytes.
+    pub fn bytes(&self) -> &'a [u8] {
+        self.bytes
+    }
+
+    fn provenance_bytes(&self) -> &'a [u8] {
+        let end = FIXED_HEADER_LEN + self.header.provenance_len as usize;
+        self.bytes.get(FIXED_HEADER_LEN..end).unwrap_or(&[])
+    }
+
+    /// The command and parameters that made the table (empty if not UTF-8, which
+    /// [`Table::try_from_bytes`] rejects).
+    pub fn provenance(&self) -> &'a str {
+        core::str::from_utf8(self.provenance_bytes()).unwrap_or("")
+    }
+
+    fn payload(&self) -> &'a [u8] {
+        self.bytes
+            .get(self.header.header_len as usize..)
+            .unwrap_or(&[])
+    }
+
+    /// Stored f16 value at a flat index `node × channels + channel`, before scale and
+    /// encoding; `0.0` beyond the payload.
+    #[inline]
+    pub fn stored(&self, flat: usize) -> f32 {
+        let at = self.header.header_len as usize + 2 * flat;
+        match self.bytes.get(at..at + 2) {
+            Some(p) => decode_f16(u16::from_le_bytes([p[0], p[1]])),
+            None => 0.0,
+        }
+    }
+
+    /// Flat node index of `idx` (row-major, last axis fastest), or `None` if out of range.
+    pub fn node_index(&self, idx: &[u32]) -> Option<usize> {
+        let n = self.header.axis_count as usize;
+        if idx.len() != n {
+            return None;
+        }
+        let mut flat = 0usize;
+        for (a, &i) in self.header.axes[..n].iter().zip(idx) {
+            if i >= a.count {
+                return None;
+            }
+            flat = flat * a.count as usize + i as usize;
+        }
+        Some(flat)
+    }
+
+    /// Decoded value of `channel` at node `idx` (scale and encoding applied), or `0.0` when out
+    /// of range.
+    pub fn value(&self, idx: &[u32], channel: usize) -> f32 {
+        let (Some(node), Some(c)) = (
+            self.node_index(idx),
+            self.header.channels[..self.header.channel_count as usize].get(channel),
+        ) else {
+            return 0.0;
+        };
+        let s = self.stored(node * self.header.channel_count as usize + channel) * c.scale;
+        match c.encoding {
+            Encoding::Linear => s,
+            Encoding::ExpRadial => {
+                let n = idx.len();
+                if n < 2 {
+                    return s;
+                }
+                let x = self.header.axes[n - 2].node(idx[n - 2]);
+                let y = self.header.axes[n - 1].node(idx[n - 1]);
+                s * math::exp(-math::sqrt(x * x + y * y))
+            }
+        }
+    }
+}
