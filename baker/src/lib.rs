@@ -4,8 +4,12 @@
 
 pub mod accuracy;
 pub mod bake;
+pub mod coefficients;
+pub mod correlation;
 pub mod density;
 pub mod density_report;
 pub mod optics64;
+pub mod plot;
 pub mod quadrature;
 pub mod sim;
+pub mod study;

@@ -33,6 +33,72 @@ enum Command {
     /// Measure the density tables: size against interpolation error for several grids, error
     /// between g slices, quadrature convergence, and agreement with a Monte Carlo histogram.
     DensityReport(DensityReportArgs),
+    /// The correlation study between double and multiple scattering: the paper's Figures 2 and
+    /// 3 (PNG and CSV) and a summary of its claims beside our measurements (~35 min).
+    Study(StudyArgs),
+    /// Fit the extrapolation coefficients (a, b, p) over a (g, α, η) grid, each node on its own
+    /// simulation, and bake tables/coefficients.tbl; then measure the interpolation error at
+    /// held-out cell midpoints (~40 min with the defaults).
+    BakeCoefficients(BakeCoefficientsArgs),
+    /// Validate baked tables with the kernel's own loader (header, sizes, checksum, payload,
+    /// shape of their kind); exit 2 if any is invalid.
+    Check(CheckArgs),
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    /// Table files or folders (every *.tbl inside); default: tables/.
+    paths: Vec<PathBuf>,
+}
+
+#[derive(Args)]
+struct BakeCoefficientsArgs {
+    /// g axis as count:mapping:lo:hi[:param].
+    #[arg(long, allow_negative_numbers = true)]
+    g: Option<String>,
+    /// s = sqrt(1 - albedo) axis, same syntax (within [0, 1]).
+    #[arg(long)]
+    s: Option<String>,
+    /// η axis, same syntax.
+    #[arg(long)]
+    eta: Option<String>,
+    /// Photons per incidence angle per node.
+    #[arg(long)]
+    photons: Option<u64>,
+    /// Incidence angles pooled per node, degrees.
+    #[arg(long, value_delimiter = ',')]
+    theta_i: Option<Vec<f64>>,
+    /// Base seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output table.
+    #[arg(long, default_value = "tables/coefficients.tbl")]
+    out: PathBuf,
+    /// Held-out cell midpoints to measure (0: none).
+    #[arg(long, default_value_t = 12)]
+    held_out: usize,
+    /// Also write the report (markdown) here.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Worker threads (the bytes are the same for any count).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
+struct StudyArgs {
+    /// A small study (fewer g, 10× fewer photons; about 2 minutes).
+    #[arg(long)]
+    quick: bool,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Do not simulate: print the Figure 3 claim table from the fig3.csv already in --out.
+    #[arg(long)]
+    summarize: bool,
+    /// Worker threads (results do not depend on it).
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(Args)]
@@ -166,6 +232,9 @@ fn main() {
         Command::BenchSim(a) => bench_sim(a),
         Command::BakeDensity(a) => bake_density(a),
         Command::DensityReport(a) => density_report(a),
+        Command::Study(a) => study(a),
+        Command::BakeCoefficients(a) => bake_coefficients(a),
+        Command::Check(a) => check(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");
@@ -411,18 +480,20 @@ fn primitives() -> Result<(), String> {
     }
 }
 
+/// Replaces `axis` by the parsed `count:mapping:lo:hi[:param]` argument, if one was given.
+fn set_axis(axis: &mut translucent::table::Axis, arg: &Option<String>) -> Result<(), String> {
+    if let Some(s) = arg {
+        *axis = baker::bake::parse_axis(s)?;
+    }
+    Ok(())
+}
+
 fn bake_density(a: BakeDensityArgs) -> Result<(), String> {
     use baker::bake;
     let mut grid = bake::DensityGrid::default_set();
-    if let Some(g) = &a.g {
-        grid.g = bake::parse_axis(g)?;
-    }
-    if let Some(r) = &a.rho {
-        grid.rho = bake::parse_axis(r)?;
-    }
-    if let Some(z) = &a.z {
-        grid.z = bake::parse_axis(z)?;
-    }
+    set_axis(&mut grid.g, &a.g)?;
+    set_axis(&mut grid.rho, &a.rho)?;
+    set_axis(&mut grid.z, &a.z)?;
     if let Some(n) = a.intervals {
         if n < 2 {
             return Err("--intervals must be at least 2".into());
@@ -461,6 +532,176 @@ fn density_report(a: DensityReportArgs) -> Result<(), String> {
     if let Some(out) = &a.out {
         sim::file::write_atomic(out, md.as_bytes())
             .map_err(|e| format!("{}: {e}", out.display()))?;
+    }
+    Ok(())
+}
+
+fn study(a: StudyArgs) -> Result<(), String> {
+    use baker::study;
+    if a.summarize {
+        let path = a.out.join("fig3.csv");
+        let csv = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        println!("{}", study::r_by_g_range_from_csv(&csv)?);
+        return Ok(());
+    }
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let opts = if a.quick {
+        study::Options::quick(threads)
+    } else {
+        study::Options::full(threads)
+    };
+    study::run(&opts, &a.out, &mut |line| eprintln!("{line}"))?;
+    let md = std::fs::read_to_string(a.out.join("summary.md")).map_err(|e| e.to_string())?;
+    println!("{md}");
+    println!("wrote {}", a.out.display());
+    Ok(())
+}
+
+fn bake_coefficients(a: BakeCoefficientsArgs) -> Result<(), String> {
+    use baker::coefficients as co;
+    use std::fmt::Write as _;
+    let mut grid = co::CoefficientGrid::default_set();
+    set_axis(&mut grid.g, &a.g)?;
+    set_axis(&mut grid.s, &a.s)?;
+    set_axis(&mut grid.eta, &a.eta)?;
+    if let Some(p) = a.photons {
+        grid.photons = p;
+    }
+    if let Some(t) = &a.theta_i {
+        grid.theta_i = t.clone();
+    }
+    if let Some(s) = a.seed {
+        grid.seed = s;
+    }
+    let provenance = format!(
+        "cargo run --release -p baker -- bake-coefficients {} (baker {}); y = orders >= 3",
+        grid.args(),
+        env!("CARGO_PKG_VERSION")
+    );
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let (bytes, fits) = co::bake(
+        &grid,
+        threads,
+        &provenance,
+        progress_printer("bake-coefficients".into(), "nodes", false),
+    )?;
+    sim::file::write_atomic(&a.out, &bytes).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# Extrapolation coefficients\n\nTable `{}` ({} bytes), made by `{provenance}`.\n\n\
+         Per node: f(L2; a, b, p) fitted to L>=3 over the bins above 3 standard errors of three \
+         pooled incidence angles; error = energy-weighted mean relative error of f on those \
+         bins; noise floor = what pure Monte Carlo noise would give; share = part of the L>=3 \
+         energy in the counted bins (the rest lies where L2 is not measurable).\n\n\
+         | g | α | η | a | b | p | bins | share | error | noise floor |\n|---|---|---|---|---|---|---|---|---|---|",
+        a.out.display(),
+        bytes.len()
+    );
+    for f in &fits {
+        let m = f.material;
+        let (ca, cb, cp) = f.coefficients;
+        let _ = writeln!(
+            md,
+            "| {:.4} | {:.4} | {} | {ca:.4} | {cb:.5} | {cp:.3} | {} | {:.3} | {:.3} | {:.3} |",
+            m.g, m.albedo, m.eta, f.used, f.energy_share, f.error, f.noise_floor
+        );
+    }
+    if a.held_out > 0 {
+        let t = translucent::CoefficientTable::try_from_bytes(&bytes).map_err(|e| e.to_string())?;
+        let held = co::held_out(
+            &grid,
+            &t,
+            a.held_out,
+            threads,
+            progress_printer("held-out".into(), "materials", false),
+        )?;
+        let _ = writeln!(
+            md,
+            "\n## Held-out cell midpoints\n\nEach material simulated afresh (its own seed), \
+             fitted on its own, and predicted with the table's trilinear coefficients, on the \
+             same bins.\n\n\
+             | g | α | η | own a, b, p | table a, b, p | own-fit error | table error | noise floor |\n|---|---|---|---|---|---|---|---|"
+        );
+        for h in &held {
+            let m = h.own.material;
+            let (oa, ob, op) = h.own.coefficients;
+            let (ta, tb, tp) = h.interpolated;
+            let _ = writeln!(
+                md,
+                "| {:.4} | {:.4} | {:.3} | {oa:.4}, {ob:.5}, {op:.3} | {ta:.4}, {tb:.5}, {tp:.3} | {:.3} | {:.3} | {:.3} |",
+                m.g, m.albedo, m.eta, h.own.error, h.interpolated_error, h.own.noise_floor
+            );
+        }
+    }
+    println!("{md}");
+    if let Some(r) = &a.report {
+        sim::file::write_atomic(r, md.as_bytes()).map_err(|e| format!("{}: {e}", r.display()))?;
+    }
+    Ok(())
+}
+
+fn check(a: CheckArgs) -> Result<(), String> {
+    use translucent::table::{Kind, Table};
+    let roots = if a.paths.is_empty() {
+        vec![PathBuf::from("tables")]
+    } else {
+        a.paths
+    };
+    let mut files = Vec::new();
+    for p in roots {
+        if p.is_dir() {
+            let mut found: Vec<PathBuf> = std::fs::read_dir(&p)
+                .map_err(|e| format!("{}: {e}", p.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.extension().is_some_and(|x| x == "tbl"))
+                .collect();
+            found.sort();
+            files.extend(found);
+        } else {
+            files.push(p);
+        }
+    }
+    if files.is_empty() {
+        return Err("no .tbl files to check".into());
+    }
+    let mut bad = 0;
+    for f in &files {
+        let bytes = std::fs::read(f).map_err(|e| format!("{}: {e}", f.display()))?;
+        let result = Table::try_from_bytes(&bytes).and_then(|t| {
+            match t.header().kind {
+                Kind::Density => translucent::DensityTable::try_from_bytes(&bytes).map(|_| ()),
+                Kind::Coefficients => {
+                    translucent::CoefficientTable::try_from_bytes(&bytes).map(|_| ())
+                }
+            }?;
+            Ok(t)
+        });
+        match result {
+            Ok(t) => {
+                let h = t.header();
+                let dims: Vec<String> = h.axes[..h.axis_count as usize]
+                    .iter()
+                    .map(|x| x.count.to_string())
+                    .collect();
+                println!(
+                    "ok   {} ({} bytes): {:?}, {} nodes x {} channels; made by: {}",
+                    f.display(),
+                    bytes.len(),
+                    h.kind,
+                    dims.join(" x "),
+                    h.channel_count,
+                    t.provenance()
+                );
+            }
+            Err(e) => {
+                bad += 1;
+                println!("BAD  {}: {e}", f.display());
+            }
+        }
+    }
+    if bad > 0 {
+        return Err(format!("{bad} of {} tables invalid", files.len()));
     }
     Ok(())
 }

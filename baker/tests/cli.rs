@@ -136,3 +136,38 @@ fn atomic_write_replaces_whole_files_and_cleans_up_on_failure() {
     assert_eq!(names, ["blocked", "summary.csv"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn check_accepts_the_committed_tables_and_names_a_corrupted_one() {
+    let tables = concat!(env!("CARGO_MANIFEST_DIR"), "/../tables");
+    let ok = baker(&["check", tables]);
+    let stdout = String::from_utf8_lossy(&ok.stdout);
+    assert!(
+        ok.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert!(stdout.contains("density.tbl") && stdout.contains("bake-density"));
+
+    let dir = std::env::temp_dir().join(format!("baker-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut bytes = std::fs::read(format!("{tables}/density.tbl")).unwrap();
+    let n = bytes.len();
+    bytes[n / 2] ^= 0x10;
+    let bad = dir.join("flipped.tbl");
+    std::fs::write(&bad, &bytes).unwrap();
+    let short = dir.join("short.tbl");
+    std::fs::write(&short, &bytes[..100]).unwrap();
+    for (path, message) in [(&bad, "checksum mismatch"), (&short, "shorter than")] {
+        let out = baker(&["check", path.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2));
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            stdout.contains("BAD") && stdout.contains(message),
+            "{stdout}"
+        );
+    }
+    let none = baker(&["check", dir.join("missing.tbl").to_str().unwrap()]);
+    assert_eq!(none.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

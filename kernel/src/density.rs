@@ -24,7 +24,7 @@
 
 use crate::math;
 use crate::phase::G_MAX;
-use crate::table::{Encoding, Kind, Table, TableError};
+use crate::table::{Encoding, Kind, Locator, Table, TableError};
 
 /// The density and lobe at one point (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -128,13 +128,15 @@ impl<'a> DensityTable<'a> {
     /// Prepares the lookup for one `g`: the two slices and their weight. `g` outside the table's
     /// range uses the nearest slice (the caller can compare with [`DensityTable::g_range`]);
     /// NaN uses the first slice. Never panics.
-    pub fn slice(&self, g: f32) -> DensitySlice<'_, 'a> {
+    pub fn slice(&self, g: f32) -> DensitySlice<'a> {
         let h = self.table.header();
         let (i, w) = h.axes[0].locate(g);
         let per_slice = (h.axes[1].count * h.axes[2].count) as usize;
         let hi = if h.axes[0].count > 1 { i + 1 } else { i };
         DensitySlice {
-            table: self,
+            table: *self,
+            rho: h.axes[1].locator(),
+            z: h.axes[2].locator(),
             base: [i * per_slice, hi * per_slice],
             weight: w,
         }
@@ -146,29 +148,39 @@ impl<'a> DensityTable<'a> {
     }
 }
 
-/// A density table prepared for one `g` (see [`DensityTable::slice`]).
+/// A density table prepared for one `g` (see [`DensityTable::slice`]); holds its own copy of
+/// the table view, so it borrows only the bytes.
 #[derive(Clone, Copy, Debug)]
-pub struct DensitySlice<'t, 'a> {
-    table: &'t DensityTable<'a>,
+pub struct DensitySlice<'a> {
+    table: DensityTable<'a>,
+    rho: Locator,
+    z: Locator,
     base: [usize; 2],
     weight: f32,
 }
 
-impl DensitySlice<'_, '_> {
+impl DensitySlice<'_> {
     /// The density and lobe at `(ρ, z)` (module docs for the frame and the interpolation).
     /// Domain: all `f32`. `ρ` is a distance, so `−ρ` reads as `ρ`; outside the table the decay
     /// described in the module docs applies; `±inf` gives [`SecondScatter::ZERO`] density with
     /// the edge lobe; NaN in either coordinate gives [`SecondScatter::ZERO`]. The result is
     /// always finite with `d₂ ≥ 0` and `|m| < 1`. Never panics.
     pub fn at(&self, rho: f32, z: f32) -> SecondScatter {
+        self.at_attenuated(rho, z, 0.0)
+    }
+
+    /// [`DensitySlice::at`] with `d₂` multiplied by `e^{−s}` inside the same exponential
+    /// (`s ≥ 0` finite; the line integral of the BSSRDF needs exactly this product).
+    #[inline]
+    pub(crate) fn at_attenuated(&self, rho: f32, z: f32, s: f32) -> SecondScatter {
         if rho.is_nan() || z.is_nan() {
             return SecondScatter::ZERO;
         }
         let rho = rho.abs();
         let t = &self.table.table;
         let h = t.header();
-        let (i, wr) = h.axes[1].locate(rho);
-        let (j, wz) = h.axes[2].locate(z);
+        let (i, wr) = self.rho.locate(rho);
+        let (j, wz) = self.z.locate(z);
         let nz = h.axes[2].count as usize;
         let corners = [
             (i * nz + j, (1.0 - wr) * (1.0 - wz)),
@@ -194,10 +206,14 @@ impl DensitySlice<'_, '_> {
         }
         let ch = &h.channels;
         let mut d2 = (acc[0] * ch[0].scale).max(0.0);
-        if ch[0].encoding == Encoding::ExpRadial {
-            let r = math::sqrt(rho * rho + z * z);
+        let r = if ch[0].encoding == Encoding::ExpRadial {
             // Overflowing ρ² + z² gives inf and e^{−inf} = 0, as it should.
-            d2 *= math::exp(-r);
+            math::sqrt(rho * rho + z * z)
+        } else {
+            0.0
+        };
+        if r + s != 0.0 {
+            d2 *= math::exp(-(r + s));
         }
         // m = (acc₁ s₁, acc₂ s₂), formed through the larger scale so that a table with huge
         // scales cannot overflow into inf·0 = NaN (found by fuzzing): |u| is finite because

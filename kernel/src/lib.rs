@@ -26,6 +26,7 @@
 #![forbid(unsafe_code)]
 
 pub mod density;
+pub mod extrapolate;
 pub mod frame;
 pub mod fresnel;
 pub mod math;
@@ -34,6 +35,7 @@ pub mod refract;
 pub mod table;
 
 pub use density::{DensitySlice, DensityTable, SecondScatter, default_density};
+pub use extrapolate::{CoefficientTable, Coefficients, Extrapolation, extrapolate};
 pub use frame::Frame;
 pub use fresnel::fresnel_dielectric;
 pub use glam::Vec3;

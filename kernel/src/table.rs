@@ -188,14 +188,6 @@ impl Axis {
         }
     }
 
-    fn forward(&self, x: f32) -> f32 {
-        match self.mapping {
-            Mapping::Linear => x,
-            Mapping::Sinh => math::asinh(x / self.param),
-            Mapping::Tanh => math::atanh(x),
-        }
-    }
-
     /// Coordinate of node `i` (clamped to the last node). The first and last nodes are exactly
     /// `lo` and `hi`.
     pub fn node(&self, i: u32) -> f32 {
@@ -217,20 +209,66 @@ impl Axis {
     /// The cell holding `x` and the weight of its upper node: `(i, w)` with
     /// `0 ≤ i ≤ count − 2` and `w ∈ [0, 1]`, so the value is `(1 − w)·v[i] + w·v[i + 1]`.
     /// `x` outside `[lo, hi]` is clamped to the nearest end (`w` = 0 or 1); NaN gives `(0, 0)`;
-    /// a one-node axis gives `(0, 0)` for every `x`. Never panics.
+    /// a one-node axis gives `(0, 0)` for every `x`. Never panics. For repeated lookups prepare
+    /// a [`Locator`] once.
     pub fn locate(&self, x: f32) -> (usize, f32) {
-        if self.count <= 1 || x.is_nan() || x <= self.lo {
+        self.locator().locate(x)
+    }
+
+    /// The axis prepared for repeated [`Locator::locate`] calls (the mapped bounds computed once).
+    pub fn locator(&self) -> Locator {
+        let (a, b) = self.mapped_bounds();
+        let cells = self.count.saturating_sub(1) as usize;
+        Locator {
+            mapping: self.mapping,
+            lo: self.lo,
+            hi: self.hi,
+            inv_param: if self.mapping == Mapping::Sinh {
+                1.0 / self.param
+            } else {
+                0.0
+            },
+            a,
+            scale: if cells > 0 {
+                cells as f32 / (b - a)
+            } else {
+                0.0
+            },
+            cells,
+        }
+    }
+}
+
+/// An [`Axis`] prepared for lookups: what [`Axis::locate`] computes per call, computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Locator {
+    mapping: Mapping,
+    lo: f32,
+    hi: f32,
+    inv_param: f32,
+    a: f32,
+    scale: f32,
+    cells: usize,
+}
+
+impl Locator {
+    /// As [`Axis::locate`].
+    #[inline]
+    pub fn locate(&self, x: f32) -> (usize, f32) {
+        if self.cells == 0 || x.is_nan() || x <= self.lo {
             return (0, 0.0);
         }
-        let cells = (self.count - 1) as usize;
         if x >= self.hi {
-            return (cells - 1, 1.0);
+            return (self.cells - 1, 1.0);
         }
-        let (a, b) = self.mapped_bounds();
-        let u = (self.forward(x) - a) / (b - a) * cells as f32;
+        let mapped = match self.mapping {
+            Mapping::Linear => x,
+            Mapping::Sinh => math::asinh(x * self.inv_param),
+            Mapping::Tanh => math::atanh(x),
+        };
         // `u` is finite and within [0, cells] up to rounding; the clamps absorb that rounding.
-        let u = math::clamp(u, 0.0, cells as f32);
-        let i = (u as usize).min(cells - 1);
+        let u = math::clamp((mapped - self.a) * self.scale, 0.0, self.cells as f32);
+        let i = (u as usize).min(self.cells - 1);
         (i, math::clamp(u - i as f32, 0.0, 1.0))
     }
 }
@@ -550,10 +588,21 @@ pub fn encode_f16(x: f32) -> u16 {
     half::f16::from_f32(x).to_bits()
 }
 
-/// The value of f16 bits.
+/// The value of f16 bits. Finite values (all a validated table holds) are decoded by moving
+/// the exponent and mantissa into f32 position and rescaling by 2¹¹², which is exact for normal
+/// and subnormal f16 alike and a handful of integer operations on any target; infinities and
+/// NaN go through `half`. Equal to `half::f16::to_f32` for every finite pattern (tested).
 #[inline]
 pub fn decode_f16(bits: u16) -> f32 {
-    half::f16::from_bits(bits).to_f32()
+    if bits & 0x7c00 == 0x7c00 {
+        return half::f16::from_bits(bits).to_f32();
+    }
+    let magnitude = f32::from_bits(u32::from(bits & 0x7fff) << 13) * 5.192_297e33;
+    if bits & 0x8000 != 0 {
+        -magnitude
+    } else {
+        magnitude
+    }
 }
 
 /// A validated table: header plus the bytes it describes.

@@ -438,3 +438,15 @@ fn axis_mappings_round_trip() {
     assert_eq!(one.locate(0.9), (0, 0.0));
     assert_eq!(one.node(5), 0.3);
 }
+
+#[test]
+fn f16_decode_matches_half_for_every_bit_pattern() {
+    for bits in 0..=u16::MAX {
+        let ours = table::decode_f16(bits);
+        let reference = half::f16::from_bits(bits).to_f32();
+        assert!(
+            ours.to_bits() == reference.to_bits() || (ours.is_nan() && reference.is_nan()),
+            "{bits:#06x}: {ours} vs {reference}"
+        );
+    }
+}

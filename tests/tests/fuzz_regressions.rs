@@ -3,28 +3,35 @@
 
 use std::path::Path;
 
-fn inputs(dir: &str) -> Vec<(String, Vec<u8>)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(dir);
-    let mut out: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| {
-            let p = e.unwrap().path();
-            (p.display().to_string(), std::fs::read(&p).unwrap())
-        })
-        .collect();
-    out.sort();
-    out
+/// Runs `body` on every file of `fuzz/regressions/<target>` and `fuzz/corpus/<target>`;
+/// returns how many.
+fn replay(target: &str, body: fn(&[u8])) -> usize {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut n = 0;
+    for dir in [
+        format!("fuzz/regressions/{target}"),
+        format!("fuzz/corpus/{target}"),
+    ] {
+        let Ok(entries) = std::fs::read_dir(root.join(&dir)) else {
+            continue;
+        };
+        let mut files: Vec<_> = entries.map(|e| e.unwrap().path()).collect();
+        files.sort();
+        for f in files {
+            println!("{}", f.display());
+            body(&std::fs::read(&f).unwrap());
+            n += 1;
+        }
+    }
+    n
 }
 
 #[test]
 fn table_target_regressions_and_corpus() {
-    let mut n = 0;
-    for dir in ["fuzz/regressions/table", "fuzz/corpus/table"] {
-        for (name, data) in inputs(dir) {
-            println!("{name}");
-            translucent_fuzz_harness::table(&data);
-            n += 1;
-        }
-    }
-    assert!(n >= 2);
+    assert!(replay("table", translucent_fuzz_harness::table) >= 2);
+}
+
+#[test]
+fn extrapolate_target_regressions_and_corpus() {
+    assert!(replay("extrapolate", translucent_fuzz_harness::extrapolation) >= 2);
 }

@@ -48,6 +48,29 @@ pub struct Config {
 }
 
 impl Config {
+    /// The run the study, the coefficient bake and the report share: order classes `1, 2, 3+`,
+    /// at most 10 000 collisions, connections with `e^{−|d|} < 1e−6` skipped.
+    pub fn three_classes(
+        material: Material,
+        theta_i_deg: &[f64],
+        grid: Grid,
+        photons: u64,
+        seed: u64,
+        threads: usize,
+    ) -> Self {
+        Self {
+            material,
+            theta_i_deg: theta_i_deg.to_vec(),
+            grid: Some(grid),
+            photons,
+            seed,
+            orders: 3,
+            max_order: 10_000,
+            skip_attenuation: 1e-6,
+            threads,
+        }
+    }
+
     /// Check every field; the message names the bad one.
     pub fn validate(&self) -> Result<(), String> {
         let m = &self.material;

@@ -11,6 +11,41 @@
 use translucent::table;
 use translucent::{DensityTable, default_density};
 
+/// A sealed three-axis, three-channel table of `kind` with a payload of input bytes from
+/// `payload_at` on; `None` if the header would not write.
+fn sealed_table(
+    kind: table::Kind,
+    axes: [table::Axis; 3],
+    channels: [table::Channel; table::MAX_CHANNELS],
+    input: &[u8],
+    payload_at: usize,
+) -> Option<Vec<u8>> {
+    let unused = table::Axis {
+        count: 0,
+        mapping: table::Mapping::Linear,
+        lo: 0.0,
+        hi: 0.0,
+        param: 0.0,
+    };
+    let header = table::Header {
+        kind,
+        header_len: 0,
+        payload_len: 0,
+        axis_count: 3,
+        channel_count: 3,
+        checksum: 0,
+        axes: [axes[0], axes[1], axes[2], unused],
+        channels,
+        provenance_len: 0,
+    };
+    let mut bytes = vec![0u8; table::Header::len_for(0)];
+    header.write("", &mut bytes).ok()?;
+    let values = (axes[0].count * axes[1].count * axes[2].count * 3) as usize;
+    bytes.extend((0..2 * values).map(|i| input.get(payload_at + i).copied().unwrap_or(0)));
+    table::seal(&mut bytes);
+    Some(bytes)
+}
+
 /// Looks `t` up at every 12-byte `(g, ρ, z)` triple of `coords` and checks the result.
 fn check(t: &DensityTable<'_>, coords: &[u8]) {
     for c in coords.chunks_exact(12) {
@@ -68,18 +103,83 @@ pub fn table(data: &[u8]) {
         2 + b(15) as u32 % 4,
         2 + b(16) as u32 % 4,
     );
+    let axes = [
+        ax(ng, b(17), f(18), f(22), 0.0),
+        ax(nr, b(26), f(27), f(31), f(35)),
+        ax(nz, b(39), f(40), f(44), f(48)),
+    ];
+    let Some(bytes) = sealed_table(table::Kind::Density, axes, channels, rest, 52) else {
+        return;
+    };
+    if let Ok(t) = DensityTable::try_from_bytes(&bytes) {
+        check(&t, rest);
+    }
+    check(&default_density(), rest);
+}
+
+/// The extrapolation target: arbitrary `(a, b, p)` and two `x`, then a coefficient table built
+/// from the input like the density one of [`table`], looked up at input coordinates. `f` must
+/// be finite and non-negative for finite `x`, zero for `x ≤ 0` and NaN, and increasing.
+pub fn extrapolation(data: &[u8]) {
+    use translucent::{CoefficientTable, Extrapolation};
+    let b = |i: usize| data.get(i).copied().unwrap_or(0);
+    let f = |i: usize| f32::from_le_bytes([b(i), b(i + 1), b(i + 2), b(i + 3)]);
+    let check = |e: &Extrapolation, x1: f32, x2: f32| {
+        for x in [x1, x2] {
+            let y = e.eval(x);
+            if x.is_finite() || x.is_nan() {
+                assert!(y.is_finite() && y >= 0.0, "{e:?} f({x}) = {y}");
+            }
+            if x.is_nan() || x <= 0.0 {
+                assert_eq!(y, 0.0);
+            }
+        }
+        if x1 <= x2 {
+            assert!(e.eval(x1) <= e.eval(x2), "{e:?} not increasing: {x1} {x2}");
+        }
+    };
+    let e = Extrapolation::new(f(0), f(4), f(8));
+    check(&e, f(12), f(16));
+    // A small coefficient table from the input.
+    let ax = |count: u32, lo: f32, hi: f32| table::Axis {
+        count,
+        mapping: table::Mapping::Linear,
+        lo,
+        hi,
+        param: 0.0,
+    };
+    let unused_ch = table::Channel {
+        encoding: table::Encoding::Linear,
+        scale: 0.0,
+    };
+    let mut channels = [unused_ch; table::MAX_CHANNELS];
+    for (c, ch) in channels.iter_mut().take(3).enumerate() {
+        *ch = table::Channel {
+            encoding: table::Encoding::Linear,
+            scale: f(20 + 4 * c),
+        };
+    }
+    let (ng, ns, ne) = (
+        1 + b(32) as u32 % 3,
+        1 + b(33) as u32 % 3,
+        1 + b(34) as u32 % 3,
+    );
+    let span = |lo: f32, hi: f32, n: u32| if n == 1 { (lo, lo) } else { (lo, hi) };
+    let (g0, g1) = span(f(36), f(40), ng);
+    let (s0, s1) = span(f(44), f(48), ns);
+    let (e0, e1) = span(f(52), f(56), ne);
     let header = table::Header {
-        kind: table::Kind::Density,
+        kind: table::Kind::Coefficients,
         header_len: 0,
         payload_len: 0,
         axis_count: 3,
         channel_count: 3,
         checksum: 0,
         axes: [
-            ax(ng, b(17), f(18), f(22), 0.0),
-            ax(nr, b(26), f(27), f(31), f(35)),
-            ax(nz, b(39), f(40), f(44), f(48)),
-            ax(0, 0, 0.0, 0.0, 0.0),
+            ax(ng, g0, g1),
+            ax(ns, s0, s1),
+            ax(ne, e0, e1),
+            ax(0, 0.0, 0.0),
         ],
         channels,
         provenance_len: 0,
@@ -88,11 +188,11 @@ pub fn table(data: &[u8]) {
     if header.write("", &mut bytes).is_err() {
         return;
     }
-    let values = (ng * nr * nz * 3) as usize;
-    bytes.extend((0..2 * values).map(|i| b(52 + i)));
+    let values = (ng * ns * ne * 3) as usize;
+    bytes.extend((0..2 * values).map(|i| b(60 + i)));
     table::seal(&mut bytes);
-    if let Ok(t) = DensityTable::try_from_bytes(&bytes) {
-        check(&t, rest);
+    if let Ok(t) = CoefficientTable::try_from_bytes(&bytes) {
+        let c = t.lookup(f(0), f(4), f(8));
+        check(&c.extrapolation, f(12), f(16));
     }
-    check(&default_density(), rest);
 }
