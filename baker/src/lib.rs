@@ -5,11 +5,14 @@
 pub mod accuracy;
 pub mod bake;
 pub mod coefficients;
+pub mod compare;
 pub mod correlation;
 pub mod density;
 pub mod density_report;
+pub mod dipole;
 pub mod optics64;
 pub mod plot;
 pub mod quadrature;
+pub mod report;
 pub mod sim;
 pub mod study;

@@ -43,6 +43,25 @@ enum Command {
     /// Validate baked tables with the kernel's own loader (header, sizes, checksum, payload,
     /// shape of their kind); exit 2 if any is invalid.
     Check(CheckArgs),
+    /// The BSSRDF models against the simulator, per component, with their evaluation time; the
+    /// README's main job (`--quick`: a few minutes).
+    Report(ReportArgs),
+    /// Evaluation time of the kernel's BSSRDF (several sample counts) beside the two dipoles,
+    /// single and batched, measured in one run (part of `report`).
+    BenchBssrdf,
+}
+
+#[derive(Args)]
+struct ReportArgs {
+    /// Fewer cases, angles and photons.
+    #[arg(long)]
+    quick: bool,
+    /// Output folder: report.md, errors.csv, error-vs-time-*.png.
+    #[arg(long)]
+    out: PathBuf,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(Args)]
@@ -235,6 +254,12 @@ fn main() {
         Command::Study(a) => study(a),
         Command::BakeCoefficients(a) => bake_coefficients(a),
         Command::Check(a) => check(a),
+        Command::Report(a) => report(a),
+        Command::BenchBssrdf => {
+            let t = baker::report::timing(&[2, 4, 8, 16]);
+            println!("{}", baker::report::timing_table(&t));
+            Ok(())
+        }
     };
     if let Err(e) = result {
         eprintln!("error: {e}");
@@ -703,5 +728,14 @@ fn check(a: CheckArgs) -> Result<(), String> {
     if bad > 0 {
         return Err(format!("{bad} of {} tables invalid", files.len()));
     }
+    Ok(())
+}
+
+fn report(a: ReportArgs) -> Result<(), String> {
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let opts = baker::report::Options::new(a.quick, threads);
+    let md = baker::report::run(&opts, &a.out, &mut |line| eprintln!("{line}"))?;
+    println!("{md}");
+    println!("wrote {}", a.out.display());
     Ok(())
 }

@@ -17,6 +17,68 @@
 //! - Lengths in mean free paths unless a function says otherwise.
 //! - All arithmetic is `f32`; all transcendental math goes through [`math`] (libm).
 //!
+//! ## The BSSRDF
+//! Prepare a material once with the tables, then evaluate per point pair:
+//!
+//! ```
+//! use translucent::{default_density, extrapolate::default_coefficients};
+//! use translucent::{Geometry, Material, Options, Prepared, Vec3};
+//!
+//! // The paper's Figure 1 material, σt per millimetre.
+//! let m = Material { sigma_t: [0.164, 0.26, 1.192], albedo: [0.95; 3], g: 0.3, eta: 1.3 };
+//! let p = Prepared::new(&m, &default_density(), &default_coefficients());
+//! let s = p.evaluate(
+//!     &Geometry {
+//!         xi: Vec3::ZERO,
+//!         wi: Vec3::new(0.5, 0.0, -0.866), // light travelling into the surface
+//!         xo: Vec3::new(2.0, 1.0, 0.0),    // 2.2 mm away
+//!         wo: Vec3::new(0.0, 0.3, 0.954),  // leaving the surface
+//!         n: Vec3::Z,
+//!     },
+//!     &Options::default(), // 8 samples, double + extrapolated multiple scattering
+//! );
+//! let rgb = s.orders_ge2(); // 1/(mm²·sr) per unit incident power
+//! assert!(rgb.iter().all(|x| x.is_finite() && *x > 0.0));
+//! assert!(p.validity().coefficients);
+//! ```
+//!
+//! ## Single scattering, with the renderer's own lights
+//! Single scattering is a line integral the renderer does itself, with its lights: march along
+//! the refracted outgoing ray, attenuate, refract the light in, apply the phase function and the
+//! two Fresnel transmissions. For a distant light along `wl` (propagation direction, into the
+//! surface) seen from `xo` along `wo`, with `σt`, `α`, `g`, `η` (one channel):
+//!
+//! ```
+//! use translucent::{fresnel_dielectric, henyey_greenstein, refract, sample_distance, Vec3};
+//!
+//! let (sigma_t, albedo, g, eta) = (1.0f32, 0.95, 0.3, 1.3);
+//! let n = Vec3::Z;
+//! let wl = Vec3::new(0.6, 0.0, -0.8); // light direction
+//! let wo = Vec3::new(0.0, 0.6, 0.8); // towards the eye
+//! // Refracted directions inside: the light's, and the one that exits along wo.
+//! let li = refract(wl, n, eta).expect("light enters");
+//! let lo = -refract(-wo, n, eta).expect("eye ray enters");
+//! let t = (1.0 - fresnel_dielectric(-wl.z, eta)) * (1.0 - fresnel_dielectric(wo.z, eta)) / (eta * eta);
+//! let phase = henyey_greenstein(li.dot(lo), g);
+//! let mut sum = 0.0;
+//! let samples = 16;
+//! for k in 0..samples {
+//!     // Depth along the eye ray by the attenuation, with its pdf.
+//!     let (s, pdf) = sample_distance((k as f32 + 0.5) / samples as f32, sigma_t);
+//!     let depth = s * lo.z; // below the surface
+//!     let s_light = depth / -li.z; // path of the light from the surface down to the point
+//!     let value = sigma_t * albedo * phase * (-sigma_t * (s + s_light)).exp() * t;
+//!     sum += value / pdf;
+//! }
+//! let single = sum / samples as f32; // radiance per unit irradiance (normal to the light)
+//! assert!(single > 0.0 && single.is_finite());
+//! ```
+//!
+//! What a path tracer needs beyond this: sampling `xo` around `xi` (e.g. a radial profile of the
+//! double + multiple term; not provided yet — a renderer can use the dipole's profile, and
+//! [`sample_distance`] for points along the refracted ray), and the pdf of its own
+//! light-sampling. Everything the kernel evaluates is deterministic given its inputs.
+//!
 //! ## Optical primitives
 //! [`henyey_greenstein`], [`sample_henyey_greenstein`], [`fresnel_dielectric`],
 //! [`refract_cos`], [`refract`], [`Frame`]. Each documents its domain, its behaviour at and
@@ -25,6 +87,7 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+pub mod bssrdf;
 pub mod density;
 pub mod extrapolate;
 pub mod frame;
@@ -34,6 +97,7 @@ pub mod phase;
 pub mod refract;
 pub mod table;
 
+pub use bssrdf::{Evaluation, Geometry, Material, Options, Prepared, Validity, sample_distance};
 pub use density::{DensitySlice, DensityTable, SecondScatter, default_density};
 pub use extrapolate::{CoefficientTable, Coefficients, Extrapolation, extrapolate};
 pub use frame::Frame;

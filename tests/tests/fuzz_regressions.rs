@@ -35,3 +35,8 @@ fn table_target_regressions_and_corpus() {
 fn extrapolate_target_regressions_and_corpus() {
     assert!(replay("extrapolate", translucent_fuzz_harness::extrapolation) >= 2);
 }
+
+#[test]
+fn bssrdf_target_regressions_and_corpus() {
+    assert!(replay("bssrdf", translucent_fuzz_harness::bssrdf) >= 3);
+}

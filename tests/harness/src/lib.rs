@@ -196,3 +196,37 @@ pub fn extrapolation(data: &[u8]) {
         check(&c.extrapolation, f(12), f(16));
     }
 }
+
+/// The BSSRDF target: a material and a geometry from arbitrary bits, evaluated with the
+/// embedded tables at up to 32 samples, with and without the image source. Every output must
+/// be finite and non-negative, whatever the input.
+pub fn bssrdf(data: &[u8]) {
+    use translucent::extrapolate::default_coefficients;
+    use translucent::{Geometry, Material, Options, Prepared, Vec3};
+    let b = |i: usize| data.get(i).copied().unwrap_or(0);
+    let f = |i: usize| f32::from_le_bytes([b(i), b(i + 1), b(i + 2), b(i + 3)]);
+    let v = |i: usize| Vec3::new(f(i), f(i + 4), f(i + 8));
+    let m = Material {
+        sigma_t: [f(0), f(4), f(8)],
+        albedo: [f(12), f(16), f(20)],
+        g: f(24),
+        eta: f(28),
+    };
+    let p = Prepared::new(&m, &default_density(), &default_coefficients());
+    let geo = Geometry {
+        xi: v(32),
+        wi: v(44),
+        xo: v(56),
+        wo: v(68),
+        n: v(80),
+    };
+    let opts = Options {
+        samples: u32::from(b(92) % 33),
+        multiple: b(93) & 1 == 1,
+        image_source: b(93) & 2 == 2,
+    };
+    let e = p.evaluate(&geo, &opts);
+    for x in e.double.iter().chain(&e.multiple) {
+        assert!(x.is_finite() && *x >= 0.0, "{m:?} {geo:?} {opts:?}: {e:?}");
+    }
+}

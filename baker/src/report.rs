@@ -1,0 +1,696 @@
+//! `baker report`: the kernel's BSSRDF and the two dipoles against the simulator, per
+//! component, and their evaluation time, in one run.
+//!
+//! Metric (every figure): the energy-weighted relative error over the sample grid,
+//! `E = Σ m |model − ref| / Σ m ref`, `m` = detector area × projected solid angle of the bin
+//! (`baker::correlation`), over every bin of the grid (12 r × 7 θs × 9 θo × 24 φo); beside it
+//! the noise floor `√(2/π) Σ m σ / Σ m ref` that the reference's own Monte Carlo error gives,
+//! and the error of the integrated reflectance `|Σ m model − Σ m ref| / Σ m ref` over the grid.
+//! Components: double (kernel only; the dipoles do not separate orders), multiple = orders ≥ 2,
+//! total = single scattering from the reference + the model's orders ≥ 2.
+//! Models are averaged over each bin's detector disk and direction bucket (`baker::compare`).
+
+use crate::coefficients::fit_sample_grid;
+use crate::compare;
+use crate::correlation;
+use crate::dipole::{BetterDipole, ClassicalDipole, Medium};
+use crate::plot::{PALETTE, Plot, Series, Style};
+use crate::sim::{self, Material, file::write_atomic, grid::Grid};
+use std::fmt::Write as _;
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Instant;
+use translucent::{Geometry, Options as KOptions, Prepared, Vec3};
+
+/// One material case (reduced units: `σt` only scales lengths, so an RGB material whose
+/// channels share `α` is one case).
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// Name in the tables.
+    pub name: String,
+    /// Class for the plots.
+    pub class: &'static str,
+    /// Material.
+    pub material: Material,
+    /// Incidence angles.
+    pub theta_i: Vec<f64>,
+}
+
+/// The cases: the paper's three materials (Figure 7 per channel) and a spread over
+/// `g ∈ [−0.5, 0.95]`, `α ∈ [0.3, 0.999]`, `η ∈ [1, 1.5]`.
+pub fn cases(quick: bool) -> Vec<Case> {
+    let m = |albedo, g, eta| Material { albedo, g, eta };
+    let th: Vec<f64> = if quick {
+        vec![0.0, 60.0]
+    } else {
+        vec![0.0, 45.0, 70.0, 88.0]
+    };
+    let mut v = vec![
+        (
+            "paper Fig. 1 (σt = 0.164, 0.26, 1.192)",
+            "paper",
+            m(0.95, 0.3, 1.3),
+        ),
+        ("paper Fig. 7, red (α = 0.07)", "paper", m(0.07, 0.0, 1.0)),
+        ("paper Fig. 7, green (α = 0.53)", "paper", m(0.53, 0.0, 1.0)),
+        ("paper Fig. 7, blue (α = 0.52)", "paper", m(0.52, 0.0, 1.0)),
+        ("paper Fig. 8", "paper", m(0.6, 0.5, 1.3)),
+        (
+            "isotropic, high albedo",
+            "isotropic/backward",
+            m(0.99, 0.0, 1.0),
+        ),
+        ("backward g = −0.5", "isotropic/backward", m(0.9, -0.5, 1.0)),
+        ("low albedo", "isotropic/backward", m(0.3, 0.0, 1.2)),
+        ("forward g = 0.8, η = 1.4", "forward", m(0.95, 0.8, 1.4)),
+        (
+            "forward g = 0.95, α = 0.999, η = 1.5",
+            "forward",
+            m(0.999, 0.95, 1.5),
+        ),
+        (
+            "skin-like g = 0.8, α = 0.99, η = 1.4",
+            "forward",
+            m(0.99, 0.8, 1.4),
+        ),
+    ];
+    if quick {
+        v.truncate(5);
+        v.push(("forward g = 0.8, η = 1.4", "forward", m(0.95, 0.8, 1.4)));
+    }
+    v.into_iter()
+        .map(|(n, c, mat)| Case {
+            name: n.into(),
+            class: c,
+            material: mat,
+            theta_i: th.clone(),
+        })
+        .collect()
+}
+
+/// Errors of one model component on one case/angle.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Err3 {
+    /// Energy-weighted relative error.
+    pub e: f64,
+    /// Relative error of the integrated reflectance over the grid.
+    pub integrated: f64,
+}
+
+fn err(m: &[f64], model: &[f64], reference: &[f64]) -> Err3 {
+    let (mut num, mut den, mut sm, mut sr) = (0.0, 0.0, 0.0, 0.0);
+    for ((w, a), b) in m.iter().zip(model).zip(reference) {
+        num += w * (a - b).abs();
+        den += w * b;
+        sm += w * a;
+        sr += w * b;
+    }
+    Err3 {
+        e: num / den,
+        integrated: (sm - sr).abs() / sr,
+    }
+}
+
+fn noise(m: &[f64], sd: &[f64], reference: &[f64]) -> f64 {
+    let den: f64 = m.iter().zip(reference).map(|(w, r)| w * r).sum();
+    (2.0 / std::f64::consts::PI).sqrt() * m.iter().zip(sd).map(|(w, s)| w * s).sum::<f64>() / den
+}
+
+/// One row of the error table.
+#[derive(Clone, Debug)]
+pub struct Row {
+    /// Case name.
+    pub case: String,
+    /// Class.
+    pub class: &'static str,
+    /// Incidence angle.
+    pub theta_i: f64,
+    /// Noise floors: double, ≥ 2, total.
+    pub noise: [f64; 3],
+    /// Kernel per sample count: (n, double, ≥ 2, total).
+    pub kernel: Vec<(u32, Err3, Err3, Err3)>,
+    /// Kernel at 8 samples with the image-source term (η ≠ 1 only): double, ≥ 2.
+    pub image: Option<(Err3, Err3)>,
+    /// Classical dipole: ≥ 2, total.
+    pub classical: (Err3, Err3),
+    /// Better dipole: ≥ 2, total.
+    pub better: (Err3, Err3),
+    /// Plain MC: (seconds for the whole grid, photons, error ≥ 2).
+    pub mc: Vec<(f64, u64, f64)>,
+}
+
+/// Report size.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Short run.
+    pub quick: bool,
+    /// Reference photons per angle.
+    pub photons: u64,
+    /// Kernel sample counts.
+    pub samples: Vec<u32>,
+    /// Threads.
+    pub threads: usize,
+}
+
+impl Options {
+    /// Defaults for `quick` or the full report.
+    pub fn new(quick: bool, threads: usize) -> Self {
+        Self {
+            quick,
+            photons: if quick { 20_000 } else { 100_000 },
+            samples: vec![2, 4, 8, 16],
+            threads,
+        }
+    }
+}
+
+fn simulate(
+    m: Material,
+    theta_i: &[f64],
+    photons: u64,
+    seed: u64,
+    threads: usize,
+) -> Result<(sim::Output, Grid), String> {
+    let grid = fit_sample_grid();
+    let cfg = sim::Config::three_classes(m, theta_i, grid.clone(), photons, seed, threads);
+    Ok((sim::run(&cfg, |_, _, _| {})?, grid))
+}
+
+fn measures(grid: &Grid, a: &sim::AngleResult) -> Vec<f64> {
+    correlation::bins(grid, a)
+        .iter()
+        .map(|b| b.measure)
+        .collect()
+}
+
+/// Runs the error study.
+pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String> {
+    let density = translucent::default_density();
+    let coeffs = translucent::extrapolate::default_coefficients();
+    let start = Instant::now();
+    let cases = cases(o.quick);
+    let mut rows = Vec::new();
+    for (ci, c) in cases.iter().enumerate() {
+        let (out, grid) = simulate(c.material, &c.theta_i, o.photons, 11 + ci as u64, o.threads)?;
+        let n = grid.bins();
+        let mat = translucent::Material {
+            sigma_t: [1.0; 3],
+            albedo: [c.material.albedo as f32; 3],
+            g: c.material.g as f32,
+            eta: c.material.eta as f32,
+        };
+        let prepared = Prepared::new(&mat, &density, &coeffs);
+        let medium = Medium {
+            sigma_t: 1.0,
+            albedo: c.material.albedo,
+            g: c.material.g,
+            eta: c.material.eta,
+        };
+        let (cd, bd) = (ClassicalDipole::new(&medium), BetterDipole::new(&medium));
+        // Plain MC at lower photon counts, θi = 0 only, against this reference.
+        let mut mc_runs = Vec::new();
+        if !o.quick || ci == 0 {
+            for div in [64u64, 16, 4] {
+                let t = Instant::now();
+                let (small, _) = simulate(
+                    c.material,
+                    &c.theta_i[..1],
+                    o.photons / div,
+                    1000 + ci as u64,
+                    o.threads,
+                )?;
+                mc_runs.push((t.elapsed().as_secs_f64(), o.photons / div, small));
+            }
+        }
+        for (k, a) in out.angles.iter().enumerate() {
+            let m = measures(&grid, a);
+            let l1 = &a.bssrdf[..n];
+            let l2 = &a.bssrdf[n..2 * n];
+            let l3 = &a.bssrdf[2 * n..3 * n];
+            let s2 = &a.bssrdf_stderr[n..2 * n];
+            let s3 = &a.bssrdf_stderr[2 * n..3 * n];
+            let s1 = &a.bssrdf_stderr[..n];
+            let ge2: Vec<f64> = l2.iter().zip(l3).map(|(a, b)| a + b).collect();
+            let total: Vec<f64> = ge2.iter().zip(l1).map(|(a, b)| a + b).collect();
+            let sd_ge2: Vec<f64> = s2.iter().zip(s3).map(|(a, b)| a.hypot(*b)).collect();
+            let sd_total: Vec<f64> = sd_ge2.iter().zip(s1).map(|(a, b)| a.hypot(*b)).collect();
+            let with_single =
+                |v: &[f64]| -> Vec<f64> { v.iter().zip(l1).map(|(a, b)| a + b).collect() };
+            let mut kernel = Vec::new();
+            for &ns in &o.samples {
+                let kb = compare::kernel_bins(
+                    &prepared,
+                    &grid,
+                    a.theta_i_deg,
+                    &KOptions {
+                        samples: ns,
+                        multiple: true,
+                        image_source: false,
+                    },
+                );
+                let kd: Vec<f64> = kb.iter().map(|v| v[0]).collect();
+                let k2: Vec<f64> = kb.iter().map(|v| v[0] + v[1]).collect();
+                kernel.push((
+                    ns,
+                    err(&m, &kd, l2),
+                    err(&m, &k2, &ge2),
+                    err(&m, &with_single(&k2), &total),
+                ));
+            }
+            let image = (c.material.eta != 1.0).then(|| {
+                let kb = compare::kernel_bins(
+                    &prepared,
+                    &grid,
+                    a.theta_i_deg,
+                    &KOptions {
+                        samples: 8,
+                        multiple: true,
+                        image_source: true,
+                    },
+                );
+                let kd: Vec<f64> = kb.iter().map(|v| v[0]).collect();
+                let k2: Vec<f64> = kb.iter().map(|v| v[0] + v[1]).collect();
+                (err(&m, &kd, l2), err(&m, &k2, &ge2))
+            });
+            let cos_i = a.theta_i_deg.to_radians().cos();
+            let dip = |f: &dyn Fn(f64, f64) -> f64| -> Vec<f64> {
+                compare::bin_average(&grid, |xo, wo| {
+                    let r = (xo.x as f64).hypot(xo.y as f64);
+                    [f(r, wo.z as f64), 0.0]
+                })
+                .iter()
+                .map(|v| v[0])
+                .collect()
+            };
+            let cl = dip(&|r, co| cd.bssrdf(r, cos_i, co));
+            let be = dip(&|r, co| bd.bssrdf(r, cos_i, co));
+            let mut mc = Vec::new();
+            if k == 0 {
+                for (secs, photons, small) in &mc_runs {
+                    let sm = &small.angles[0].bssrdf;
+                    let s_ge2: Vec<f64> = (0..n).map(|i| sm[n + i] + sm[2 * n + i]).collect();
+                    mc.push((*secs, *photons, err(&m, &s_ge2, &ge2).e));
+                }
+            }
+            rows.push(Row {
+                case: c.name.clone(),
+                class: c.class,
+                theta_i: a.theta_i_deg,
+                noise: [
+                    noise(&m, s2, l2),
+                    noise(&m, &sd_ge2, &ge2),
+                    noise(&m, &sd_total, &total),
+                ],
+                kernel,
+                image,
+                classical: (err(&m, &cl, &ge2), err(&m, &with_single(&cl), &total)),
+                better: (err(&m, &be, &ge2), err(&m, &with_single(&be), &total)),
+                mc,
+            });
+        }
+        log(&format!(
+            "report: case {}/{} ({}) done, {:.0} s",
+            ci + 1,
+            cases.len(),
+            c.name,
+            start.elapsed().as_secs_f64()
+        ));
+    }
+    Ok(rows)
+}
+
+/// Nanoseconds per RGB evaluation, measured side by side in one run.
+#[derive(Clone, Debug)]
+pub struct Timing {
+    /// Kernel: (samples, single ns, batched ns).
+    pub kernel: Vec<(u32, f64, f64)>,
+    /// Kernel double only at 8 samples (multiple off): (single, batched).
+    pub kernel_double_only: (f64, f64),
+    /// Classical dipole, 3 channels: (single, batched).
+    pub classical: (f64, f64),
+    /// Better dipole, 3 channels: (single, batched).
+    pub better: (f64, f64),
+}
+
+/// Times the models on the paper's Figure 1 material (`σt` = 0.164, 0.26, 1.192 per mm) at 4096
+/// geometries within 4 mm of the entry point: *batched* runs through them in order, *single*
+/// repeats one of them (warm caches, the best case), each the median of 5 repetitions.
+pub fn timing(samples: &[u32]) -> Timing {
+    let density = translucent::default_density();
+    let coeffs = translucent::extrapolate::default_coefficients();
+    let mat = translucent::Material {
+        sigma_t: [0.164, 0.26, 1.192],
+        albedo: [0.95; 3],
+        g: 0.3,
+        eta: 1.3,
+    };
+    let p = Prepared::new(&mat, &density, &coeffs);
+    let mut state = 12345u64;
+    let mut rnd = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let geos: Vec<Geometry> = (0..4096)
+        .map(|_| {
+            let (r, phi) = (4.0 * rnd(), std::f32::consts::TAU * rnd());
+            let ti = 1.4 * rnd();
+            let (to, po) = (1.5 * rnd(), std::f32::consts::TAU * rnd());
+            Geometry {
+                xi: Vec3::ZERO,
+                wi: Vec3::new(ti.sin(), 0.0, -ti.cos()),
+                xo: Vec3::new(r * phi.cos(), r * phi.sin(), 0.0),
+                wo: Vec3::new(to.sin() * po.cos(), to.sin() * po.sin(), to.cos()),
+                n: Vec3::Z,
+            }
+        })
+        .collect();
+    let media: Vec<Medium> = mat
+        .sigma_t
+        .iter()
+        .map(|&s| Medium {
+            sigma_t: s as f64,
+            albedo: 0.95,
+            g: 0.3,
+            eta: 1.3,
+        })
+        .collect();
+    let cds: Vec<ClassicalDipole> = media.iter().map(ClassicalDipole::new).collect();
+    let bds: Vec<BetterDipole> = media.iter().map(BetterDipole::new).collect();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let time = |f: &mut dyn FnMut(&Geometry) -> f32| -> (f64, f64) {
+        let (mut single, mut batched) = (Vec::new(), Vec::new());
+        for _ in 0..5 {
+            let t = Instant::now();
+            let mut acc = 0.0;
+            for g in &geos {
+                acc += f(black_box(g));
+            }
+            black_box(acc);
+            batched.push(t.elapsed().as_secs_f64() * 1e9 / geos.len() as f64);
+            let t = Instant::now();
+            let g0 = geos[17];
+            for _ in 0..geos.len() {
+                acc += f(black_box(&g0));
+            }
+            black_box(acc);
+            single.push(t.elapsed().as_secs_f64() * 1e9 / geos.len() as f64);
+        }
+        (median(single), median(batched))
+    };
+    let mut kernel = Vec::new();
+    for &n in samples {
+        let o = KOptions {
+            samples: n,
+            multiple: true,
+            image_source: false,
+        };
+        let (s, b) = time(&mut |g| p.evaluate(g, &o).orders_ge2()[1]);
+        kernel.push((n, s, b));
+    }
+    let o8 = KOptions {
+        samples: 8,
+        multiple: false,
+        image_source: false,
+    };
+    let kernel_double_only = time(&mut |g| p.evaluate(g, &o8).double[1]);
+    let dipole = |g: &Geometry, f: &dyn Fn(usize, f64, f64, f64) -> f64| -> f32 {
+        let r = (g.xo - g.xi).length() as f64;
+        let (ci, co) = (-g.wi.z as f64, g.wo.z as f64);
+        (0..3).map(|c| f(c, r, ci, co)).sum::<f64>() as f32
+    };
+    let classical = time(&mut |g| dipole(g, &|c, r, ci, co| cds[c].bssrdf(r, ci, co)));
+    let better = time(&mut |g| dipole(g, &|c, r, ci, co| bds[c].bssrdf(r, ci, co)));
+    Timing {
+        kernel,
+        kernel_double_only,
+        classical,
+        better,
+    }
+}
+
+/// The timing as a markdown section.
+pub fn timing_table(timing: &Timing) -> String {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "\n## Evaluation time (ns per RGB evaluation, Figure 1 material, one run)\n\n\
+         | model | single (one query repeated) | batched (4096 queries) | batched / classical dipole |\n|---|---|---|---|"
+    );
+    let cl = timing.classical.1;
+    for (n, s, b) in &timing.kernel {
+        let _ = writeln!(
+            md,
+            "| kernel, {n} samples, double + multiple | {s:.0} | {b:.0} | {:.1}× |",
+            b / cl
+        );
+    }
+    let (s, b) = timing.kernel_double_only;
+    let _ = writeln!(
+        md,
+        "| kernel, 8 samples, double only | {s:.0} | {b:.0} | {:.1}× |",
+        b / cl
+    );
+    let _ = writeln!(
+        md,
+        "| classical dipole (f64, baker) | {:.0} | {:.0} | 1.0× |",
+        timing.classical.0, cl
+    );
+    let _ = writeln!(
+        md,
+        "| better dipole (f64, baker) | {:.0} | {:.0} | {:.1}× |",
+        timing.better.0,
+        timing.better.1,
+        timing.better.1 / cl
+    );
+    md
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    s / n.max(1) as f64
+}
+
+/// Runs everything, writes `report.md`, `errors.csv` and `error-vs-time-<class>.png` into `out`,
+/// and returns the markdown.
+pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String, String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let start = Instant::now();
+    let rows = errors(o, log)?;
+    let timing = timing(&o.samples);
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# BSSRDF error against run time\n\nProduced by `cargo run --release -p baker -- report{}` in {:.0} s on {} threads, \
+         embedded default tables. Reference: `baker simulate`, {} photons per angle, on 12 r × 7 θs × 9 θo × 24 φo bins. \
+         Metric: energy-weighted relative error over every bin, `Σ m |model − ref| / Σ m ref` (m = detector area × projected \
+         solid angle); noise = the same figure for the reference's own Monte Carlo error; ∫ = relative error of the \
+         integrated reflectance over the grid. Kernel at 8 samples unless stated.\n",
+        if o.quick { " --quick" } else { "" },
+        start.elapsed().as_secs_f64(),
+        o.threads,
+        o.photons
+    );
+    let _ = writeln!(
+        md,
+        "| case | θi | noise ≥2 | kernel double (noise) | kernel ≥2 | classical dipole ≥2 | better dipole ≥2 | kernel total | classical total | better total | ∫ kernel ≥2 | ∫ classical ≥2 | ∫ better ≥2 |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    let mut csv = String::from(
+        "case,class,theta_i,noise_double,noise_ge2,noise_total,model,samples,double,ge2,total,integrated_ge2\n",
+    );
+    for r in &rows {
+        let k8 = r.kernel.iter().find(|k| k.0 == 8).unwrap_or(&r.kernel[0]);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.3} | {:.3} ({:.3}) | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            r.case,
+            r.theta_i,
+            r.noise[1],
+            k8.1.e,
+            r.noise[0],
+            k8.2.e,
+            r.classical.0.e,
+            r.better.0.e,
+            k8.3.e,
+            r.classical.1.e,
+            r.better.1.e,
+            k8.2.integrated,
+            r.classical.0.integrated,
+            r.better.0.integrated
+        );
+        for k in &r.kernel {
+            let _ = writeln!(
+                csv,
+                "\"{}\",{},{},{:.5},{:.5},{:.5},kernel,{},{:.5},{:.5},{:.5},{:.5}",
+                r.case,
+                r.class,
+                r.theta_i,
+                r.noise[0],
+                r.noise[1],
+                r.noise[2],
+                k.0,
+                k.1.e,
+                k.2.e,
+                k.3.e,
+                k.2.integrated
+            );
+        }
+        for (name, (a, b)) in [("classical", r.classical), ("better", r.better)] {
+            let _ = writeln!(
+                csv,
+                "\"{}\",{},{},{:.5},{:.5},{:.5},{name},0,,{:.5},{:.5},{:.5}",
+                r.case,
+                r.class,
+                r.theta_i,
+                r.noise[0],
+                r.noise[1],
+                r.noise[2],
+                a.e,
+                b.e,
+                a.integrated
+            );
+        }
+    }
+    write_atomic(&out.join("errors.csv"), csv.as_bytes()).map_err(|e| e.to_string())?;
+    let _ = writeln!(
+        md,
+        "\n## The image-source term (η > 1; kernel, 8 samples)\n\n\
+         | case | θi | double without | double with | ≥2 without | ≥2 with | noise double |\n|---|---|---|---|---|---|---|"
+    );
+    for r in rows.iter().filter(|r| r.image.is_some()) {
+        let k8 = r.kernel.iter().find(|k| k.0 == 8).unwrap_or(&r.kernel[0]);
+        let (d, g2) = r.image.unwrap_or_default();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            r.case, r.theta_i, k8.1.e, d.e, k8.2.e, g2.e, r.noise[0]
+        );
+    }
+    md.push_str(&timing_table(&timing));
+    // Per class: mean errors against time, and the plots.
+    let mut classes: Vec<&'static str> = rows.iter().map(|r| r.class).collect();
+    classes.dedup();
+    classes.sort();
+    classes.dedup();
+    let _ = writeln!(
+        md,
+        "\n## Error against time per material class (mean over its cases and angles; orders ≥ 2)\n\n\
+         | class | model | ns per RGB evaluation | mean error ≥2 | mean error total | mean noise ≥2 |\n|---|---|---|---|---|---|"
+    );
+    let mut goal = String::new();
+    for class in &classes {
+        let rs: Vec<&Row> = rows.iter().filter(|r| r.class == *class).collect();
+        let noise = mean(rs.iter().map(|r| r.noise[1]));
+        let mut plot = Plot {
+            title: format!("{class}: error of orders >= 2 against evaluation time"),
+            x_label: "ns per RGB evaluation (Monte Carlo: seconds per grid)".into(),
+            y_label: "energy-weighted relative error".into(),
+            x_log: true,
+            y_log: true,
+            x_range: None,
+            y_range: None,
+            series: Vec::new(),
+        };
+        let mut kpts = Vec::new();
+        for (i, (n, _, b)) in timing.kernel.iter().enumerate() {
+            let e2 = mean(rs.iter().map(|r| r.kernel[i].2.e));
+            let et = mean(rs.iter().map(|r| r.kernel[i].3.e));
+            let _ = writeln!(
+                md,
+                "| {class} | kernel {n} samples | {b:.0} | {e2:.3} | {et:.3} | {noise:.3} |"
+            );
+            kpts.push((*b, e2));
+        }
+        let ec = mean(rs.iter().map(|r| r.classical.0.e));
+        let ect = mean(rs.iter().map(|r| r.classical.1.e));
+        let eb = mean(rs.iter().map(|r| r.better.0.e));
+        let ebt = mean(rs.iter().map(|r| r.better.1.e));
+        let _ = writeln!(
+            md,
+            "| {class} | classical dipole | {:.0} | {ec:.3} | {ect:.3} | {noise:.3} |",
+            timing.classical.1
+        );
+        let _ = writeln!(
+            md,
+            "| {class} | better dipole | {:.0} | {eb:.3} | {ebt:.3} | {noise:.3} |",
+            timing.better.1
+        );
+        let k8 = timing.kernel.iter().position(|k| k.0 == 8).unwrap_or(0);
+        let e8 = mean(rs.iter().map(|r| r.kernel[k8].2.e));
+        let _ = writeln!(
+            goal,
+            "- {class}: kernel (8 samples) ≥2 error {e8:.3} vs classical dipole {ec:.3} ({:.2}× lower; goal 3×) at {:.1}× its time (goal ≤ 3×): {}",
+            ec / e8,
+            timing.kernel[k8].2 / timing.classical.1,
+            if ec / e8 >= 3.0 && timing.kernel[k8].2 / timing.classical.1 <= 3.0 {
+                "reached"
+            } else {
+                "not reached"
+            }
+        );
+        plot.series.push(Series {
+            label: "kernel (2, 4, 8, 16 samples)".into(),
+            color: PALETTE[0],
+            style: Style::Line,
+            points: kpts,
+        });
+        plot.series.push(Series {
+            label: "classical dipole".into(),
+            color: PALETTE[1],
+            style: Style::Points(4),
+            points: vec![(timing.classical.1, ec)],
+        });
+        plot.series.push(Series {
+            label: "better dipole".into(),
+            color: PALETTE[2],
+            style: Style::Points(4),
+            points: vec![(timing.better.1, eb)],
+        });
+        let mc: Vec<(f64, f64)> = rs
+            .iter()
+            .filter(|r| !r.mc.is_empty())
+            .flat_map(|r| r.mc.iter().map(|&(s, _, e)| (s * 1e9, e)))
+            .collect();
+        if !mc.is_empty() {
+            plot.series.push(Series {
+                label: "plain Monte Carlo (whole grid; x = ns for the grid)".into(),
+                color: PALETTE[3],
+                style: Style::Points(3),
+                points: mc,
+            });
+        }
+        plot.series.push(Series {
+            label: "reference noise floor".into(),
+            color: [150, 150, 150],
+            style: Style::Line,
+            points: vec![(10.0, noise), (1e11, noise)],
+        });
+        let name = format!("error-vs-time-{}.png", class.replace('/', "-"));
+        let png = plot.png(800, 520)?;
+        write_atomic(&out.join(&name), &png).map_err(|e| e.to_string())?;
+    }
+    let _ = writeln!(
+        md,
+        "\n## The goal: orders ≥ 2 error 3× lower than the classical dipole's at ≤ 3× its time\n\n{goal}"
+    );
+    let _ = writeln!(
+        md,
+        "\n## Plain Monte Carlo: time to an error level (θi = 0, orders ≥ 2, against the reference)\n\n\
+         | case | photons | seconds for the whole grid | error ≥2 |\n|---|---|---|---|"
+    );
+    for r in rows.iter().filter(|r| !r.mc.is_empty()) {
+        for (s, p, e) in &r.mc {
+            let _ = writeln!(md, "| {} | {p} | {s:.2} | {e:.3} |", r.case);
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\nAll kernel sample counts per case are in `errors.csv`; the error-against-time plots are `error-vs-time-*.png`."
+    );
+    write_atomic(&out.join("report.md"), md.as_bytes()).map_err(|e| e.to_string())?;
+    Ok(md)
+}

@@ -1,0 +1,372 @@
+//! The BSSRDF a renderer calls: double scattering integrated from the density table along the
+//! refracted outgoing ray (the paper's eq. 8), and multiple scattering extrapolated from it.
+//!
+//! ## Units and conventions
+//! - Positions in scene units; `σt` in 1/scene-unit per channel. Inside, everything runs in
+//!   reduced units (lengths × `σt`), so each channel has its own geometry.
+//! - `S(xi, ωi; xo, ωo)` is outgoing radiance at `xo` towards `ωo` per unit power arriving at
+//!   `xi` from `ωi`, in 1/(scene-unit²·sr), entry and exit Fresnel included (the convention of
+//!   `baker simulate`, scaled by `σt²`).
+//! - `ωi` is the *propagation* direction of the incident light (pointing into the surface,
+//!   `ωi·n < 0`); `ωo` the propagation direction of the outgoing light (`ωo·n > 0`); `n` the
+//!   unit outward normal of the locally flat surface through `xi` and `xo`.
+//!
+//! ## Double scattering
+//! `S₂ = σt² · T(θi) · α² · T(θo)/η² · ∫₀^∞ c₃(P(s)) · p_P(ω′o) · e^{−s} ds`, with `ω′o` the
+//! refracted outgoing direction inside, `P(s) = xo − s ω′o` (reduced units), `c₃ = d₂/(2πρ)`
+//! the table's density per volume in the frame of the refracted incident ray, and `p_P` the HG
+//! lobe with mean vector `m` from the table (`p = (1 − |m|²)/(4π (1 + |m|² − 2 m·ω)^{3/2})`).
+//! For `η = 1` the half-space is convex and this is the exact double scattering up to the lobe
+//! fit and the table (NOTES §3).
+//!
+//! The integral has an integrable `1/ρ` peak where the ray passes the incident axis (a log
+//! singularity when it crosses it, NOTES §5). It is estimated with `n` deterministic samples
+//! from two strategies combined by the balance heuristic: `⌈n/2⌉` stratified samples of
+//! `e^{−s}` (the paper's) and `⌊n/2⌋` of a sinh map centred on the closest approach
+//! (`s = c + h sinh u`, density `∝ 1/√(h² + (s − c)²)`), which flattens the peak. `n` is the
+//! quality knob; the cost is `n` table lookups per channel.
+//!
+//! ## Image source (optional)
+//! For `η ≠ 1` the first flight may reflect internally at the surface before the second
+//! collision. Those collisions at `P` are the table's collisions at the mirror image `P'` of `P`
+//! across the surface (the table holds the infinite medium, so `P'` above the surface is in it),
+//! with the lobe mirrored back and weighted by the internal Fresnel reflectance at the angle of
+//! the segment from the point one mean free path along the incident ray to `P'` (an
+//! approximation: the true angle varies over the first collisions). `baker report` measures
+//! the term; it is off by default.
+//!
+//! ## Multiple scattering
+//! Orders ≥ 3: `σt² · f(S₂/σt²; a, b, p)` with the coefficients of the material's `(g, α, η)`
+//! per channel. Orders ≥ 2 is `S₂` plus that.
+//!
+//! This module never panics and never allocates.
+
+use crate::density::{DensitySlice, DensityTable};
+use crate::extrapolate::{CoefficientTable, Extrapolation};
+use crate::fresnel::{clamp_eta, fresnel_dielectric};
+use crate::math;
+use crate::phase::clamp_g;
+use crate::refract::refract;
+use glam::Vec3;
+
+/// A homogeneous material, per RGB channel where it varies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// Extinction coefficient `σt`, 1/scene-unit, per channel.
+    pub sigma_t: [f32; 3],
+    /// Single-scattering albedo `σs/σt`, per channel, in `[0, 1]`.
+    pub albedo: [f32; 3],
+    /// Henyey–Greenstein mean cosine.
+    pub g: f32,
+    /// `n_inside / n_outside`.
+    pub eta: f32,
+}
+
+/// What to compute.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Options {
+    /// Samples along the refracted outgoing ray per channel (0 gives zeros).
+    pub samples: u32,
+    /// Extrapolate multiple scattering (needs the double-scattering integral, which is then
+    /// computed even if not returned).
+    pub multiple: bool,
+    /// Add the image-source term for `η ≠ 1` (module docs); doubles the lookups.
+    pub image_source: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            samples: 8,
+            multiple: true,
+            image_source: false,
+        }
+    }
+}
+
+/// One evaluation, per channel, 1/(scene-unit²·sr) per unit incident power.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Evaluation {
+    /// Exactly two scattering events.
+    pub double: [f32; 3],
+    /// Three or more (extrapolated); zero unless [`Options::multiple`].
+    pub multiple: [f32; 3],
+}
+
+impl Evaluation {
+    /// Orders ≥ 2: `double + multiple`.
+    pub fn orders_ge2(&self) -> [f32; 3] {
+        [
+            self.double[0] + self.multiple[0],
+            self.double[1] + self.multiple[1],
+            self.double[2] + self.multiple[2],
+        ]
+    }
+}
+
+/// Where the input lies relative to what the tables and fits validate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Validity {
+    /// `g` within the density table's range.
+    pub g_in_table: bool,
+    /// Every channel's `(g, α, η)` within the coefficient table and `g ≥ −0.5`.
+    pub coefficients: bool,
+    /// All inputs finite and in their physical ranges (`σt > 0`, `α ∈ [0, 1]`, `η > 0`).
+    pub physical: bool,
+}
+
+/// A material prepared for evaluation: table slice for its `g`, coefficients per channel,
+/// clamped constants. Preparing costs one coefficient lookup per channel; evaluation repeats
+/// none of it.
+#[derive(Clone, Copy, Debug)]
+pub struct Prepared<'a> {
+    slice: DensitySlice<'a>,
+    extrapolation: [Extrapolation; 3],
+    sigma_t: [f32; 3],
+    albedo2: [f32; 3],
+    eta: f32,
+    validity: Validity,
+}
+
+/// A point pair and directions on a locally flat surface (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Geometry {
+    /// Entry point.
+    pub xi: Vec3,
+    /// Incident propagation direction (unit, into the surface).
+    pub wi: Vec3,
+    /// Exit point.
+    pub xo: Vec3,
+    /// Outgoing propagation direction (unit, out of the surface).
+    pub wo: Vec3,
+    /// Unit outward normal.
+    pub n: Vec3,
+}
+
+fn finite_or(x: f32, fallback: f32) -> f32 {
+    if x.is_finite() { x } else { fallback }
+}
+
+impl<'a> Prepared<'a> {
+    /// Prepares `m` with the given tables. Inputs are sanitised, never rejected: `σt` is
+    /// clamped to `[1e−30, 1e30]` (non-finite → 1), `α` to `[0, 1]` (NaN → 0), `g` by
+    /// [`clamp_g`] (NaN → 0), `η` by [`clamp_eta`] (NaN → 1); [`Prepared::validity`] tells the
+    /// caller whether anything was outside the validated ranges. Never panics.
+    pub fn new(
+        m: &Material,
+        density: &DensityTable<'a>,
+        coefficients: &CoefficientTable<'_>,
+    ) -> Self {
+        let physical = m.sigma_t.iter().all(|s| s.is_finite() && *s > 0.0)
+            && m.albedo.iter().all(|a| (0.0..=1.0).contains(a))
+            && m.g.is_finite()
+            && m.g > -1.0
+            && m.g < 1.0
+            && m.eta.is_finite()
+            && m.eta > 0.0;
+        let g = clamp_g(finite_or(m.g, 0.0));
+        let eta = clamp_eta(finite_or(m.eta, 1.0));
+        let (glo, ghi) = density.g_range();
+        let mut coeff_ok = true;
+        let mut extrapolation = [Extrapolation::new(0.0, 0.0, 0.5); 3];
+        let mut sigma_t = [1.0; 3];
+        let mut albedo2 = [0.0; 3];
+        for c in 0..3 {
+            let a = if m.albedo[c].is_nan() {
+                0.0
+            } else {
+                math::clamp(m.albedo[c], 0.0, 1.0)
+            };
+            let k = coefficients.lookup(g, a, eta);
+            coeff_ok &= k.validated;
+            extrapolation[c] = k.extrapolation;
+            sigma_t[c] = math::clamp(finite_or(m.sigma_t[c], 1.0), 1e-30, 1e30);
+            albedo2[c] = a * a;
+        }
+        Self {
+            slice: density.slice(g),
+            extrapolation,
+            sigma_t,
+            albedo2,
+            eta,
+            validity: Validity {
+                g_in_table: g >= glo && g <= ghi,
+                coefficients: coeff_ok,
+                physical,
+            },
+        }
+    }
+
+    /// Whether the material lay inside the validated ranges.
+    pub fn validity(&self) -> Validity {
+        self.validity
+    }
+
+    /// `S(xi, ωi; xo, ωo)` per channel (module docs). Directions need not be unit (they are
+    /// normalised; zero or non-finite directions give zeros). `ωi` not pointing into the surface
+    /// or `ωo` not pointing out gives zeros, as does total internal reflection. The results are
+    /// finite and non-negative for every input. Never panics.
+    pub fn evaluate(&self, geo: &Geometry, opts: &Options) -> Evaluation {
+        self.evaluate_channels(geo, opts, [true; 3])
+    }
+
+    /// [`Prepared::evaluate`] for one channel `c ∈ {0, 1, 2}` only (a third of the cost):
+    /// `(double, multiple)`. `c > 2` gives zeros. Never panics.
+    pub fn evaluate_channel(&self, geo: &Geometry, opts: &Options, c: usize) -> (f32, f32) {
+        let mut which = [false; 3];
+        if let Some(w) = which.get_mut(c) {
+            *w = true;
+        } else {
+            return (0.0, 0.0);
+        }
+        let e = self.evaluate_channels(geo, opts, which);
+        (e.double[c], e.multiple[c])
+    }
+
+    fn evaluate_channels(&self, geo: &Geometry, opts: &Options, which: [bool; 3]) -> Evaluation {
+        let zero = Evaluation::default();
+        let n = geo.n.normalize_or_zero();
+        let wi = geo.wi.normalize_or_zero();
+        let wo = geo.wo.normalize_or_zero();
+        if n == Vec3::ZERO || wi == Vec3::ZERO || wo == Vec3::ZERO || opts.samples == 0 {
+            return zero;
+        }
+        let (cos_i, cos_o) = (-wi.dot(n), wo.dot(n));
+        if !(cos_i > 0.0 && cos_o > 0.0 && geo.xi.is_finite() && geo.xo.is_finite()) {
+            return zero;
+        }
+        let (Some(ri), Some(down)) = (refract(wi, n, self.eta), refract(-wo, n, self.eta)) else {
+            return zero;
+        };
+        // The light reaching xo travels along ω′o = −down inside; P(s) = xo + s·down.
+        let fresnel = (1.0 - fresnel_dielectric(cos_i, self.eta))
+            * (1.0 - fresnel_dielectric(cos_o, self.eta))
+            / (self.eta * self.eta);
+        let delta = geo.xo - geo.xi;
+        let mut out = zero;
+        for c in (0..3).filter(|&c| which[c]) {
+            let sigma = self.sigma_t[c];
+            let d = delta * sigma;
+            let integral = self.line_integral(d, ri, down, n, opts);
+            let x = self.albedo2[c] * fresnel * integral;
+            let s2 = sigma * sigma;
+            out.double[c] = clean(s2 * x);
+            if opts.multiple {
+                out.multiple[c] = clean(s2 * self.extrapolation[c].eval(x));
+            }
+        }
+        out
+    }
+
+    /// `∫₀^∞ c₃(P(s)) p_P(−down) e^{−s} ds` in reduced units, `P(s) = d + s·down` relative to
+    /// the entry point, `ri` the refracted incident direction.
+    fn line_integral(&self, d: Vec3, ri: Vec3, down: Vec3, n: Vec3, opts: &Options) -> f32 {
+        let samples = opts.samples;
+        let image = opts.image_source && self.eta != 1.0;
+        let up = -down;
+        // Closest approach of the line d + s·down to the axis t·ri.
+        let b = down.dot(ri);
+        let sin2 = (1.0 - b * b).max(0.0);
+        let (dr, dd) = (d.dot(ri), d.dot(down));
+        let s_star = if sin2 > 1e-6 {
+            (b * dr - dd) / sin2
+        } else {
+            0.0
+        };
+        let center = finite_or(s_star, 0.0).max(0.0);
+        let rho_at = |s: f32| {
+            let p = d + down * s;
+            let z = p.dot(ri);
+            (p - ri * z).length()
+        };
+        let h = math::clamp(rho_at(center) / math::sqrt(sin2).max(1e-6), 1e-4, 1.0);
+        let u_lo = math::asinh(-center / h);
+        let u_hi = math::asinh(20.0 / h);
+        let span = u_hi - u_lo;
+        let n_exp = samples.div_ceil(2);
+        let n_sinh = samples / 2;
+        let pdf_sinh = |s: f32| {
+            if n_sinh == 0 || s.is_nan() || s > center + 20.0 {
+                0.0
+            } else {
+                1.0 / (span * math::sqrt(h * h + (s - center) * (s - center)))
+            }
+        };
+        // The table's contribution at p (relative to the entry point), lobe as a world vector.
+        let contribution = |p: Vec3, s: f32| -> (f32, Vec3) {
+            let z = p.dot(ri);
+            let radial = p - ri * z;
+            let rho = radial.length();
+            let v = self.slice.at_attenuated(rho, z, s);
+            if v.d2 == 0.0 {
+                return (0.0, Vec3::ZERO);
+            }
+            let rho_hat = if rho > 0.0 { radial / rho } else { Vec3::ZERO };
+            (v.per_volume(rho), rho_hat * v.lobe[0] + ri * v.lobe[1])
+        };
+        let phase = |m: Vec3| {
+            let m2 = m.length_squared();
+            let den = (1.0 + m2 - 2.0 * m.dot(up)).max(1e-12);
+            (1.0 - m2) / (4.0 * core::f32::consts::PI * den * math::sqrt(den))
+        };
+        let integrand = |s: f32| -> f32 {
+            let p = d + down * s;
+            let (c3, m) = contribution(p, s);
+            let mut value = c3 * phase(m);
+            if image {
+                let mirrored = p - n * (2.0 * p.dot(n));
+                let (c3i, mi) = contribution(mirrored, s);
+                if c3i > 0.0 {
+                    let seg = mirrored - ri;
+                    let len = seg.length();
+                    let cos = if len > 0.0 {
+                        seg.dot(n).abs() / len
+                    } else {
+                        1.0
+                    };
+                    let reflect = fresnel_dielectric(cos, 1.0 / self.eta);
+                    value += reflect * c3i * phase(mi - n * (2.0 * mi.dot(n)));
+                }
+            }
+            value
+        };
+        let mut total = 0.0f32;
+        // Strategy 1: stratified e^{−s}, s = −ln(1 − ξ).
+        for k in 0..n_exp {
+            let xi = (k as f32 + 0.5) / n_exp as f32;
+            let s = -math::ln_1p(-xi);
+            let w = n_exp as f32 * math::exp(-s) + n_sinh as f32 * pdf_sinh(s);
+            total += integrand(s) / w;
+        }
+        // Strategy 2: stratified sinh map around the closest approach.
+        for k in 0..n_sinh {
+            let u = u_lo + span * (k as f32 + 0.5) / n_sinh as f32;
+            let s = (center + h * math::sinh(u)).max(0.0);
+            let w = n_exp as f32 * math::exp(-s) + n_sinh as f32 * pdf_sinh(s);
+            total += integrand(s) / w;
+        }
+        total
+    }
+}
+
+fn clean(x: f32) -> f32 {
+    if x.is_finite() && x > 0.0 { x } else { 0.0 }
+}
+
+/// A distance along a ray in the medium drawn from the attenuation `σt e^{−σt s}`, for a
+/// renderer's own estimators (single scattering, or connecting to a point `P` along the
+/// refracted outgoing ray in a bidirectional path tracer): `u ∈ [0, 1)` ↦ `(s, pdf(s))`,
+/// `s = −ln(1 − u)/σt` in scene units and `pdf = σt e^{−σt s}` per scene unit.
+///
+/// Domain: `u` is clamped to `[0, 1 − 2⁻²⁴]` (NaN → 0), so `s` is finite; `σt` is clamped to
+/// `[1e−30, 1e30]` (non-finite → 1). Never panics.
+pub fn sample_distance(u: f32, sigma_t: f32) -> (f32, f32) {
+    let u = if u.is_nan() {
+        0.0
+    } else {
+        math::clamp(u, 0.0, 1.0 - f32::EPSILON / 2.0)
+    };
+    let sigma = math::clamp(finite_or(sigma_t, 1.0), 1e-30, 1e30);
+    let tau = -math::ln_1p(-u);
+    (tau / sigma, sigma * (1.0 - u))
+}

@@ -1,0 +1,240 @@
+//! The kernel's BSSRDF: double scattering against the simulator where the model is exact up to
+//! the lobe fit (η = 1, NOTES §3), convergence in the sample count, and the documented edge
+//! behaviour for every kind of bad input.
+
+use baker::{compare, correlation, sim};
+use translucent::extrapolate::default_coefficients;
+use translucent::{Geometry, Material, Options, Prepared, Vec3, default_density};
+
+fn prepared(albedo: f32, g: f32, eta: f32, sigma_t: [f32; 3]) -> Prepared<'static> {
+    let m = Material {
+        sigma_t,
+        albedo: [albedo; 3],
+        g,
+        eta,
+    };
+    Prepared::new(&m, &default_density(), &default_coefficients())
+}
+
+#[test]
+fn double_scattering_matches_the_simulator_at_eta_one() {
+    // η = 1: the half-space is convex, so the table integrated along the refracted ray is the
+    // exact double scattering up to the HG fit of the lobe (and the table's interpolation,
+    // ~0.5 %). The model allowance is 3 % on the energy-weighted sum over the grid; the
+    // statistical part is 4 standard errors of that sum.
+    let grid = sim::grid::Grid {
+        r: vec![0.2, 0.6, 1.0, 2.0],
+        theta_s_deg: vec![0.0, 90.0, 180.0],
+        theta_o_bins: 3,
+        phi_o_bins: 8,
+        ..sim::grid::Grid::paper()
+    };
+    for (g, theta_i) in [(0.0, 0.0), (0.6, 50.0)] {
+        let cfg = sim::Config {
+            material: sim::Material {
+                albedo: 0.5,
+                g,
+                eta: 1.0,
+            },
+            theta_i_deg: vec![theta_i],
+            grid: Some(grid.clone()),
+            photons: 150_000,
+            seed: 21,
+            orders: 3,
+            max_order: 10_000,
+            skip_attenuation: 1e-6,
+            threads: 2,
+        };
+        let out = sim::run(&cfg, |_, _, _| {}).unwrap();
+        let bins = correlation::bins(&grid, &out.angles[0]);
+        let p = prepared(0.5, g as f32, 1.0, [1.0; 3]);
+        let k = compare::kernel_bins(
+            &p,
+            &grid,
+            theta_i,
+            &Options {
+                samples: 16,
+                multiple: false,
+                image_source: false,
+            },
+        );
+        let (mut sk, mut ss, mut var) = (0.0, 0.0, 0.0);
+        for (b, kv) in bins.iter().zip(&k) {
+            sk += b.measure * kv[0];
+            ss += b.measure * b.x;
+            var += (b.measure * b.sx).powi(2);
+        }
+        let ratio = sk / ss;
+        let sigma = var.sqrt() / ss;
+        println!("g = {g}, θi = {theta_i}: kernel / simulator = {ratio:.4} ± {sigma:.4}");
+        assert!(
+            (ratio - 1.0).abs() < 0.03 + 4.0 * sigma,
+            "{ratio} ± {sigma}"
+        );
+    }
+}
+
+#[test]
+fn the_line_integral_converges_in_the_sample_count() {
+    // Against 1024 samples, including a ray that crosses the incident axis (log singularity).
+    let p = prepared(0.9, 0.3, 1.3, [1.0; 3]);
+    let wi = Vec3::new(0.5, 0.0, -0.866);
+    for (xo, wo) in [
+        (Vec3::new(0.8, 0.3, 0.0), Vec3::new(0.2, 0.1, 0.97)),
+        (Vec3::new(0.5, 0.0, 0.0), Vec3::new(-0.6, 0.0, 0.8)),
+        (Vec3::new(3.0, -1.0, 0.0), Vec3::new(0.0, 0.6, 0.8)),
+    ] {
+        let geo = Geometry {
+            xi: Vec3::ZERO,
+            wi,
+            xo,
+            wo: wo.normalize(),
+            n: Vec3::Z,
+        };
+        let eval = |n| {
+            p.evaluate(
+                &geo,
+                &Options {
+                    samples: n,
+                    multiple: false,
+                    image_source: false,
+                },
+            )
+            .double[0]
+        };
+        let reference = eval(1024);
+        let e8 = (eval(8) / reference - 1.0).abs();
+        let e32 = (eval(32) / reference - 1.0).abs();
+        println!("{xo:?}: 8 samples {e8:.2e}, 32 samples {e32:.2e}");
+        assert!(reference > 0.0 && e32 < 0.02 && e8 < 0.1, "{e8} {e32}");
+    }
+}
+
+#[test]
+fn edges_give_zero_or_finite_non_negative_values() {
+    let p = prepared(0.95, 0.3, 1.3, [0.164, 0.26, 1.192]);
+    let ok = Geometry {
+        xi: Vec3::ZERO,
+        wi: Vec3::new(0.3, 0.0, -0.95).normalize(),
+        xo: Vec3::new(1.0, 0.5, 0.0),
+        wo: Vec3::new(0.1, 0.2, 0.97).normalize(),
+        n: Vec3::Z,
+    };
+    let opts = Options::default();
+    let v = p.evaluate(&ok, &opts);
+    assert!(v.double.iter().all(|x| *x > 0.0) && v.multiple.iter().all(|x| *x >= 0.0));
+    let zero = |g: Geometry, o: &Options| {
+        let e = p.evaluate(&g, o);
+        e.double == [0.0; 3] && e.multiple == [0.0; 3]
+    };
+    // Opposite hemispheres, zero or NaN directions, no samples: zeros.
+    assert!(zero(Geometry { wi: -ok.wi, ..ok }, &opts));
+    assert!(zero(Geometry { wo: -ok.wo, ..ok }, &opts));
+    assert!(zero(
+        Geometry {
+            wi: Vec3::ZERO,
+            ..ok
+        },
+        &opts
+    ));
+    assert!(zero(
+        Geometry {
+            n: Vec3::ZERO,
+            ..ok
+        },
+        &opts
+    ));
+    assert!(zero(
+        Geometry {
+            xo: Vec3::splat(f32::NAN),
+            ..ok
+        },
+        &opts
+    ));
+    assert!(zero(
+        Geometry {
+            wo: Vec3::splat(f32::NAN),
+            ..ok
+        },
+        &opts
+    ));
+    assert!(zero(
+        ok,
+        &Options {
+            samples: 0,
+            ..Options::default()
+        }
+    ));
+    // One channel alone is that channel of the full evaluation; no fourth channel.
+    for c in 0..3 {
+        assert_eq!(
+            p.evaluate_channel(&ok, &opts, c),
+            (v.double[c], v.multiple[c])
+        );
+    }
+    assert_eq!(p.evaluate_channel(&ok, &opts, 3), (0.0, 0.0));
+    // Non-unit directions are normalised.
+    let scaled = p.evaluate(
+        &Geometry {
+            wi: ok.wi * 7.0,
+            wo: ok.wo * 0.01,
+            ..ok
+        },
+        &opts,
+    );
+    for c in 0..3 {
+        assert!((scaled.double[c] / v.double[c] - 1.0).abs() < 1e-4);
+    }
+    // Grazing, normal, coincident points, far points, huge and tiny σt, subnormal offsets.
+    for (xo, wi, wo) in [
+        (Vec3::ZERO, Vec3::new(0.0, 0.0, -1.0), Vec3::Z),
+        (
+            Vec3::new(1e-30, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, -1e-7),
+            Vec3::new(1.0, 0.0, 1e-7),
+        ),
+        (Vec3::new(1e4, 0.0, 0.0), Vec3::new(0.0, 0.0, -1.0), Vec3::Z),
+        (
+            Vec3::new(1e-40, -1e-40, 0.0),
+            Vec3::new(0.7, 0.7, -0.1),
+            Vec3::new(-0.5, 0.5, 0.7),
+        ),
+    ] {
+        for sigma in [[1e-3, 1.0, 1e6], [1e30, 1e-30, 5.0]] {
+            let q = prepared(0.95, 0.3, 1.3, sigma);
+            let e = q.evaluate(
+                &Geometry {
+                    xi: Vec3::ZERO,
+                    wi,
+                    xo,
+                    wo,
+                    n: Vec3::Z,
+                },
+                &opts,
+            );
+            for x in e.double.iter().chain(&e.multiple) {
+                assert!(x.is_finite() && *x >= 0.0, "{xo:?} {sigma:?}: {e:?}");
+            }
+        }
+    }
+    // Validity flags: a material outside the validated range is flagged, not rejected.
+    let bad = Prepared::new(
+        &Material {
+            sigma_t: [f32::NAN, -1.0, 1.0],
+            albedo: [2.0, 0.5, 0.5],
+            g: -0.8,
+            eta: 1.3,
+        },
+        &default_density(),
+        &default_coefficients(),
+    );
+    let vd = bad.validity();
+    assert!(!vd.physical && !vd.coefficients);
+    let e = bad.evaluate(&ok, &opts);
+    assert!(
+        e.double
+            .iter()
+            .chain(&e.multiple)
+            .all(|x| x.is_finite() && *x >= 0.0)
+    );
+}
