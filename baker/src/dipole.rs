@@ -110,7 +110,8 @@ impl ClassicalDipole {
 /// The better dipole (d'Eon 2012): Grosjean's `D = (2σa + σs')/(3σt'²)`, `σ_tr = √(σa/D)`,
 /// boundary by the Fresnel moments `A = (1 + 3c₂)/(1 − 2c₁)`, `z_b = 2AD`, real source at
 /// `z_r = 1/σt'`, virtual at `z_v = −z_r − 2z_b`; exitance from fluence and flux,
-/// `R = C_φ φ + C_E E`, `C_φ = (1 − 2c₁)/4`, `C_E = (1 + 3c₂)/2`, with
+/// `R = C_φ φ + C_E E`, `C_φ = (1 − 2c₁)/4`, `C_E = (1 − 3c₂)/2` (the outgoing partial current
+/// of the P1 radiance `φ/4π + 3Eμ/4π` through `1 − F_int`), with
 /// `φ = (α'/(4πD)) [e^{−σ_tr d_r}/d_r − e^{−σ_tr d_v}/d_v]` and
 /// `E = (α'/4π) [z_r (1 + σ_tr d_r) e^{−σ_tr d_r}/d_r³ − z_v (1 + σ_tr d_v) e^{−σ_tr d_v}/d_v³]`;
 /// angular exit normalised so that `∫ S cos θo dωo = R·F_t(θi)`:
@@ -149,10 +150,15 @@ impl BetterDipole {
             zr,
             zv: -zr - 4.0 * a * d,
             c_phi: 0.25 * (1.0 - 2.0 * c1),
-            c_e: 0.5 * (1.0 + 3.0 * c2),
+            c_e: 0.5 * (1.0 - 3.0 * c2),
             norm: 1.0 - 2.0 * fresnel_moment(m.eta, 1),
             eta: m.eta,
         }
+    }
+
+    /// `(C_φ, C_E)`: exitance per unit fluence and per unit normal flux.
+    pub fn exitance_coefficients(&self) -> (f64, f64) {
+        (self.c_phi, self.c_e)
     }
 
     /// Fluence `φ(r)` at the surface.

@@ -102,3 +102,33 @@ fn better_dipole_exit_is_normalised_and_classical_matches_its_formula() {
     let rd = sp / stp / (4.0 * std::f64::consts::PI) * (term(zr) + term(zv));
     assert!((c.rd(r) / rd - 1.0).abs() < 1e-12);
 }
+
+#[test]
+fn better_dipole_exitance_is_the_p1_partial_current() {
+    // The outgoing partial current of the P1 radiance L(μ) = φ/4π + 3Eμ/4π through the
+    // boundary (transmission 1 − F_int(μ), relative index 1/η) is C_φ φ + C_E E. Checked by
+    // direct quadrature in μ for φ and E separately. (A sign error in C_E was caught this way.)
+    for eta in [1.0f64, 1.2, 1.3, 1.5] {
+        let b = BetterDipole::new(&Medium {
+            sigma_t: 1.0,
+            albedo: 0.9,
+            g: 0.0,
+            eta,
+        });
+        let (c_phi, c_e) = b.exitance_coefficients();
+        let n = 200_000;
+        let (mut j_phi, mut j_e) = (0.0, 0.0);
+        for k in 0..n {
+            let mu = (k as f64 + 0.5) / n as f64;
+            let t = 1.0 - baker::optics64::fresnel_dielectric(mu, 1.0 / eta);
+            let w = 2.0 * std::f64::consts::PI * mu * t / n as f64;
+            j_phi += w / (4.0 * std::f64::consts::PI);
+            j_e += w * 3.0 * mu / (4.0 * std::f64::consts::PI);
+        }
+        assert!(
+            (j_phi - c_phi).abs() < 1e-4,
+            "η {eta}: C_φ {c_phi} vs {j_phi}"
+        );
+        assert!((j_e - c_e).abs() < 1e-4, "η {eta}: C_E {c_e} vs {j_e}");
+    }
+}
