@@ -169,50 +169,47 @@ pub fn encode_density(
         .map(|(k, v)| v[0] * envelope(k))
         .fold(0.0, f64::max);
     let scale = if qmax > 0.0 { qmax / 32768.0 } else { 1.0 };
-    let unused = axis(0, Mapping::Linear, 0.0, 0.0, 0.0);
-    let unused_ch = Channel {
-        encoding: Encoding::Linear,
-        scale: 0.0,
-    };
     let lin = Channel {
         encoding: Encoding::Linear,
         scale: 1.0,
     };
-    let mut channels = [unused_ch; table::MAX_CHANNELS];
-    channels[..3].copy_from_slice(&[
+    let channels = [
         Channel {
             encoding: Encoding::ExpRadial,
             scale: scale as f32,
         },
         lin,
         lin,
-    ]);
-    let header = Header {
-        kind: Kind::Density,
-        header_len: 0,
-        payload_len: 0,
-        axis_count: 3,
-        channel_count: 3,
-        checksum: 0,
-        axes: [*g, *rho, *z, unused],
-        channels,
-        provenance_len: 0,
-    };
-    let hl = Header::len_for(provenance.len());
-    let mut bytes = vec![0u8; hl];
+    ];
+    let header =
+        Header::new(Kind::Density, &[*g, *rho, *z], &channels).map_err(|e| e.to_string())?;
+    // Divide by the scale actually stored (f32), so decoding multiplies back exactly that.
+    let scale = f64::from(scale as f32);
+    let stored = values.iter().enumerate().flat_map(|(k, v)| {
+        let q = v[0] * envelope(k) / scale;
+        [q, v[1], v[2]]
+    });
+    let bytes = table_bytes(&header, provenance, stored)?;
+    translucent::DensityTable::try_from_bytes(&bytes).map_err(|e| format!("baked table: {e}"))?;
+    Ok(bytes)
+}
+
+/// A complete sealed table: `header` written with the kernel's writer, then `stored` (the
+/// values before scale and encoding, node-major, channels interleaved) as f16 with the kernel's
+/// encoder. The one way the baker writes tables.
+pub fn table_bytes(
+    header: &Header,
+    provenance: &str,
+    stored: impl IntoIterator<Item = f64>,
+) -> Result<Vec<u8>, String> {
+    let mut bytes = vec![0u8; Header::len_for(provenance.len())];
     header
         .write(provenance, &mut bytes)
         .map_err(|e| e.to_string())?;
-    // Divide by the scale actually stored (f32), so decoding multiplies back exactly that.
-    let scale = f64::from(scale as f32);
-    for (k, v) in values.iter().enumerate() {
-        let q = v[0] * envelope(k) / scale;
-        for x in [q, v[1], v[2]] {
-            bytes.extend_from_slice(&table::encode_f16(x as f32).to_le_bytes());
-        }
+    for x in stored {
+        bytes.extend_from_slice(&table::encode_f16(x as f32).to_le_bytes());
     }
     table::seal(&mut bytes);
-    translucent::DensityTable::try_from_bytes(&bytes).map_err(|e| format!("baked table: {e}"))?;
     Ok(bytes)
 }
 

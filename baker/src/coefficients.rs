@@ -17,7 +17,7 @@ use crate::bake::axis;
 use crate::correlation::{self, Multiple, Point};
 use crate::sim::{self, Material, grid::Grid};
 use std::time::Instant;
-use translucent::table::{self, Axis, Channel, Encoding, Header, Kind, Mapping};
+use translucent::table::{Axis, Channel, Encoding, Header, Kind, Mapping};
 
 /// The grid of nodes and the simulation behind each.
 #[derive(Clone, Debug, PartialEq)]
@@ -137,10 +137,7 @@ pub fn points(
 /// Energy-weighted relative error of `f(·; a, b, p)` on `pts` and the noise floor.
 pub fn errors(pts: &[Point], (a, b, p): (f64, f64, f64)) -> (f64, f64) {
     let err = correlation::energy_rel_error(pts, |x| correlation::f64_extrapolate(x, a, b, p));
-    let den: f64 = pts.iter().map(|q| q.m * q.y).sum();
-    let noise =
-        (2.0 / std::f64::consts::PI).sqrt() * pts.iter().map(|q| q.m * q.sy).sum::<f64>() / den;
-    (err, noise)
+    (err, correlation::noise_floor(pts))
 }
 
 /// Fits one material.
@@ -188,48 +185,25 @@ pub fn encode(grid: &CoefficientGrid, fits: &[Fit], provenance: &str) -> Result<
             }
         })
         .collect();
-    let mut channels = [Channel {
-        encoding: Encoding::Linear,
-        scale: 0.0,
-    }; table::MAX_CHANNELS];
-    for c in 0..3 {
-        let max = values.iter().map(|v| v[c].abs()).fold(0.0, f64::max);
-        channels[c] = Channel {
-            encoding: Encoding::Linear,
-            scale: if max > 0.0 {
-                (max / 32768.0) as f32
-            } else {
-                1.0
-            },
-        };
-    }
-    let header = Header {
-        kind: Kind::Coefficients,
-        header_len: 0,
-        payload_len: 0,
-        axis_count: 3,
-        channel_count: 3,
-        checksum: 0,
-        axes: [
-            grid.g,
-            grid.s,
-            grid.eta,
-            axis(0, Mapping::Linear, 0.0, 0.0, 0.0),
-        ],
-        channels,
-        provenance_len: 0,
-    };
-    let mut bytes = vec![0u8; Header::len_for(provenance.len())];
-    header
-        .write(provenance, &mut bytes)
+    let channels: Vec<Channel> = (0..3)
+        .map(|c| {
+            let max = values.iter().map(|v| v[c].abs()).fold(0.0, f64::max);
+            Channel {
+                encoding: Encoding::Linear,
+                scale: if max > 0.0 {
+                    (max / 32768.0) as f32
+                } else {
+                    1.0
+                },
+            }
+        })
+        .collect();
+    let header = Header::new(Kind::Coefficients, &[grid.g, grid.s, grid.eta], &channels)
         .map_err(|e| e.to_string())?;
-    for v in &values {
-        for (c, x) in v.iter().enumerate() {
-            let s = f64::from(channels[c].scale);
-            bytes.extend_from_slice(&table::encode_f16((x / s) as f32).to_le_bytes());
-        }
-    }
-    table::seal(&mut bytes);
+    let stored = values
+        .iter()
+        .flat_map(|v| [0, 1, 2].map(|c| v[c] / f64::from(channels[c].scale)));
+    let bytes = crate::bake::table_bytes(&header, provenance, stored)?;
     translucent::CoefficientTable::try_from_bytes(&bytes)
         .map_err(|e| format!("baked table: {e}"))?;
     Ok(bytes)

@@ -348,6 +348,33 @@ const fn u64_at(b: &[u8], i: usize) -> u64 {
 }
 
 impl Header {
+    /// A header for `kind` with these axes and channels, the unused slots zero. The lengths and
+    /// the checksum are filled in by [`Header::write`] and [`seal`]. `BadDimensions` if there
+    /// are no or too many axes or channels. Never panics.
+    pub fn new(kind: Kind, axes: &[Axis], channels: &[Channel]) -> Result<Self, TableError> {
+        if axes.is_empty()
+            || axes.len() > MAX_AXES
+            || channels.is_empty()
+            || channels.len() > MAX_CHANNELS
+        {
+            return Err(TableError::BadDimensions);
+        }
+        let mut h = Self {
+            kind,
+            header_len: 0,
+            payload_len: 0,
+            axis_count: axes.len() as u8,
+            channel_count: channels.len() as u8,
+            checksum: 0,
+            axes: [Axis::UNUSED; MAX_AXES],
+            channels: [Channel::UNUSED; MAX_CHANNELS],
+            provenance_len: 0,
+        };
+        h.axes[..axes.len()].copy_from_slice(axes);
+        h.channels[..channels.len()].copy_from_slice(channels);
+        Ok(h)
+    }
+
     /// Header length for a provenance text of `provenance_len` bytes.
     pub const fn len_for(provenance_len: usize) -> usize {
         (FIXED_HEADER_LEN + provenance_len).div_ceil(8) * 8

@@ -16,28 +16,11 @@ use translucent::{DensityTable, default_density};
 fn sealed_table(
     kind: table::Kind,
     axes: [table::Axis; 3],
-    channels: [table::Channel; table::MAX_CHANNELS],
+    channels: [table::Channel; 3],
     input: &[u8],
     payload_at: usize,
 ) -> Option<Vec<u8>> {
-    let unused = table::Axis {
-        count: 0,
-        mapping: table::Mapping::Linear,
-        lo: 0.0,
-        hi: 0.0,
-        param: 0.0,
-    };
-    let header = table::Header {
-        kind,
-        header_len: 0,
-        payload_len: 0,
-        axis_count: 3,
-        channel_count: 3,
-        checksum: 0,
-        axes: [axes[0], axes[1], axes[2], unused],
-        channels,
-        provenance_len: 0,
-    };
+    let header = table::Header::new(kind, &axes, &channels).ok()?;
     let mut bytes = vec![0u8; table::Header::len_for(0)];
     header.write("", &mut bytes).ok()?;
     let values = (axes[0].count * axes[1].count * axes[2].count * 3) as usize;
@@ -83,21 +66,14 @@ pub fn table(data: &[u8]) {
         hi,
         param,
     };
-    let unused_ch = table::Channel {
-        encoding: table::Encoding::Linear,
-        scale: 0.0,
-    };
-    let mut channels = [unused_ch; table::MAX_CHANNELS];
-    for (c, ch) in channels.iter_mut().take(3).enumerate() {
-        *ch = table::Channel {
-            encoding: if b(1) >> c & 1 == 1 {
-                table::Encoding::ExpRadial
-            } else {
-                table::Encoding::Linear
-            },
-            scale: f(2 + 4 * c),
-        };
-    }
+    let channels = [0, 1, 2].map(|c| table::Channel {
+        encoding: if b(1) >> c & 1 == 1 {
+            table::Encoding::ExpRadial
+        } else {
+            table::Encoding::Linear
+        },
+        scale: f(2 + 4 * c),
+    });
     let (ng, nr, nz) = (
         1 + b(14) as u32 % 3,
         2 + b(15) as u32 % 4,
@@ -148,17 +124,10 @@ pub fn extrapolation(data: &[u8]) {
         hi,
         param: 0.0,
     };
-    let unused_ch = table::Channel {
+    let channels = [0, 1, 2].map(|c| table::Channel {
         encoding: table::Encoding::Linear,
-        scale: 0.0,
-    };
-    let mut channels = [unused_ch; table::MAX_CHANNELS];
-    for (c, ch) in channels.iter_mut().take(3).enumerate() {
-        *ch = table::Channel {
-            encoding: table::Encoding::Linear,
-            scale: f(20 + 4 * c),
-        };
-    }
+        scale: f(20 + 4 * c),
+    });
     let (ng, ns, ne) = (
         1 + b(32) as u32 % 3,
         1 + b(33) as u32 % 3,
@@ -168,29 +137,10 @@ pub fn extrapolation(data: &[u8]) {
     let (g0, g1) = span(f(36), f(40), ng);
     let (s0, s1) = span(f(44), f(48), ns);
     let (e0, e1) = span(f(52), f(56), ne);
-    let header = table::Header {
-        kind: table::Kind::Coefficients,
-        header_len: 0,
-        payload_len: 0,
-        axis_count: 3,
-        channel_count: 3,
-        checksum: 0,
-        axes: [
-            ax(ng, g0, g1),
-            ax(ns, s0, s1),
-            ax(ne, e0, e1),
-            ax(0, 0.0, 0.0),
-        ],
-        channels,
-        provenance_len: 0,
-    };
-    let mut bytes = vec![0u8; table::Header::len_for(0)];
-    if header.write("", &mut bytes).is_err() {
+    let axes = [ax(ng, g0, g1), ax(ns, s0, s1), ax(ne, e0, e1)];
+    let Some(bytes) = sealed_table(table::Kind::Coefficients, axes, channels, data, 60) else {
         return;
-    }
-    let values = (ng * ns * ne * 3) as usize;
-    bytes.extend((0..2 * values).map(|i| b(60 + i)));
-    table::seal(&mut bytes);
+    };
     if let Ok(t) = CoefficientTable::try_from_bytes(&bytes) {
         let c = t.lookup(f(0), f(4), f(8));
         check(&c.extrapolation, f(12), f(16));
