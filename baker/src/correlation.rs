@@ -157,8 +157,9 @@ pub fn points(bins: &[Bin], which: Multiple) -> Vec<Point> {
         .collect()
 }
 
-/// Weighted Pearson correlation of `(x, y)`.
-pub fn pearson(xy: impl Iterator<Item = (f64, f64, f64)> + Clone) -> f64 {
+/// Weighted means and central second moments of `(x, y, w)`: `(x̄, ȳ, Sxx, Syy, Sxy)`
+/// (sums, not divided by the weight); `None` for zero total weight.
+fn moments(xy: impl Iterator<Item = (f64, f64, f64)> + Clone) -> Option<(f64, f64, f64, f64, f64)> {
     let (mut sw, mut sx, mut sy) = (0.0, 0.0, 0.0);
     for (x, y, w) in xy.clone() {
         sw += w;
@@ -166,7 +167,7 @@ pub fn pearson(xy: impl Iterator<Item = (f64, f64, f64)> + Clone) -> f64 {
         sy += w * y;
     }
     if sw <= 0.0 {
-        return f64::NAN;
+        return None;
     }
     let (mx, my) = (sx / sw, sy / sw);
     let (mut cxx, mut cyy, mut cxy) = (0.0, 0.0, 0.0);
@@ -175,25 +176,20 @@ pub fn pearson(xy: impl Iterator<Item = (f64, f64, f64)> + Clone) -> f64 {
         cyy += w * (y - my) * (y - my);
         cxy += w * (x - mx) * (y - my);
     }
-    cxy / (cxx * cyy).sqrt()
+    Some((mx, my, cxx, cyy, cxy))
 }
 
-/// Weighted least squares `y = a x + b`.
+/// Weighted Pearson correlation of `(x, y)` (NaN for zero total weight).
+pub fn pearson(xy: impl Iterator<Item = (f64, f64, f64)> + Clone) -> f64 {
+    moments(xy).map_or(f64::NAN, |(_, _, cxx, cyy, cxy)| cxy / (cxx * cyy).sqrt())
+}
+
+/// Weighted least squares `y = a x + b` (NaN for zero total weight).
 pub fn affine_fit(xy: impl Iterator<Item = (f64, f64, f64)> + Clone) -> (f64, f64) {
-    let (mut sw, mut sx, mut sy) = (0.0, 0.0, 0.0);
-    for (x, y, w) in xy.clone() {
-        sw += w;
-        sx += w * x;
-        sy += w * y;
-    }
-    let (mx, my) = (sx / sw, sy / sw);
-    let (mut cxx, mut cxy) = (0.0, 0.0);
-    for (x, y, w) in xy {
-        cxx += w * (x - mx) * (x - mx);
-        cxy += w * (x - mx) * (y - my);
-    }
-    let a = cxy / cxx;
-    (a, my - a * mx)
+    moments(xy).map_or((f64::NAN, f64::NAN), |(mx, my, cxx, _, cxy)| {
+        let a = cxy / cxx;
+        (a, my - a * mx)
+    })
 }
 
 /// The paper's `f` in f64 (the kernel's [`Extrapolation`] is f32; the fit needs smooth f64).
@@ -299,6 +295,13 @@ pub fn fit_f(pts: &[Point]) -> (f64, f64, f64) {
     (v[0].exp(), v[1].exp(), 1.0 / (1.0 + (-v[2]).exp()))
 }
 
+/// The energy-weighted error pure Monte Carlo noise would give: `√(2/π) Σ m σ_y / Σ m y`
+/// (the mean absolute value of a normal error is `√(2/π) σ`).
+pub fn noise_floor(pts: &[Point]) -> f64 {
+    let den: f64 = pts.iter().map(|p| p.m * p.y).sum();
+    (2.0 / std::f64::consts::PI).sqrt() * pts.iter().map(|p| p.m * p.sy).sum::<f64>() / den
+}
+
 /// Energy-weighted mean relative error of a prediction: `Σ m |pred(x) − y| / Σ m y`.
 pub fn energy_rel_error(pts: &[Point], pred: impl Fn(f64) -> f64) -> f64 {
     let num: f64 = pts.iter().map(|p| p.m * (pred(p.x) - p.y).abs()).sum();
@@ -392,8 +395,6 @@ pub fn analyse(bins: &[Bin], which: Multiple, seed: u64) -> Analysis {
         f_error: energy_rel_error(&pts, |x| f64_extrapolate(x, a, b, p)),
         f_error_kernel: energy_rel_error(&pts, |x| k.eval(x as f32) as f64),
         affine_error: energy_rel_error(&pts, |x| (affine_energy.0 * x + affine_energy.1).max(0.0)),
-        noise_floor: (2.0 / std::f64::consts::PI).sqrt()
-            * pts.iter().map(|p| p.m * p.sy).sum::<f64>()
-            / used_energy,
+        noise_floor: noise_floor(&pts),
     }
 }

@@ -573,7 +573,6 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
     md.push_str(&timing_table(&timing));
     // Per class: mean errors against time, and the plots.
     let mut classes: Vec<&'static str> = rows.iter().map(|r| r.class).collect();
-    classes.dedup();
     classes.sort();
     classes.dedup();
     let _ = writeln!(

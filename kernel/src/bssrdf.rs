@@ -330,20 +330,19 @@ impl<'a> Prepared<'a> {
             }
             value
         };
+        // Balance heuristic: each sample divided by the summed densities of both strategies.
+        let term =
+            |s: f32| integrand(s) / (n_exp as f32 * math::exp(-s) + n_sinh as f32 * pdf_sinh(s));
         let mut total = 0.0f32;
         // Strategy 1: stratified e^{−s}, s = −ln(1 − ξ).
         for k in 0..n_exp {
             let xi = (k as f32 + 0.5) / n_exp as f32;
-            let s = -math::ln_1p(-xi);
-            let w = n_exp as f32 * math::exp(-s) + n_sinh as f32 * pdf_sinh(s);
-            total += integrand(s) / w;
+            total += term(-math::ln_1p(-xi));
         }
         // Strategy 2: stratified sinh map around the closest approach.
         for k in 0..n_sinh {
             let u = u_lo + span * (k as f32 + 0.5) / n_sinh as f32;
-            let s = (center + h * math::sinh(u)).max(0.0);
-            let w = n_exp as f32 * math::exp(-s) + n_sinh as f32 * pdf_sinh(s);
-            total += integrand(s) / w;
+            total += term((center + h * math::sinh(u)).max(0.0));
         }
         total
     }
