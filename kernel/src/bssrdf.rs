@@ -49,6 +49,16 @@ use crate::phase::clamp_g;
 use crate::refract::refract;
 use glam::Vec3;
 
+/// Regularisation radius of the `1/ρ` density near the incident axis, in mean free paths: the
+/// density per volume is evaluated at `max(ρ, RHO_REG)`, and the sinh strategy's width is at
+/// least this. Where the model is singular — an outgoing ray through the incident axis (a log
+/// singularity), `xo = xi` (both rays start on the axis), an outgoing ray along the axis (a
+/// `1/ρ` line singularity: infinite radiance) — the result is the model's value with the
+/// density cut off at this radius: finite, and between the unregularised model's values for a
+/// ray passing `RHO_REG` and `RHO_REG/10` from the axis (`tests/tests/extreme.rs` measures it:
+/// within 5 % of the former). Rays passing farther than `RHO_REG` are not affected.
+pub const RHO_REG: f32 = 1.0e-4;
+
 /// A homogeneous material, per RGB channel where it varies.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
@@ -225,9 +235,11 @@ impl<'a> Prepared<'a> {
 
     fn evaluate_channels(&self, geo: &Geometry, opts: &Options, which: [bool; 3]) -> Evaluation {
         let zero = Evaluation::default();
-        let n = geo.n.normalize_or_zero();
-        let wi = geo.wi.normalize_or_zero();
-        let wo = geo.wo.normalize_or_zero();
+        let (n, wi, wo) = (
+            unit_or_zero(geo.n),
+            unit_or_zero(geo.wi),
+            unit_or_zero(geo.wo),
+        );
         if n == Vec3::ZERO || wi == Vec3::ZERO || wo == Vec3::ZERO || opts.samples == 0 {
             return zero;
         }
@@ -279,7 +291,7 @@ impl<'a> Prepared<'a> {
             let z = p.dot(ri);
             (p - ri * z).length()
         };
-        let h = math::clamp(rho_at(center) / math::sqrt(sin2).max(1e-6), 1e-4, 1.0);
+        let h = math::clamp(rho_at(center) / math::sqrt(sin2).max(1e-6), RHO_REG, 1.0);
         let u_lo = math::asinh(-center / h);
         let u_hi = math::asinh(20.0 / h);
         let span = u_hi - u_lo;
@@ -302,7 +314,10 @@ impl<'a> Prepared<'a> {
                 return (0.0, Vec3::ZERO);
             }
             let rho_hat = if rho > 0.0 { radial / rho } else { Vec3::ZERO };
-            (v.per_volume(rho), rho_hat * v.lobe[0] + ri * v.lobe[1])
+            (
+                v.per_volume(rho.max(RHO_REG)),
+                rho_hat * v.lobe[0] + ri * v.lobe[1],
+            )
         };
         let phase = |m: Vec3| {
             let m2 = m.length_squared();
@@ -346,6 +361,16 @@ impl<'a> Prepared<'a> {
         }
         total
     }
+}
+
+/// `v/|v|`, or zero for a zero or non-finite `v`. Scaled by its largest component first, so
+/// subnormal and huge (up to `f32::MAX`) components normalise like any other.
+fn unit_or_zero(v: Vec3) -> Vec3 {
+    let m = v.abs().max_element();
+    if !(m > 0.0 && m.is_finite()) {
+        return Vec3::ZERO;
+    }
+    (v / m).normalize_or_zero()
 }
 
 fn clean(x: f32) -> f32 {

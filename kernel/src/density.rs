@@ -251,7 +251,7 @@ const DEFAULT: DensityTable<'static> = match DensityTable::try_from_trusted_byte
     Err(_) => panic!("tables/density.tbl has an invalid header: rerun `baker bake-density`"),
 };
 
-/// The embedded default density tables (`tables/density.tbl`: 20 `g` slices from −0.9 to 0.95;
+/// The embedded default density tables (`tables/density.tbl`: 36 `g` slices from −0.9 to 0.95;
 /// the provenance text in the table says how it was made). Free: no parsing at run time.
 pub fn default_density() -> DensityTable<'static> {
     DEFAULT
