@@ -54,6 +54,38 @@ impl DensityGrid {
         }
     }
 
+    /// Checks the grid before any work: the kernel's header rules for each axis, `g` inside
+    /// `(−1, 1)`, `ρ` starting at 0, at least two `ρ` and `z` nodes, at least 2 intervals.
+    pub fn validate(&self) -> Result<(), String> {
+        let lin = Channel {
+            encoding: Encoding::Linear,
+            scale: 1.0,
+        };
+        for (name, a) in [("g", &self.g), ("rho", &self.rho), ("z", &self.z)] {
+            Header::new(Kind::Density, &[*a], &[lin])
+                .map_err(|e| format!("--{name} {}: {e}", axis_arg(a)))?;
+        }
+        if !(self.g.lo > -1.0 && self.g.hi < 1.0) {
+            return Err(format!("--g {}: g must lie in (-1, 1)", axis_arg(&self.g)));
+        }
+        if self.rho.lo != 0.0 || self.rho.count < 2 {
+            return Err(format!(
+                "--rho {}: rho must start at 0 and have at least 2 nodes",
+                axis_arg(&self.rho)
+            ));
+        }
+        if self.z.count < 2 {
+            return Err(format!(
+                "--z {}: z needs at least 2 nodes",
+                axis_arg(&self.z)
+            ));
+        }
+        if self.intervals < 2 {
+            return Err("--intervals must be at least 2".into());
+        }
+        Ok(())
+    }
+
     /// Command-line arguments of `baker bake-density` that make this grid.
     pub fn args(&self) -> String {
         format!(

@@ -520,11 +520,9 @@ fn bake_density(a: BakeDensityArgs) -> Result<(), String> {
     set_axis(&mut grid.rho, &a.rho)?;
     set_axis(&mut grid.z, &a.z)?;
     if let Some(n) = a.intervals {
-        if n < 2 {
-            return Err("--intervals must be at least 2".into());
-        }
         grid.intervals = n;
     }
+    grid.validate()?;
     let provenance = format!(
         "cargo run --release -p baker -- bake-density {} (baker {})",
         grid.args(),

@@ -171,3 +171,168 @@ fn check_accepts_the_committed_tables_and_names_a_corrupted_one() {
     assert_eq!(none.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn listing(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Starts `args`, kills it (SIGKILL) after `after`, and says whether it was still running.
+fn interrupt(args: &[&str], after: std::time::Duration) -> bool {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_baker"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("baker starts");
+    std::thread::sleep(after);
+    let running = child.try_wait().unwrap().is_none();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    running
+}
+
+#[test]
+fn an_interrupted_bake_or_simulation_leaves_the_previous_file_and_a_rerun_is_identical() {
+    let dir = std::env::temp_dir().join(format!("baker-kill-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let table = dir.join("density.tbl");
+    std::fs::write(&table, b"previous").unwrap();
+    let t = table.to_str().unwrap();
+    // Eight g slices of the default spatial grid: about 2 s of work on 2 cores.
+    let bake = [
+        "bake-density",
+        "--g",
+        "8:tanh:-0.9:0.95",
+        "--quiet",
+        "--threads",
+        "1",
+        "--out",
+        t,
+    ];
+    let killed = interrupt(&bake, std::time::Duration::from_millis(300));
+    assert!(killed, "the bake finished before it could be interrupted");
+    assert_eq!(
+        std::fs::read(&table).unwrap(),
+        b"previous",
+        "no partial table"
+    );
+    assert_eq!(listing(&dir), ["density.tbl"], "no temporary left");
+    let first = baker(&bake);
+    assert!(first.status.success());
+    let bytes = std::fs::read(&table).unwrap();
+    assert!(translucent::DensityTable::try_from_bytes(&bytes).is_ok());
+    assert!(baker(&bake).status.success());
+    assert_eq!(
+        std::fs::read(&table).unwrap(),
+        bytes,
+        "a rerun writes the same bytes"
+    );
+
+    let sim_dir = dir.join("sim");
+    let s = sim_dir.to_str().unwrap();
+    let sim = [
+        "simulate",
+        "--albedo",
+        "0.5",
+        "--g",
+        "0.3",
+        "--eta",
+        "1.3",
+        "--photons",
+        "20000000",
+        "--r",
+        "0.5,1",
+        "--theta-s",
+        "0,180",
+        "--quiet",
+        "--out",
+        s,
+    ];
+    assert!(interrupt(&sim, std::time::Duration::from_millis(300)));
+    assert!(
+        !sim_dir.exists() || listing(&sim_dir).is_empty(),
+        "no partial output"
+    );
+    let small = {
+        let mut v = sim.to_vec();
+        v[8] = "2000";
+        v
+    };
+    assert!(baker(&small).status.success());
+    let a = std::fs::read(sim_dir.join("bssrdf.bin")).unwrap();
+    let sa = std::fs::read(sim_dir.join("summary.csv")).unwrap();
+    assert!(baker(&small).status.success());
+    assert_eq!(std::fs::read(sim_dir.join("bssrdf.bin")).unwrap(), a);
+    assert_eq!(std::fs::read(sim_dir.join("summary.csv")).unwrap(), sa);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn every_command_rejects_bad_input_with_a_message_and_a_non_zero_exit() {
+    let dir = std::env::temp_dir().join(format!("baker-cli-bad2-{}", std::process::id()));
+    let out = dir.join("x.tbl");
+    let out = out.to_str().unwrap();
+    let cases: [(&[&str], &str); 9] = [
+        (&["no-such-command"], "unrecognized subcommand"),
+        (
+            &["bake-density", "--g", "4:cubic:0:1", "--out", out],
+            "expected count:mapping:lo:hi",
+        ),
+        (
+            &["bake-density", "--rho", "16:linear:1:20", "--out", out],
+            "rho",
+        ),
+        (
+            &["bake-density", "--intervals", "1", "--out", out],
+            "--intervals must be at least 2",
+        ),
+        (
+            &["bake-density", "--intervals", "-3", "--out", out],
+            "unexpected argument",
+        ),
+        (
+            &["check", "/nonexistent/table.tbl"],
+            "/nonexistent/table.tbl",
+        ),
+        (&["report", "--out"], "a value is required"),
+        (
+            &["bake-coefficients", "--photons", "many", "--out", out],
+            "invalid value",
+        ),
+        (
+            &[
+                "simulate",
+                "--albedo",
+                "0.5",
+                "--g",
+                "0",
+                "--eta",
+                "1",
+                "--photons",
+                "0",
+                "--out",
+                out,
+            ],
+            "photons",
+        ),
+    ];
+    for (args, message) in cases {
+        let o = baker(args);
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(!o.status.success(), "{args:?} should fail");
+        assert!(
+            text.contains(message),
+            "{args:?}: output {text:?} lacks {message:?}"
+        );
+    }
+    assert!(!dir.exists(), "a rejected run writes nothing");
+}
