@@ -78,9 +78,10 @@ pub struct Options {
     /// Samples along the refracted outgoing ray per channel (0 gives zeros).
     pub samples: u32,
     /// Extrapolate multiple scattering (needs the double-scattering integral, which is then
-    /// computed even if not returned).
+    /// computed even if not returned). Ignored (zeros) without the `multiple` feature.
     pub multiple: bool,
-    /// Add the image-source term for `η ≠ 1` (module docs); doubles the lookups.
+    /// Add the image-source term for `η ≠ 1` (module docs); doubles the lookups. Ignored
+    /// without the `image-source` feature.
     pub image_source: bool,
 }
 
@@ -157,6 +158,14 @@ fn finite_or(x: f32, fallback: f32) -> f32 {
     if x.is_finite() { x } else { fallback }
 }
 
+fn sanitized_albedo(a: f32) -> f32 {
+    if a.is_nan() {
+        0.0
+    } else {
+        math::clamp(a, 0.0, 1.0)
+    }
+}
+
 impl<'a> Prepared<'a> {
     /// Prepares `m` with the given tables. Inputs are sanitised, never rejected: `σt` is
     /// clamped to `[1e−30, 1e30]` (non-finite → 1), `α` to `[0, 1]` (NaN → 0), `g` by
@@ -166,6 +175,26 @@ impl<'a> Prepared<'a> {
         m: &Material,
         density: &DensityTable<'a>,
         coefficients: &CoefficientTable<'_>,
+    ) -> Self {
+        let g = clamp_g(finite_or(m.g, 0.0));
+        let eta = clamp_eta(finite_or(m.eta, 1.0));
+        let mut validated = true;
+        let extrapolation = [0, 1, 2].map(|c| {
+            let k = coefficients.lookup(g, sanitized_albedo(m.albedo[c]), eta);
+            validated &= k.validated;
+            k.extrapolation
+        });
+        Self::with_extrapolation(m, density, extrapolation, validated)
+    }
+
+    /// [`Prepared::new`] with the extrapolation given per channel instead of looked up (a
+    /// scene blob's own fits, [`crate::scene`]); `validated` becomes
+    /// [`Validity::coefficients`]. Same sanitising. Never panics.
+    pub fn with_extrapolation(
+        m: &Material,
+        density: &DensityTable<'a>,
+        extrapolation: [Extrapolation; 3],
+        validated: bool,
     ) -> Self {
         let physical = m.sigma_t.iter().all(|s| s.is_finite() && *s > 0.0)
             && m.albedo.iter().all(|a| (0.0..=1.0).contains(a))
@@ -177,34 +206,29 @@ impl<'a> Prepared<'a> {
         let g = clamp_g(finite_or(m.g, 0.0));
         let eta = clamp_eta(finite_or(m.eta, 1.0));
         let (glo, ghi) = density.g_range();
-        let mut coeff_ok = true;
-        let mut extrapolation = [Extrapolation::new(0.0, 0.0, 0.5); 3];
-        let mut sigma_t = [1.0; 3];
-        let mut albedo2 = [0.0; 3];
-        for c in 0..3 {
-            let a = if m.albedo[c].is_nan() {
-                0.0
-            } else {
-                math::clamp(m.albedo[c], 0.0, 1.0)
-            };
-            let k = coefficients.lookup(g, a, eta);
-            coeff_ok &= k.validated;
-            extrapolation[c] = k.extrapolation;
-            sigma_t[c] = math::clamp(finite_or(m.sigma_t[c], 1.0), 1e-30, 1e30);
-            albedo2[c] = a * a;
-        }
         Self {
             slice: density.slice(g),
             extrapolation,
-            sigma_t,
-            albedo2,
+            sigma_t: m
+                .sigma_t
+                .map(|s| math::clamp(finite_or(s, 1.0), 1e-30, 1e30)),
+            albedo2: m.albedo.map(|a| {
+                let a = sanitized_albedo(a);
+                a * a
+            }),
             eta,
             validity: Validity {
                 g_in_table: g >= glo && g <= ghi,
-                coefficients: coeff_ok,
+                coefficients: validated,
                 physical,
             },
         }
+    }
+
+    /// Double scattering only: no coefficient table needed, [`Options::multiple`] gives zeros
+    /// and [`Validity::coefficients`] is `false`. Never panics.
+    pub fn without_multiple(m: &Material, density: &DensityTable<'a>) -> Self {
+        Self::with_extrapolation(m, density, [Extrapolation::new(0.0, 0.0, 0.5); 3], false)
     }
 
     /// Whether the material lay inside the validated ranges.
@@ -263,7 +287,7 @@ impl<'a> Prepared<'a> {
             let x = self.albedo2[c] * fresnel * integral;
             let s2 = sigma * sigma;
             out.double[c] = clean(s2 * x);
-            if opts.multiple {
+            if cfg!(feature = "multiple") && opts.multiple {
                 out.multiple[c] = clean(s2 * self.extrapolation[c].eval(x));
             }
         }
@@ -274,7 +298,7 @@ impl<'a> Prepared<'a> {
     /// the entry point, `ri` the refracted incident direction.
     fn line_integral(&self, d: Vec3, ri: Vec3, down: Vec3, n: Vec3, opts: &Options) -> f32 {
         let samples = opts.samples;
-        let image = opts.image_source && self.eta != 1.0;
+        let image = cfg!(feature = "image-source") && opts.image_source && self.eta != 1.0;
         let up = -down;
         // Closest approach of the line d + s·down to the axis t·ri.
         let b = down.dot(ri);

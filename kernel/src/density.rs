@@ -95,6 +95,7 @@ impl<'a> DensityTable<'a> {
     /// Validates `bytes` completely (see [`Table::try_from_bytes`]) and checks the density shape:
     /// axes `(g, ρ, z)` with `−1 < g < 1`, `ρ ≥ 0`, at least two `ρ` and `z` nodes; channels
     /// `(d₂, m_ρ, m_z)` with linear lobe channels. Never panics.
+    #[cfg(feature = "runtime-loading")]
     pub fn try_from_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
         let table = Table::try_from_bytes(bytes)?;
         check_shape(&table)?;
@@ -115,7 +116,7 @@ impl<'a> DensityTable<'a> {
     }
 
     /// The underlying table.
-    pub fn table(&self) -> &Table<'a> {
+    pub const fn table(&self) -> &Table<'a> {
         &self.table
     }
 
@@ -239,6 +240,7 @@ impl DensitySlice<'_> {
     }
 }
 
+#[cfg(feature = "default-tables")]
 static DEFAULT_BYTES: &[u8] = include_bytes!(concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../tables/density.tbl"
@@ -246,6 +248,7 @@ static DEFAULT_BYTES: &[u8] = include_bytes!(concat!(
 
 /// The embedded default set, `tables/density.tbl`; its header and shape are checked when the
 /// kernel compiles (a bad header is a compile error), its checksum and payload by the test suite.
+#[cfg(feature = "default-tables")]
 const DEFAULT: DensityTable<'static> = match DensityTable::try_from_trusted_bytes(DEFAULT_BYTES) {
     Ok(t) => t,
     Err(_) => panic!("tables/density.tbl has an invalid header: rerun `baker bake-density`"),
@@ -253,6 +256,7 @@ const DEFAULT: DensityTable<'static> = match DensityTable::try_from_trusted_byte
 
 /// The embedded default density tables (`tables/density.tbl`: 36 `g` slices from −0.9 to 0.95;
 /// the provenance text in the table says how it was made). Free: no parsing at run time.
+#[cfg(feature = "default-tables")]
 pub fn default_density() -> DensityTable<'static> {
     DEFAULT
 }

@@ -185,6 +185,7 @@ const fn check_shape(t: &Table<'_>) -> Result<(), TableError> {
 impl<'a> CoefficientTable<'a> {
     /// Validates `bytes` completely and checks the shape: axes `(g ∈ (−1, 1), s ∈ [0, 1],
     /// η > 0)`, three channels. Never panics.
+    #[cfg(feature = "runtime-loading")]
     pub fn try_from_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
         let table = Table::try_from_bytes(bytes)?;
         check_shape(&table)?;
@@ -204,7 +205,7 @@ impl<'a> CoefficientTable<'a> {
     }
 
     /// The underlying table.
-    pub fn table(&self) -> &Table<'a> {
+    pub const fn table(&self) -> &Table<'a> {
         &self.table
     }
 
@@ -254,6 +255,7 @@ impl<'a> CoefficientTable<'a> {
     }
 }
 
+#[cfg(feature = "default-tables")]
 static DEFAULT_BYTES: &[u8] = include_bytes!(concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../tables/coefficients.tbl"
@@ -261,6 +263,7 @@ static DEFAULT_BYTES: &[u8] = include_bytes!(concat!(
 
 /// The embedded default coefficients, `tables/coefficients.tbl`; header and shape checked when
 /// the kernel compiles, checksum and payload by the test suite.
+#[cfg(feature = "default-tables")]
 const DEFAULT: CoefficientTable<'static> =
     match CoefficientTable::try_from_trusted_bytes(DEFAULT_BYTES) {
         Ok(t) => t,
@@ -271,6 +274,7 @@ const DEFAULT: CoefficientTable<'static> =
 
 /// The embedded default coefficient table (`tables/coefficients.tbl`; its provenance text says
 /// how it was made). Free: no parsing at run time.
+#[cfg(feature = "default-tables")]
 pub fn default_coefficients() -> CoefficientTable<'static> {
     DEFAULT
 }

@@ -87,7 +87,9 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+#[cfg(feature = "double")]
 pub mod bssrdf;
+#[cfg(feature = "double")]
 pub mod density;
 pub mod extrapolate;
 pub mod frame;
@@ -95,10 +97,16 @@ pub mod fresnel;
 pub mod math;
 pub mod phase;
 pub mod refract;
+#[cfg(feature = "double")]
+pub mod scene;
 pub mod table;
 
+#[cfg(feature = "double")]
 pub use bssrdf::{Evaluation, Geometry, Material, Options, Prepared, Validity, sample_distance};
-pub use density::{DensitySlice, DensityTable, SecondScatter, default_density};
+#[cfg(all(feature = "double", feature = "default-tables"))]
+pub use density::default_density;
+#[cfg(feature = "double")]
+pub use density::{DensitySlice, DensityTable, SecondScatter};
 pub use extrapolate::{CoefficientTable, Coefficients, Extrapolation, extrapolate};
 pub use frame::Frame;
 pub use fresnel::fresnel_dielectric;
@@ -107,4 +115,6 @@ pub use phase::{
     AngleSample, henyey_greenstein, sample_henyey_greenstein, sample_henyey_greenstein_direction,
 };
 pub use refract::{refract, refract_cos};
+#[cfg(feature = "double")]
+pub use scene::{Scene, SceneError, SceneMaterial};
 pub use table::{Table, TableError};

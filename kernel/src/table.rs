@@ -643,6 +643,7 @@ impl<'a> Table<'a> {
     /// Validates everything: the header (see [`Header::parse`]), the checksum, that every
     /// payload value is finite, that the provenance is UTF-8, and for a [`Kind::Density`] table
     /// that channel 0 (the density) is non-negative. `O(size)`; never panics.
+    #[cfg(feature = "runtime-loading")]
     pub fn try_from_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
         let header = Header::parse(bytes)?;
         let table = Self { header, bytes };
@@ -697,6 +698,7 @@ impl<'a> Table<'a> {
         core::str::from_utf8(self.provenance_bytes()).unwrap_or("")
     }
 
+    #[cfg(feature = "runtime-loading")]
     fn payload(&self) -> &'a [u8] {
         self.bytes
             .get(self.header.header_len as usize..)

@@ -1,0 +1,444 @@
+//! Scene blobs: exactly what a handful of materials need, baked by `baker bake-scene` — one
+//! density table per distinct `g` (a single `g` slice each, so no interpolation between `g`
+//! tables and half the lookups of the default set), and per material the extrapolation
+//! coefficients fitted on its own simulation, with its constants (`σt` per scene unit, albedo,
+//! `g`, `η`) and its name.
+//!
+//! ## Format, version 1 (little-endian; `tables/FORMAT.md` has the same)
+//! | offset | size | field |
+//! |---|---|---|
+//! | 0 | 8 | magic `TRNSCENE` |
+//! | 8 | 4 | version (1) |
+//! | 12 | 4 | material count `M` (1 ..= 256) |
+//! | 16 | 4 | table count `T` (1 ..= `M`) |
+//! | 20 | 4 | record size (128) |
+//! | 24 | 8 | FNV-1a 64 of the whole blob with these 8 bytes read as zero (as for tables) |
+//! | 32 | 8 `T` | table directory: (offset u32, length u32) of each table, in order, contiguous |
+//! | 32 + 8 `T` | 128 `M` | material records |
+//! | … | … | the tables, each a complete density table (`tables/FORMAT.md`) with one `g` node |
+//!
+//! Record: name (32 bytes, UTF-8, NUL-padded, non-empty, unique), `σt` (3 × f32, per scene
+//! unit, finite, > 0), albedo (3 × f32 in `[0, 1]`), `g` (f32, the `g` node of its table), `η`
+//! (f32, finite, > 0), table index (u32 < `T`), flags (u32: bit `c` set when channel `c`'s fit
+//! is validated), `(a, b, p)` per channel (9 × f32, finite), metres per scene unit (f32,
+//! finite, > 0), 16 zero bytes.
+//!
+//! A blob handed over at run time is validated completely by [`Scene::try_from_bytes`]
+//! (feature `runtime-loading`); an embedded one (feature `embed-scene`) is checked when the
+//! kernel compiles, except the checksum and the table payloads, which
+//! [`Scene::try_from_bytes`] verifies in the test suite. Looking up a material that is not in
+//! the blob is an error at preparation ([`Scene::find`], [`Scene::prepare`]), never at
+//! evaluation. Never panics, never allocates.
+
+use crate::bssrdf::{Material, Prepared};
+use crate::density::DensityTable;
+use crate::extrapolate::Extrapolation;
+use crate::table::TableError;
+#[cfg(feature = "runtime-loading")]
+use crate::table::checksum;
+
+/// First eight bytes of a scene blob.
+pub const MAGIC: [u8; 8] = *b"TRNSCENE";
+/// The version this kernel reads and the baker writes.
+pub const VERSION: u32 = 1;
+/// Bytes per material record.
+pub const RECORD_LEN: usize = 128;
+/// Bytes of the fixed header before the table directory.
+pub const HEADER_LEN: usize = 32;
+/// Longest material name in bytes.
+pub const NAME_LEN: usize = 32;
+/// Most materials in one blob.
+pub const MAX_MATERIALS: u32 = 256;
+
+/// Why bytes are not a valid scene blob, or a lookup failed. `Copy`, `const`-friendly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SceneError {
+    /// Fewer bytes than the header and directory.
+    TooShort,
+    /// Not a scene blob.
+    BadMagic,
+    /// A version this kernel does not read.
+    UnsupportedVersion(u32),
+    /// Material or table count out of range, or a record size other than 128.
+    BadCounts,
+    /// The directory's tables are not contiguous after the records, or run past the end.
+    BadDirectory,
+    /// Bytes after the last table.
+    TrailingBytes,
+    /// The checksum does not match the bytes.
+    ChecksumMismatch,
+    /// Material `i`'s name is empty, not UTF-8, or not NUL-padded.
+    BadName(u32),
+    /// Material `i` has the same name as an earlier one.
+    DuplicateName(u32),
+    /// Material `i` has a value outside its documented range, or non-zero reserved bytes.
+    BadMaterial(u32),
+    /// Material `i` names a table that does not exist, or whose `g` is not the material's.
+    BadTableIndex(u32),
+    /// Table `index` is not a valid single-slice density table.
+    Table {
+        /// Which table.
+        index: u32,
+        /// What is wrong with it.
+        error: TableError,
+    },
+    /// No material of that name in the blob.
+    UnknownMaterial,
+    /// A material index at or beyond the material count.
+    IndexOutOfRange(u32),
+}
+
+impl core::fmt::Display for SceneError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::TooShort => write!(f, "scene blob shorter than its header and directory"),
+            Self::BadMagic => write!(f, "not a translucent scene blob (bad magic)"),
+            Self::UnsupportedVersion(v) => {
+                write!(f, "scene blob version {v}, this kernel reads {VERSION}")
+            }
+            Self::BadCounts => write!(f, "bad material count, table count or record size"),
+            Self::BadDirectory => write!(f, "table directory does not match the blob"),
+            Self::TrailingBytes => write!(f, "bytes after the last table"),
+            Self::ChecksumMismatch => write!(f, "checksum mismatch (corrupted scene blob)"),
+            Self::BadName(i) => write!(f, "material {i}: bad name"),
+            Self::DuplicateName(i) => write!(f, "material {i}: name used twice"),
+            Self::BadMaterial(i) => write!(f, "material {i}: value out of range"),
+            Self::BadTableIndex(i) => write!(f, "material {i}: bad table index or g"),
+            Self::Table { index, error } => write!(f, "table {index}: {error}"),
+            Self::UnknownMaterial => write!(f, "no material of that name in the scene"),
+            Self::IndexOutOfRange(i) => write!(f, "material index {i} out of range"),
+        }
+    }
+}
+
+impl core::error::Error for SceneError {}
+
+const fn u32_at(b: &[u8], i: usize) -> u32 {
+    u32::from_le_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]])
+}
+const fn f32_at(b: &[u8], i: usize) -> f32 {
+    f32::from_bits(u32_at(b, i))
+}
+
+/// A validated scene blob.
+#[derive(Clone, Copy, Debug)]
+pub struct Scene<'a> {
+    bytes: &'a [u8],
+    materials: u32,
+    tables: u32,
+}
+
+/// One material of a scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneMaterial<'a> {
+    /// Its name in the scene file.
+    pub name: &'a str,
+    /// The constants (`σt` per scene unit).
+    pub material: Material,
+    /// Its own fitted extrapolation per channel.
+    pub extrapolation: [Extrapolation; 3],
+    /// Per channel: the fit counted enough bins and `g ≥ −0.5`.
+    pub validated: [bool; 3],
+    /// Metres per scene unit, as the scene file declared.
+    pub metres_per_unit: f32,
+    /// Index of its density table.
+    pub table: u32,
+}
+
+const fn table_range(b: &[u8], t: usize) -> (usize, usize) {
+    let at = HEADER_LEN + 8 * t;
+    (u32_at(b, at) as usize, u32_at(b, at + 4) as usize)
+}
+
+const fn record_at(tables: u32, i: usize) -> usize {
+    HEADER_LEN + 8 * tables as usize + RECORD_LEN * i
+}
+
+/// `len` bytes from `at` as a sub-slice; the caller has checked the range.
+const fn sub(b: &[u8], at: usize, len: usize) -> &[u8] {
+    let (_, rest) = b.split_at(at);
+    let (s, _) = rest.split_at(len);
+    s
+}
+
+const fn name_of(b: &[u8], rec: usize) -> Option<&str> {
+    let raw = sub(b, rec, NAME_LEN);
+    let mut len = 0;
+    while len < NAME_LEN && raw[len] != 0 {
+        len += 1;
+    }
+    let mut k = len;
+    while k < NAME_LEN {
+        if raw[k] != 0 {
+            return None;
+        }
+        k += 1;
+    }
+    if len == 0 {
+        return None;
+    }
+    match core::str::from_utf8(sub(raw, 0, len)) {
+        Ok(s) => Some(s),
+        Err(_) => None,
+    }
+}
+
+const fn same_bytes(a: &[u8], b: &[u8]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+const fn positive_finite(x: f32) -> bool {
+    x.is_finite() && x > 0.0
+}
+
+impl<'a> Scene<'a> {
+    /// Validates `bytes` completely: [`Scene::from_trusted_bytes`]'s checks, the checksum, and
+    /// every table's payload ([`DensityTable::try_from_bytes`]). `O(size)`. Never panics.
+    #[cfg(feature = "runtime-loading")]
+    pub fn try_from_bytes(bytes: &'a [u8]) -> Result<Self, SceneError> {
+        let scene = Self::from_trusted_bytes(bytes)?;
+        let stored = (u32_at(bytes, 24) as u64) | ((u32_at(bytes, 28) as u64) << 32);
+        if checksum(bytes) != stored {
+            return Err(SceneError::ChecksumMismatch);
+        }
+        for t in 0..scene.tables {
+            let (at, len) = table_range(bytes, t as usize);
+            if let Err(error) = DensityTable::try_from_bytes(&bytes[at..at + len]) {
+                return Err(SceneError::Table { index: t, error });
+            }
+        }
+        Ok(scene)
+    }
+
+    /// Validates the structure — header, directory, every record, every table's header —
+    /// without the checksum and the table payloads; `const`, for blobs embedded at build time.
+    /// Never panics.
+    pub const fn from_trusted_bytes(bytes: &'a [u8]) -> Result<Self, SceneError> {
+        if bytes.len() < HEADER_LEN {
+            return Err(SceneError::TooShort);
+        }
+        if !same_bytes(sub(bytes, 0, 8), &MAGIC) {
+            return Err(SceneError::BadMagic);
+        }
+        let version = u32_at(bytes, 8);
+        if version != VERSION {
+            return Err(SceneError::UnsupportedVersion(version));
+        }
+        let (materials, tables) = (u32_at(bytes, 12), u32_at(bytes, 16));
+        if materials == 0
+            || materials > MAX_MATERIALS
+            || tables == 0
+            || tables > materials
+            || u32_at(bytes, 20) as usize != RECORD_LEN
+        {
+            return Err(SceneError::BadCounts);
+        }
+        let records_end = record_at(tables, materials as usize);
+        if bytes.len() < records_end {
+            return Err(SceneError::TooShort);
+        }
+        // The directory: contiguous tables from the end of the records to the end of the blob.
+        let mut expected = records_end;
+        let mut t = 0;
+        while t < tables as usize {
+            let (at, len) = table_range(bytes, t);
+            if at != expected || len > bytes.len() || at > bytes.len() - len {
+                return Err(SceneError::BadDirectory);
+            }
+            let table = match DensityTable::try_from_trusted_bytes(sub(bytes, at, len)) {
+                Ok(d) => d,
+                Err(error) => {
+                    return Err(SceneError::Table {
+                        index: t as u32,
+                        error,
+                    });
+                }
+            };
+            if table.table().header().axes[0].count != 1 {
+                return Err(SceneError::Table {
+                    index: t as u32,
+                    error: TableError::BadAxis(0),
+                });
+            }
+            expected = at + len;
+            t += 1;
+        }
+        if expected != bytes.len() {
+            return Err(SceneError::TrailingBytes);
+        }
+        let mut i = 0;
+        while i < materials as usize {
+            let rec = record_at(tables, i);
+            let Some(name) = name_of(bytes, rec) else {
+                return Err(SceneError::BadName(i as u32));
+            };
+            let mut j = 0;
+            while j < i {
+                if let Some(other) = name_of(bytes, record_at(tables, j)) {
+                    if same_bytes(name.as_bytes(), other.as_bytes()) {
+                        return Err(SceneError::DuplicateName(i as u32));
+                    }
+                }
+                j += 1;
+            }
+            let mut ok = true;
+            let mut c = 0;
+            while c < 3 {
+                let a = f32_at(bytes, rec + 44 + 4 * c);
+                ok &= positive_finite(f32_at(bytes, rec + 32 + 4 * c));
+                ok &= a >= 0.0 && a <= 1.0;
+                let mut k = 0;
+                while k < 3 {
+                    ok &= f32_at(bytes, rec + 72 + 12 * c + 4 * k).is_finite();
+                    k += 1;
+                }
+                c += 1;
+            }
+            let g = f32_at(bytes, rec + 56);
+            ok &= g > -1.0 && g < 1.0;
+            ok &= positive_finite(f32_at(bytes, rec + 60));
+            ok &= u32_at(bytes, rec + 68) < 8;
+            ok &= positive_finite(f32_at(bytes, rec + 108));
+            let mut k = 112;
+            while k < RECORD_LEN {
+                ok &= bytes[rec + k] == 0;
+                k += 1;
+            }
+            if !ok {
+                return Err(SceneError::BadMaterial(i as u32));
+            }
+            let index = u32_at(bytes, rec + 64);
+            if index >= tables {
+                return Err(SceneError::BadTableIndex(i as u32));
+            }
+            let (at, len) = table_range(bytes, index as usize);
+            let table_g = match DensityTable::try_from_trusted_bytes(sub(bytes, at, len)) {
+                Ok(d) => d.table().header().axes[0].lo,
+                Err(_) => f32::NAN,
+            };
+            if table_g != g {
+                return Err(SceneError::BadTableIndex(i as u32));
+            }
+            i += 1;
+        }
+        Ok(Self {
+            bytes,
+            materials,
+            tables,
+        })
+    }
+
+    /// Number of materials.
+    pub fn len(&self) -> usize {
+        self.materials as usize
+    }
+
+    /// Always `false`: a valid blob holds at least one material.
+    pub fn is_empty(&self) -> bool {
+        self.materials == 0
+    }
+
+    /// Number of density tables (distinct `g`).
+    pub fn table_count(&self) -> usize {
+        self.tables as usize
+    }
+
+    /// Density table `t` (`None` beyond [`Scene::table_count`]).
+    pub fn density(&self, t: usize) -> Option<DensityTable<'a>> {
+        if t >= self.tables as usize {
+            return None;
+        }
+        let (at, len) = table_range(self.bytes, t);
+        DensityTable::try_from_trusted_bytes(&self.bytes[at..at + len]).ok()
+    }
+
+    /// The index of the material called `name`, or [`SceneError::UnknownMaterial`].
+    pub fn find(&self, name: &str) -> Result<usize, SceneError> {
+        (0..self.len())
+            .find(|&i| name_of(self.bytes, record_at(self.tables, i)) == Some(name))
+            .ok_or(SceneError::UnknownMaterial)
+    }
+
+    /// Material `i`, or [`SceneError::IndexOutOfRange`].
+    pub fn material(&self, i: usize) -> Result<SceneMaterial<'a>, SceneError> {
+        if i >= self.len() {
+            return Err(SceneError::IndexOutOfRange(i.min(u32::MAX as usize) as u32));
+        }
+        let b = self.bytes;
+        let rec = record_at(self.tables, i);
+        let f = |k: usize| f32_at(b, rec + k);
+        let three = |k: usize| [f(k), f(k + 4), f(k + 8)];
+        let flags = u32_at(b, rec + 68);
+        let g = f(56);
+        Ok(SceneMaterial {
+            name: name_of(b, rec).unwrap_or(""),
+            material: Material {
+                sigma_t: three(32),
+                albedo: three(44),
+                g,
+                eta: f(60),
+            },
+            extrapolation: [0, 1, 2].map(|c| {
+                let k = 72 + 12 * c;
+                Extrapolation::new(f(k), f(k + 4), f(k + 8))
+            }),
+            validated: [0, 1, 2].map(|c| flags >> c & 1 == 1),
+            metres_per_unit: f(108),
+            table: u32_at(b, rec + 64),
+        })
+    }
+
+    /// Material `i` prepared with its own table and coefficients. Errors only for an index out
+    /// of range; evaluation of the result cannot fail.
+    pub fn prepare(&self, i: usize) -> Result<Prepared<'a>, SceneError> {
+        let m = self.material(i)?;
+        let density = self
+            .density(m.table as usize)
+            .ok_or(SceneError::BadTableIndex(i as u32))?;
+        Ok(Prepared::with_extrapolation(
+            &m.material,
+            &density,
+            m.extrapolation,
+            m.validated.iter().all(|v| *v),
+        ))
+    }
+
+    /// [`Scene::prepare`] by name; [`SceneError::UnknownMaterial`] if it is not in the blob.
+    pub fn prepare_named(&self, name: &str) -> Result<Prepared<'a>, SceneError> {
+        self.prepare(self.find(name)?)
+    }
+
+    /// The blob's bytes.
+    pub fn bytes(&self) -> &'a [u8] {
+        self.bytes
+    }
+}
+
+#[cfg(feature = "embed-scene")]
+static EMBEDDED_BYTES: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/scene.blob"));
+
+#[cfg(feature = "embed-scene")]
+const EMBEDDED: Scene<'static> = match Scene::from_trusted_bytes(EMBEDDED_BYTES) {
+    Ok(s) => s,
+    Err(_) => panic!(
+        "the scene blob in TRANSLUCENT_SCENE_BLOB is not a valid scene: rebake it with `baker bake-scene`"
+    ),
+};
+
+/// The scene blob chosen at build time (feature `embed-scene`, path in the environment
+/// variable `TRANSLUCENT_SCENE_BLOB` when the kernel is compiled; README). Its structure was
+/// checked when the kernel compiled. Free: no parsing at run time.
+#[cfg(feature = "embed-scene")]
+pub fn embedded_scene() -> Scene<'static> {
+    EMBEDDED
+}
