@@ -15,5 +15,6 @@ pub mod plot;
 pub mod quadrature;
 pub mod reference64;
 pub mod report;
+pub mod scene;
 pub mod sim;
 pub mod study;

@@ -40,15 +40,65 @@ enum Command {
     /// simulation, and bake tables/coefficients.tbl; then measure the interpolation error at
     /// held-out cell midpoints (~40 min with the defaults).
     BakeCoefficients(BakeCoefficientsArgs),
-    /// Validate baked tables with the kernel's own loader (header, sizes, checksum, payload,
-    /// shape of their kind); exit 2 if any is invalid.
+    /// Validate baked tables and scene blobs with the kernel's own loaders (header, sizes,
+    /// checksum, payload, shape of their kind); exit 2 if any is invalid.
     Check(CheckArgs),
     /// The BSSRDF models against the simulator, per component, with their evaluation time; the
     /// README's main job (`--quick`: a few minutes).
     Report(ReportArgs),
+    /// Bake a scene blob: one density table per distinct g and each material's own fitted
+    /// extrapolation coefficients (scene file format: `baker/src/scene.rs`, README).
+    BakeScene(BakeSceneArgs),
+    /// Error of a scene blob against the general (default) tables on fresh Monte Carlo
+    /// references, and its size against the default set.
+    SceneReport(SceneReportArgs),
     /// Evaluation time of the kernel's BSSRDF (several sample counts) beside the two dipoles,
     /// single and batched, measured in one run (part of `report`).
     BenchBssrdf,
+}
+
+#[derive(Args)]
+struct BakeSceneArgs {
+    /// Scene file: one material per line (README, "Scene bakes").
+    #[arg(long, required_unless_present = "material")]
+    scene: Option<PathBuf>,
+    /// A material line in the scene file's syntax (repeatable), instead of or after --scene.
+    #[arg(long, allow_hyphen_values = true)]
+    material: Vec<String>,
+    /// Scene unit for --material lines without a scene file: m, cm, mm or um.
+    #[arg(long, default_value = "m")]
+    units: String,
+    /// Output blob.
+    #[arg(long)]
+    out: PathBuf,
+    /// Photons per incidence angle per fit.
+    #[arg(long, default_value_t = 40_000)]
+    photons: u64,
+    /// Worker threads (the bytes are the same for any count).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct SceneReportArgs {
+    /// The blob to measure.
+    #[arg(long)]
+    blob: PathBuf,
+    /// Reference photons per incidence angle per channel.
+    #[arg(long, default_value_t = 100_000)]
+    photons: u64,
+    /// Incidence angles, degrees.
+    #[arg(long, value_delimiter = ',', default_value = "0,45,70")]
+    theta_i: Vec<f64>,
+    /// Markdown output (also printed).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(Args)]
@@ -66,7 +116,8 @@ struct ReportArgs {
 
 #[derive(Args)]
 struct CheckArgs {
-    /// Table files or folders (every *.tbl inside); default: tables/.
+    /// Table and scene-blob files, or folders (every *.tbl and *.blob inside, recursively);
+    /// default: tables/.
     paths: Vec<PathBuf>,
 }
 
@@ -255,6 +306,8 @@ fn main() {
         Command::BakeCoefficients(a) => bake_coefficients(a),
         Command::Check(a) => check(a),
         Command::Report(a) => report(a),
+        Command::BakeScene(a) => bake_scene(a),
+        Command::SceneReport(a) => scene_report(a),
         Command::BenchBssrdf => {
             let t = baker::report::timing(&[2, 4, 8, 16]);
             println!("{}", baker::report::timing_table(&t));
@@ -286,6 +339,143 @@ fn progress_printer(label: String, unit: &'static str, quiet: bool) -> impl FnMu
         );
         let _ = std::io::stderr().flush();
     }
+}
+
+fn bake_scene(a: BakeSceneArgs) -> Result<(), String> {
+    use baker::scene;
+    let mut spec = match &a.scene {
+        Some(path) => {
+            let text =
+                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            scene::parse_scene(&text).map_err(|e| format!("{}: {e}", path.display()))?
+        }
+        None => scene::SceneSpec {
+            metres_per_unit: scene::unit_metres(&a.units)
+                .ok_or_else(|| format!("--units: expected m, cm, mm or um, found {:?}", a.units))?,
+            materials: Vec::new(),
+        },
+    };
+    for (k, line) in a.material.iter().enumerate() {
+        let m = scene::parse_material(line, k + 1, spec.metres_per_unit)
+            .map_err(|e| format!("--material {}", e.replacen("line", "#", 1)))?;
+        if spec.materials.iter().any(|o| o.name == m.name) {
+            return Err(format!(
+                "--material #{}: name {:?} is already defined",
+                k + 1,
+                m.name
+            ));
+        }
+        spec.materials.push(m);
+    }
+    if a.photons < 1000 {
+        return Err("--photons must be at least 1000".into());
+    }
+    let mut command = String::from("cargo run --release -p baker -- bake-scene");
+    if let Some(p) = &a.scene {
+        command += &format!(" --scene {}", p.display());
+    }
+    for m in &a.material {
+        command += &format!(" --material {m:?}");
+    }
+    if a.scene.is_none() {
+        command += &format!(" --units {}", a.units);
+    }
+    // The output path is not recorded: the same bake written elsewhere has the same bytes.
+    command += &format!(" --photons {}", a.photons);
+    let opts = scene::BakeOptions {
+        photons: a.photons,
+        threads: a.threads.unwrap_or_else(default_threads).max(1),
+        command,
+        ..Default::default()
+    };
+    let quiet = a.quiet;
+    let baked = scene::bake(&spec, &opts, &mut |l| {
+        if !quiet {
+            eprintln!("{l}");
+        }
+    })?;
+    sim::file::write_atomic(&a.out, &baked.bytes)
+        .map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let default_len = default_set_len();
+    println!(
+        "wrote {} ({} bytes: {} materials, {} density tables of {} bytes, {} fits); the default set is {} bytes ({:.1} %)",
+        a.out.display(),
+        baked.bytes.len(),
+        spec.materials.len(),
+        baked.gs.len(),
+        baked.table_bytes.iter().sum::<usize>(),
+        baked.fits.len(),
+        default_len,
+        100.0 * baked.bytes.len() as f64 / default_len as f64
+    );
+    println!(
+        "bake time: density tables {:.1} s, fits {:.1} s ({} photons × {} angles each)",
+        baked.seconds.0,
+        baked.seconds.1,
+        opts.photons,
+        opts.theta_i.len()
+    );
+    for (_, f) in &baked.fits {
+        println!(
+            "fit g = {}, α = {}, η = {}: (a, b, p) = ({:.5}, {:.5}, {:.5}), error {:.3}, noise floor {:.3}, {} bins{}",
+            f.material.g as f32,
+            f.material.albedo as f32,
+            f.material.eta as f32,
+            f.coefficients.0,
+            f.coefficients.1,
+            f.coefficients.2,
+            f.error,
+            f.noise_floor,
+            f.used,
+            if scene::fit_validated(f) {
+                ""
+            } else {
+                " (not validated)"
+            }
+        );
+    }
+    Ok(())
+}
+
+/// Bytes of the embedded default set (density and coefficient tables).
+fn default_set_len() -> usize {
+    translucent::default_density().table().bytes().len()
+        + translucent::extrapolate::default_coefficients()
+            .table()
+            .bytes()
+            .len()
+}
+
+fn scene_report(a: SceneReportArgs) -> Result<(), String> {
+    let blob = std::fs::read(&a.blob).map_err(|e| format!("{}: {e}", a.blob.display()))?;
+    if a.photons < 1000 {
+        return Err("--photons must be at least 1000".into());
+    }
+    if let Some(t) = a.theta_i.iter().find(|t| !(0.0..90.0).contains(*t)) {
+        return Err(format!("--theta-i: expected angles in [0, 90), found {t}"));
+    }
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let rows = baker::scene::report(&blob, a.photons, &a.theta_i, threads, &mut |l| {
+        eprintln!("{l}")
+    })?;
+    let command = format!(
+        "cargo run --release -p baker -- scene-report --blob {} --photons {} --theta-i {}",
+        a.blob.display(),
+        a.photons,
+        a.theta_i
+            .iter()
+            .map(|t| t.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    let md =
+        baker::scene::report_markdown((&rows.0, &rows.1), blob.len(), default_set_len(), &command);
+    print!("{md}");
+    if let Some(out) = &a.out {
+        sim::file::write_atomic(out, md.as_bytes())
+            .map_err(|e| format!("{}: {e}", out.display()))?;
+    }
+    Ok(())
 }
 
 fn simulate(a: SimulateArgs) -> Result<(), String> {
@@ -664,6 +854,23 @@ fn bake_coefficients(a: BakeCoefficientsArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// The `.tbl` and `.blob` files under `dir` (and its sub-folders), sorted.
+fn tables_in(dir: &std::path::Path, out: &mut Vec<PathBuf>) -> Result<(), String> {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            tables_in(&p, out)?;
+        } else if p.extension().is_some_and(|x| x == "tbl" || x == "blob") {
+            out.push(p);
+        }
+    }
+    Ok(())
+}
+
 fn check(a: CheckArgs) -> Result<(), String> {
     use translucent::table::{Kind, Table};
     let roots = if a.paths.is_empty() {
@@ -674,23 +881,40 @@ fn check(a: CheckArgs) -> Result<(), String> {
     let mut files = Vec::new();
     for p in roots {
         if p.is_dir() {
-            let mut found: Vec<PathBuf> = std::fs::read_dir(&p)
-                .map_err(|e| format!("{}: {e}", p.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| f.extension().is_some_and(|x| x == "tbl"))
-                .collect();
-            found.sort();
-            files.extend(found);
+            tables_in(&p, &mut files)?;
         } else {
             files.push(p);
         }
     }
     if files.is_empty() {
-        return Err("no .tbl files to check".into());
+        return Err("no .tbl or .blob files to check".into());
     }
     let mut bad = 0;
     for f in &files {
         let bytes = std::fs::read(f).map_err(|e| format!("{}: {e}", f.display()))?;
+        if f.extension().is_some_and(|x| x == "blob") {
+            match translucent::Scene::try_from_bytes(&bytes) {
+                Ok(s) => {
+                    let names: Vec<&str> = (0..s.len())
+                        .filter_map(|i| s.material(i).ok().map(|m| m.name))
+                        .collect();
+                    let made_by = s.density(0).map_or("", |d| d.table().provenance());
+                    println!(
+                        "ok   {} ({} bytes): scene, {} materials ({}), {} density tables; made by: {made_by}",
+                        f.display(),
+                        bytes.len(),
+                        s.len(),
+                        names.join(", "),
+                        s.table_count()
+                    );
+                }
+                Err(e) => {
+                    bad += 1;
+                    println!("BAD  {}: {e}", f.display());
+                }
+            }
+            continue;
+        }
         let result = Table::try_from_bytes(&bytes).and_then(|t| {
             match t.header().kind {
                 Kind::Density => translucent::DensityTable::try_from_bytes(&bytes).map(|_| ()),

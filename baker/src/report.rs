@@ -97,7 +97,7 @@ pub struct Err3 {
     pub integrated: f64,
 }
 
-fn err(m: &[f64], model: &[f64], reference: &[f64]) -> Err3 {
+pub(crate) fn err(m: &[f64], model: &[f64], reference: &[f64]) -> Err3 {
     let (mut num, mut den, mut sm, mut sr) = (0.0, 0.0, 0.0, 0.0);
     for ((w, a), b) in m.iter().zip(model).zip(reference) {
         num += w * (a - b).abs();
@@ -111,7 +111,7 @@ fn err(m: &[f64], model: &[f64], reference: &[f64]) -> Err3 {
     }
 }
 
-fn noise(m: &[f64], sd: &[f64], reference: &[f64]) -> f64 {
+pub(crate) fn noise(m: &[f64], sd: &[f64], reference: &[f64]) -> f64 {
     let den: f64 = m.iter().zip(reference).map(|(w, r)| w * r).sum();
     (2.0 / std::f64::consts::PI).sqrt() * m.iter().zip(sd).map(|(w, s)| w * s).sum::<f64>() / den
 }
@@ -164,7 +164,7 @@ impl Options {
     }
 }
 
-fn simulate(
+pub(crate) fn simulate(
     m: Material,
     theta_i: &[f64],
     photons: u64,
@@ -176,7 +176,7 @@ fn simulate(
     Ok((sim::run(&cfg, |_, _, _| {})?, grid))
 }
 
-fn measures(grid: &Grid, a: &sim::AngleResult) -> Vec<f64> {
+pub(crate) fn measures(grid: &Grid, a: &sim::AngleResult) -> Vec<f64> {
     correlation::bins(grid, a)
         .iter()
         .map(|b| b.measure)

@@ -40,3 +40,8 @@ fn extrapolate_target_regressions_and_corpus() {
 fn bssrdf_target_regressions_and_corpus() {
     assert!(replay("bssrdf", translucent_fuzz_harness::bssrdf) >= 3);
 }
+
+#[test]
+fn scene_target_regressions_and_corpus() {
+    assert!(replay("scene", translucent_fuzz_harness::scene) >= 2);
+}

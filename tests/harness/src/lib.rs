@@ -180,3 +180,61 @@ pub fn bssrdf(data: &[u8]) {
         assert!(x.is_finite() && *x >= 0.0, "{m:?} {geo:?} {opts:?}: {e:?}");
     }
 }
+
+/// The committed one-material scene blob, the valid starting point of the `scene` target.
+static ONE_SCENE: &[u8] = include_bytes!("../../../tables/scenes/one.blob");
+
+/// The scene target: input byte 0 selects the mode. Even: the rest is parsed as a scene blob as
+/// is. Odd: the committed one-material blob (`tables/scenes/one.blob`) with up to 16 patches
+/// from the input written over its header, directory and record (5 bytes each: offset, then 4
+/// bytes), resealed, so parsing reaches every structural check. Whatever loads is prepared —
+/// every material, and one by a name from the input — and evaluated at a geometry from the
+/// input. Nothing may panic; every result must be finite and non-negative.
+pub fn scene(data: &[u8]) {
+    use translucent::{Geometry, Options, Scene, Vec3};
+    let Some((&mode, rest)) = data.split_first() else {
+        return;
+    };
+    let patched;
+    let bytes: &[u8] = if mode & 1 == 0 {
+        rest
+    } else {
+        let mut b = ONE_SCENE.to_vec();
+        let editable = translucent::scene::HEADER_LEN + 8 + translucent::scene::RECORD_LEN;
+        for p in rest.chunks_exact(5).take(16) {
+            let at = p[0] as usize * editable / 256;
+            for (k, v) in p[1..].iter().enumerate() {
+                if let Some(x) = b.get_mut(at + k) {
+                    *x = *v;
+                }
+            }
+        }
+        table::seal(&mut b);
+        patched = b;
+        &patched
+    };
+    let Ok(scene) = Scene::try_from_bytes(bytes) else {
+        return;
+    };
+    let b = |i: usize| rest.get(i).copied().unwrap_or(0);
+    let f = |i: usize| f32::from_le_bytes([b(i), b(i + 1), b(i + 2), b(i + 3)]);
+    let v = |i: usize| Vec3::new(f(i), f(i + 4), f(i + 8));
+    let geo = Geometry {
+        xi: v(80),
+        wi: v(92),
+        xo: v(104),
+        wo: v(116),
+        n: Vec3::Z,
+    };
+    let name = core::str::from_utf8(rest.get(128..136).unwrap_or(&[])).unwrap_or("");
+    let _ = scene.prepare_named(name);
+    for i in 0..scene.len() {
+        let p = scene
+            .prepare(i)
+            .expect("every material of a valid scene prepares");
+        let e = p.evaluate(&geo, &Options::default());
+        for x in e.double.iter().chain(&e.multiple) {
+            assert!(x.is_finite() && *x >= 0.0, "{geo:?}: {e:?}");
+        }
+    }
+}

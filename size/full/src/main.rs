@@ -1,0 +1,46 @@
+//! Everything: default features, the embedded default tables, runtime loading of a table
+//! handed over at run time, double + multiple scattering and the image-source term.
+#![no_std]
+#![no_main]
+
+use core::hint::black_box;
+use translucent::extrapolate::default_coefficients;
+use translucent::{DensityTable, Geometry, Material, Options, Prepared, Vec3, default_density};
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    loop {}
+}
+
+static RUNTIME_BYTES: [u8; 4] = [0; 4];
+
+/// Entry point.
+#[unsafe(no_mangle)]
+pub extern "C" fn _start() -> ! {
+    let density = match DensityTable::try_from_bytes(black_box(&RUNTIME_BYTES[..])) {
+        Ok(t) => t,
+        Err(_) => default_density(),
+    };
+    let m = black_box(Material {
+        sigma_t: [0.164, 0.26, 1.192],
+        albedo: [0.95; 3],
+        g: 0.3,
+        eta: 1.3,
+    });
+    let p = Prepared::new(&m, &density, &default_coefficients());
+    let geo = black_box(Geometry {
+        xi: Vec3::ZERO,
+        wi: Vec3::new(0.5, 0.0, -0.866),
+        xo: Vec3::new(1.0, 0.5, 0.0),
+        wo: Vec3::new(0.1, 0.2, 0.97),
+        n: Vec3::Z,
+    });
+    let opts = black_box(Options {
+        samples: 8,
+        multiple: true,
+        image_source: true,
+    });
+    loop {
+        black_box(p.evaluate(&geo, &opts));
+    }
+}

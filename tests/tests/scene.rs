@@ -1,0 +1,338 @@
+//! Scene files and blobs: the parser's errors for bad lines, unit conversion, the blob's
+//! structure (shared tables, own fits), its validation against corruption, and lookups that
+//! fail at preparation, never at evaluation.
+
+use baker::bake::{self, DensityGrid};
+use baker::coefficients::Fit;
+use baker::scene::{self, SceneSpec};
+use translucent::scene::SceneError;
+use translucent::table::Mapping;
+use translucent::{Extrapolation, Geometry, Options, Prepared, Scene, Vec3};
+
+#[test]
+fn bad_scene_lines_name_the_line_the_field_and_what_was_expected() {
+    let cases = [
+        ("a 1/mm 0.5 0 1 extra", "line 1: expected 5 fields"),
+        (
+            "a 1 0.5 0 1",
+            "line 1: sigma_t: expected values followed by /unit",
+        ),
+        (
+            "a 1/inch 0.5 0 1",
+            "line 1: sigma_t: expected a unit m, cm, mm or um",
+        ),
+        (
+            "a 1,2/mm 0.5 0 1",
+            "line 1: sigma_t: expected one value or three",
+        ),
+        (
+            "a 0/mm 0.5 0 1",
+            "line 1: sigma_t: expected finite values > 0, found 0",
+        ),
+        (
+            "a x/mm 0.5 0 1",
+            "line 1: sigma_t: expected a number, found \"x\"",
+        ),
+        (
+            "a 1/mm 1.5 0 1",
+            "line 1: albedo: expected values in [0, 1], found 1.5",
+        ),
+        (
+            "a 1/mm 0.5 1 1",
+            "line 1: g: expected a value in (-1, 1), found 1",
+        ),
+        (
+            "a 1/mm 0.5 0 nan",
+            "line 1: eta: expected a finite value > 0",
+        ),
+        (
+            "a 1/mm 0.5 zero 1",
+            "line 1: g: expected a number, found \"zero\"",
+        ),
+        (
+            "\n# comment\na 1/mm 0.5 0 1\na 2/mm 0.5 0 1",
+            "line 4: name: \"a\" is already defined",
+        ),
+        (
+            "a 1/mm 0.5 0 1\nunits mm",
+            "line 2: units: must come before the first material",
+        ),
+        (
+            "units feet\na 1/mm 0.5 0 1",
+            "line 1: units: expected m, cm, mm or um",
+        ),
+        ("# nothing", "the scene lists no material"),
+        (
+            "a234567890123456789012345678901234 1/mm 0.5 0 1",
+            "line 1: name: at most 32 bytes, found 34",
+        ),
+    ];
+    for (text, message) in cases {
+        let e = scene::parse_scene(text).expect_err(text);
+        assert!(e.contains(message), "{text:?}: {e:?} lacks {message:?}");
+    }
+}
+
+#[test]
+fn sigma_t_is_converted_to_the_scene_unit() {
+    let s = scene::parse_scene("units cm  # scene in cm\nm 1,2,4/mm 0.9,0.8,0.7 0.3 1.3 # mat\n")
+        .unwrap();
+    assert_eq!(s.metres_per_unit, 1e-2);
+    let m = &s.materials[0];
+    // 1/mm = 10/cm.
+    for (got, want) in m.sigma_t.iter().zip([10.0, 20.0, 40.0]) {
+        assert!((got / want - 1.0).abs() < 1e-12, "{got} vs {want}");
+    }
+    assert_eq!(m.albedo, [0.9, 0.8, 0.7]);
+    let grey = scene::parse_scene("g 3/m 0.5 0 1").unwrap();
+    assert_eq!(grey.metres_per_unit, 1.0);
+    assert_eq!(grey.materials[0].sigma_t, [3.0; 3]);
+    assert_eq!(grey.materials[0].albedo, [0.5; 3]);
+}
+
+/// A cheap single-slice density table at `g` (coarse grid, few intervals).
+fn small_table(g: f32) -> Vec<u8> {
+    let grid = DensityGrid {
+        g: bake::axis(1, Mapping::Linear, g, g, 0.0),
+        rho: bake::axis(12, Mapping::Sinh, 0.0, 20.0, 0.5),
+        z: bake::axis(16, Mapping::Sinh, -20.0, 20.0, 0.5),
+        intervals: 64,
+    };
+    bake::bake_density(&grid, 1, "test", |_, _, _| {})
+        .unwrap()
+        .0
+}
+
+fn fake_fit(g: f64, albedo: f64, eta: f64, abp: (f64, f64, f64), used: usize) -> Fit {
+    Fit {
+        material: baker::sim::Material { albedo, g, eta },
+        coefficients: abp,
+        used,
+        energy_share: 0.5,
+        error: 0.3,
+        noise_floor: 0.2,
+    }
+}
+
+/// Fabricated coefficients that differ per channel.
+fn fake_abp(albedo: f64, g: f64) -> (f64, f64, f64) {
+    (0.1 * albedo, 0.02 + 0.01 * g, 0.5)
+}
+
+/// Three materials, two sharing g = 0.3, with fabricated fits (no simulation).
+fn small_blob() -> (SceneSpec, Vec<u8>) {
+    let spec = scene::parse_scene(
+        "units mm\n\
+         jade 2/mm 0.99 0.3 1.6\n\
+         milk 1,2,3/mm 0.9,0.8,0.7 0.3 1.33\n\
+         back 1/mm 0.9 -0.7 1.3\n",
+    )
+    .unwrap();
+    let gs = vec![0.3f32, -0.7];
+    let tables = vec![small_table(0.3), small_table(-0.7)];
+    let key = |g: f64, a: f64, e: f64| {
+        [
+            (g as f32).to_bits(),
+            (a as f32).to_bits(),
+            (e as f32).to_bits(),
+        ]
+    };
+    let mut fits = Vec::new();
+    for m in &spec.materials {
+        for c in 0..3 {
+            let k = key(m.g, m.albedo[c], m.eta);
+            if fits.iter().any(|(o, _)| *o == k) {
+                continue;
+            }
+            let abp = fake_abp(m.albedo[c], m.g);
+            fits.push((k, fake_fit(m.g, m.albedo[c], m.eta, abp, 100)));
+        }
+    }
+    let bytes = scene::encode(&spec, &gs, &tables, &fits).unwrap();
+    (spec, bytes)
+}
+
+#[test]
+fn a_blob_holds_one_table_per_g_and_each_materials_own_fit() {
+    let (spec, bytes) = small_blob();
+    let s = Scene::try_from_bytes(&bytes).unwrap();
+    assert_eq!((s.len(), s.table_count()), (3, 2));
+    for (i, m) in spec.materials.iter().enumerate() {
+        let sm = s.material(i).unwrap();
+        assert_eq!(sm.name, m.name);
+        assert_eq!(sm.material.sigma_t, m.sigma_t.map(|x| x as f32));
+        assert_eq!(sm.material.albedo, m.albedo.map(|x| x as f32));
+        assert_eq!(sm.material.g, m.g as f32);
+        assert_eq!(sm.metres_per_unit, 1e-3);
+        // The table is the material's g, shared by materials with equal g.
+        assert_eq!(
+            s.density(sm.table as usize).unwrap().g_range(),
+            (m.g as f32, m.g as f32)
+        );
+        // Own fits; g = −0.7 is below the validated range.
+        assert_eq!(sm.validated, [m.g >= -0.5; 3]);
+        // Each channel has its own fit.
+        for c in 0..3 {
+            let (a, b, p) = fake_abp(m.albedo[c], m.g);
+            let want = Extrapolation::new(a as f32, b as f32, p as f32);
+            assert_eq!(sm.extrapolation[c], want);
+        }
+        assert_eq!(s.find(&m.name), Ok(i));
+    }
+    assert_eq!(s.material(0).unwrap().table, s.material(1).unwrap().table);
+    // Prepared from the scene = Prepared by hand from the same parts.
+    let geo = Geometry {
+        xi: Vec3::ZERO,
+        wi: Vec3::new(0.3, 0.0, -0.95).normalize(),
+        xo: Vec3::new(0.4, 0.2, 0.0),
+        wo: Vec3::new(0.1, 0.2, 0.97).normalize(),
+        n: Vec3::Z,
+    };
+    for i in 0..3 {
+        let sm = s.material(i).unwrap();
+        let by_hand = Prepared::with_extrapolation(
+            &sm.material,
+            &s.density(sm.table as usize).unwrap(),
+            sm.extrapolation,
+            sm.validated.iter().all(|v| *v),
+        );
+        let p = s.prepare(i).unwrap();
+        let e = p.evaluate(&geo, &Options::default());
+        assert_eq!(e, by_hand.evaluate(&geo, &Options::default()));
+        assert!(e.double.iter().all(|x| *x > 0.0) && e.multiple.iter().all(|x| *x > 0.0));
+        assert_eq!(p.validity().coefficients, sm.validated[0]);
+    }
+}
+
+#[test]
+fn unknown_materials_fail_at_preparation() {
+    let (_, bytes) = small_blob();
+    let s = Scene::try_from_bytes(&bytes).unwrap();
+    assert_eq!(s.find("marble").err(), Some(SceneError::UnknownMaterial));
+    assert_eq!(
+        s.prepare_named("marble").err(),
+        Some(SceneError::UnknownMaterial)
+    );
+    assert_eq!(s.prepare(3).err(), Some(SceneError::IndexOutOfRange(3)));
+    assert_eq!(
+        s.material(usize::MAX).err(),
+        Some(SceneError::IndexOutOfRange(u32::MAX))
+    );
+    assert!(s.prepare_named("milk").is_ok());
+    assert!(s.density(2).is_none());
+}
+
+/// `bytes` with `new` at `at`, checksum resealed.
+fn patched(bytes: &[u8], at: usize, new: &[u8]) -> Vec<u8> {
+    let mut b = bytes.to_vec();
+    b[at..at + new.len()].copy_from_slice(new);
+    translucent::table::seal(&mut b);
+    b
+}
+
+#[test]
+fn every_corruption_is_a_typed_error() {
+    let (_, bytes) = small_blob();
+    // Every truncation, an extension, and every single-bit flip of the header, directory and
+    // records (the tables carry their own checksums, tested with the density tables).
+    for n in 0..bytes.len() {
+        assert!(
+            Scene::try_from_bytes(&bytes[..n]).is_err(),
+            "truncated to {n}"
+        );
+    }
+    let mut longer = bytes.clone();
+    longer.push(0);
+    assert!(Scene::try_from_bytes(&longer).is_err());
+    let records_end = 32 + 8 * 2 + 128 * 3;
+    for bit in 0..8 * records_end {
+        let mut b = bytes.clone();
+        b[bit / 8] ^= 1 << (bit % 8);
+        assert!(Scene::try_from_bytes(&b).is_err(), "bit {bit} flipped");
+    }
+    // Resealed edits reach the structural checks, each with its own error.
+    let rec = |i: usize| 32 + 16 + 128 * i;
+    let f = |x: f32| x.to_le_bytes();
+    let cases: Vec<(Vec<u8>, SceneError)> = vec![
+        (patched(&bytes, 0, b"TRNSCENX"), SceneError::BadMagic),
+        (
+            patched(&bytes, 8, &2u32.to_le_bytes()),
+            SceneError::UnsupportedVersion(2),
+        ),
+        (
+            patched(&bytes, 12, &0u32.to_le_bytes()),
+            SceneError::BadCounts,
+        ),
+        (
+            patched(&bytes, 16, &4u32.to_le_bytes()),
+            SceneError::BadCounts,
+        ),
+        (
+            patched(&bytes, 20, &64u32.to_le_bytes()),
+            SceneError::BadCounts,
+        ),
+        (
+            patched(&bytes, 32, &0u32.to_le_bytes()),
+            SceneError::BadDirectory,
+        ),
+        (
+            patched(&bytes, rec(1), b"jade\0"),
+            SceneError::DuplicateName(1),
+        ),
+        (patched(&bytes, rec(0), &[0]), SceneError::BadName(0)),
+        (patched(&bytes, rec(0) + 5, b"x"), SceneError::BadName(0)),
+        (patched(&bytes, rec(0), &[0xff]), SceneError::BadName(0)),
+        (
+            patched(&bytes, rec(0) + 32, &f(-1.0)),
+            SceneError::BadMaterial(0),
+        ),
+        (
+            patched(&bytes, rec(1) + 44, &f(1.5)),
+            SceneError::BadMaterial(1),
+        ),
+        (
+            patched(&bytes, rec(2) + 56, &f(1.0)),
+            SceneError::BadMaterial(2),
+        ),
+        (
+            patched(&bytes, rec(2) + 60, &f(f32::NAN)),
+            SceneError::BadMaterial(2),
+        ),
+        (
+            patched(&bytes, rec(0) + 80, &f(f32::INFINITY)),
+            SceneError::BadMaterial(0),
+        ),
+        (
+            patched(&bytes, rec(0) + 120, &[1]),
+            SceneError::BadMaterial(0),
+        ),
+        (
+            patched(&bytes, rec(0) + 64, &7u32.to_le_bytes()),
+            SceneError::BadTableIndex(0),
+        ),
+        (
+            patched(&bytes, rec(0) + 64, &1u32.to_le_bytes()),
+            SceneError::BadTableIndex(0),
+        ),
+        (
+            patched(&bytes, rec(0) + 56, &f(0.31)),
+            SceneError::BadTableIndex(0),
+        ),
+    ];
+    for (b, want) in cases {
+        assert_eq!(Scene::try_from_bytes(&b).err(), Some(want));
+    }
+    let mut bad_sum = bytes.clone();
+    bad_sum[24] ^= 1;
+    assert_eq!(
+        Scene::try_from_bytes(&bad_sum).err(),
+        Some(SceneError::ChecksumMismatch)
+    );
+    // A corrupted table payload (its own checksum) is named by index.
+    let last = bytes.len() - 1;
+    let b = patched(&bytes, last, &[bytes[last] ^ 0x01]);
+    assert!(matches!(
+        Scene::try_from_bytes(&b),
+        Err(SceneError::Table { index: 1, .. })
+    ));
+}
