@@ -79,9 +79,22 @@
 //! [`sample_distance`] for points along the refracted ray), and the pdf of its own
 //! light-sampling. Everything the kernel evaluates is deterministic given its inputs.
 //!
+//! ## Scenes
+//! A scene blob from `baker bake-scene` holds only what a handful of materials need: one density
+//! table per distinct `g` and each material's own fitted coefficients ([`scene`]). Load one at
+//! run time with [`Scene::try_from_bytes`] or embed one at build time (feature `embed-scene`,
+//! path in `TRANSLUCENT_SCENE_BLOB`), then [`Scene::prepare_named`]; a material that is not in
+//! the blob is an error there, never at evaluation.
+//!
+//! ## Features
+//! All default: `double` (density tables, BSSRDF, scenes), `multiple` (extrapolated multiple
+//! scattering in [`Prepared::evaluate`]), `image-source`, `runtime-loading` (the `try_from_bytes`
+//! validators), `default-tables` (embeds `tables/`). Not default: `embed-scene`. With none, the
+//! kernel is the optical primitives, the table format and the extrapolation.
+//!
 //! ## Optical primitives
 //! [`henyey_greenstein`], [`sample_henyey_greenstein`], [`fresnel_dielectric`],
-//! [`refract_cos`], [`refract`], [`Frame`]. Each documents its domain, its behaviour at and
+//! [`refract_cos`], [`refract()`], [`Frame`]. Each documents its domain, its behaviour at and
 //! beyond the edges, and its measured accuracy against an `f64` reference.
 
 #![no_std]

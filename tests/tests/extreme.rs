@@ -84,6 +84,13 @@ fn kernel(m: &Material, geo: &Geometry, samples: u32) -> (Evaluation, Validity) 
     (p.evaluate(geo, &opts), p.validity())
 }
 
+fn finite_non_negative(e: &Evaluation) -> bool {
+    e.double
+        .iter()
+        .chain(&e.multiple)
+        .all(|x| x.is_finite() && *x >= 0.0)
+}
+
 fn rel(a: f32, b: f64) -> f64 {
     if b == 0.0 {
         if a == 0.0 { 0.0 } else { f64::INFINITY }
@@ -302,14 +309,7 @@ fn every_case_matches_the_f64_model_or_is_exactly_zero() {
             c.name
         );
         for e in [&k8, &k256] {
-            assert!(
-                e.double
-                    .iter()
-                    .chain(&e.multiple)
-                    .all(|x| x.is_finite() && *x >= 0.0),
-                "{}: {e:?}",
-                c.name
-            );
+            assert!(finite_non_negative(e), "{}: {e:?}", c.name);
         }
         match c.expect {
             Expect::Zero => {
@@ -471,13 +471,7 @@ fn direction_and_position_inputs_of_any_magnitude() {
             ..base()
         };
         let e = p.evaluate(&geo, &opts);
-        assert!(
-            e.double
-                .iter()
-                .chain(&e.multiple)
-                .all(|x| x.is_finite() && *x >= 0.0),
-            "{t}: {e:?}"
-        );
+        assert!(finite_non_negative(&e), "{t}: {e:?}");
         if t == 1e3 {
             assert!(rel(e.double[0], f64::from(unit.double[0])) < 1e-2, "{e:?}");
         }
@@ -489,13 +483,7 @@ fn direction_and_position_inputs_of_any_magnitude() {
         ..base()
     };
     let e = p.evaluate(&geo, &opts);
-    assert!(
-        e.double
-            .iter()
-            .chain(&e.multiple)
-            .all(|x| x.is_finite() && *x >= 0.0),
-        "{e:?}"
-    );
+    assert!(finite_non_negative(&e), "{e:?}");
 }
 
 #[test]

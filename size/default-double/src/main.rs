@@ -4,12 +4,7 @@
 #![no_main]
 
 use core::hint::black_box;
-use translucent::{Geometry, Material, Options, Prepared, Vec3, default_density};
-
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    loop {}
-}
+use translucent::{Material, Options, Prepared, default_density};
 
 /// Entry point.
 #[unsafe(no_mangle)]
@@ -21,15 +16,6 @@ pub extern "C" fn _start() -> ! {
         eta: 1.3,
     });
     let p = Prepared::without_multiple(&m, &default_density());
-    let geo = black_box(Geometry {
-        xi: Vec3::ZERO,
-        wi: Vec3::new(0.5, 0.0, -0.866),
-        xo: Vec3::new(1.0, 0.5, 0.0),
-        wo: Vec3::new(0.1, 0.2, 0.97),
-        n: Vec3::Z,
-    });
     let opts = black_box(Options::default());
-    loop {
-        black_box(p.evaluate(&geo, &opts));
-    }
+    size_common::run(|geo| p.evaluate(geo, &opts))
 }

@@ -5,12 +5,7 @@
 
 use core::hint::black_box;
 use translucent::extrapolate::default_coefficients;
-use translucent::{DensityTable, Geometry, Material, Options, Prepared, Vec3, default_density};
-
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    loop {}
-}
+use translucent::{DensityTable, Material, Options, Prepared, default_density};
 
 static RUNTIME_BYTES: [u8; 4] = [0; 4];
 
@@ -28,19 +23,10 @@ pub extern "C" fn _start() -> ! {
         eta: 1.3,
     });
     let p = Prepared::new(&m, &density, &default_coefficients());
-    let geo = black_box(Geometry {
-        xi: Vec3::ZERO,
-        wi: Vec3::new(0.5, 0.0, -0.866),
-        xo: Vec3::new(1.0, 0.5, 0.0),
-        wo: Vec3::new(0.1, 0.2, 0.97),
-        n: Vec3::Z,
-    });
     let opts = black_box(Options {
         samples: 8,
         multiple: true,
         image_source: true,
     });
-    loop {
-        black_box(p.evaluate(&geo, &opts));
-    }
+    size_common::run(|geo| p.evaluate(geo, &opts))
 }

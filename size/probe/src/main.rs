@@ -21,8 +21,15 @@ fn main() {
     for i in 0..embedded.len() {
         let name = embedded.material(i).expect("in range").name;
         let a = embedded.prepare(i).expect("prepares").evaluate(&geo, &opts);
-        let b = loaded.prepare_named(name).expect("same names").evaluate(&geo, &opts);
-        println!("{name} {} {:?}", if a == b { "same" } else { "DIFFERENT" }, a.orders_ge2());
+        let b = loaded
+            .prepare_named(name)
+            .expect("same names")
+            .evaluate(&geo, &opts);
+        println!(
+            "{name} {} {:?}",
+            if a == b { "same" } else { "DIFFERENT" },
+            a.orders_ge2()
+        );
     }
     match embedded.prepare_named("not-in-the-scene") {
         Err(e) => println!("unknown: {e}"),
