@@ -357,7 +357,7 @@ fn bake_scene(a: BakeSceneArgs) -> Result<(), String> {
     };
     for (k, line) in a.material.iter().enumerate() {
         let m = scene::parse_material(line, k + 1, spec.metres_per_unit)
-            .map_err(|e| format!("--material {}", e.replacen("line", "#", 1)))?;
+            .map_err(|e| format!("--material {}", e.replacen("line ", "#", 1)))?;
         if spec.materials.iter().any(|o| o.name == m.name) {
             return Err(format!(
                 "--material #{}: name {:?} is already defined",

@@ -277,7 +277,7 @@ fn every_command_rejects_bad_input_with_a_message_and_a_non_zero_exit() {
     let dir = std::env::temp_dir().join(format!("baker-cli-bad2-{}", std::process::id()));
     let out = dir.join("x.tbl");
     let out = out.to_str().unwrap();
-    let cases: [(&[&str], &str); 9] = [
+    let cases: [(&[&str], &str); 15] = [
         (&["no-such-command"], "unrecognized subcommand"),
         (
             &["bake-density", "--g", "4:cubic:0:1", "--out", out],
@@ -319,6 +319,49 @@ fn every_command_rejects_bad_input_with_a_message_and_a_non_zero_exit() {
                 out,
             ],
             "photons",
+        ),
+        (&["bake-scene", "--out", out], "--scene <SCENE>"),
+        (
+            &["bake-scene", "--scene", "/nonexistent.scene", "--out", out],
+            "/nonexistent.scene",
+        ),
+        (
+            &[
+                "bake-scene",
+                "--material",
+                "jade 2.1/inch 0.99 0.5 1.6",
+                "--out",
+                out,
+            ],
+            "--material #1: sigma_t: expected a unit m, cm, mm or um",
+        ),
+        (
+            &[
+                "bake-scene",
+                "--units",
+                "feet",
+                "--material",
+                "a 1/m 0.5 0 1",
+                "--out",
+                out,
+            ],
+            "--units: expected m, cm, mm or um",
+        ),
+        (
+            &[
+                "bake-scene",
+                "--material",
+                "a 1/m 0.5 0 1",
+                "--photons",
+                "10",
+                "--out",
+                out,
+            ],
+            "--photons must be at least 1000",
+        ),
+        (
+            &["scene-report", "--blob", "/nonexistent.blob"],
+            "/nonexistent.blob",
         ),
     ];
     for (args, message) in cases {
