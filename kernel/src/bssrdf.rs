@@ -56,7 +56,7 @@ use glam::Vec3;
 /// `1/ρ` line singularity: infinite radiance) — the result is the model's value with the
 /// density cut off at this radius: finite, and between the unregularised model's values for a
 /// ray passing `RHO_REG` and `RHO_REG/10` from the axis (`tests/tests/extreme.rs` measures it:
-/// within 5 % of the former). Rays passing farther than `RHO_REG` are not affected.
+/// 5 % above the former). Rays passing farther than `RHO_REG` from the axis are not affected.
 pub const RHO_REG: f32 = 1.0e-4;
 
 /// A homogeneous material, per RGB channel where it varies.
