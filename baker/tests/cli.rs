@@ -203,7 +203,7 @@ fn an_interrupted_bake_or_simulation_leaves_the_previous_file_and_a_rerun_is_ide
     let table = dir.join("density.tbl");
     std::fs::write(&table, b"previous").unwrap();
     let t = table.to_str().unwrap();
-    // Eight g slices of the default spatial grid: about 2 s of work on 2 cores.
+    // Eight g slices of the default spatial grid: about 3 s of work on one thread.
     let bake = [
         "bake-density",
         "--g",
