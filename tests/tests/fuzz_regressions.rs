@@ -45,3 +45,8 @@ fn bssrdf_target_regressions_and_corpus() {
 fn scene_target_regressions_and_corpus() {
     assert!(replay("scene", translucent_fuzz_harness::scene) >= 2);
 }
+
+#[test]
+fn primitives_target_regressions_and_corpus() {
+    assert!(replay("primitives", translucent_fuzz_harness::primitives) >= 2);
+}
