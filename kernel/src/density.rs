@@ -64,14 +64,8 @@ pub struct DensityTable<'a> {
 
 const fn check_shape(table: &Table<'_>) -> Result<(), TableError> {
     let h = table.header();
-    if !matches!(h.kind, Kind::Density) {
-        return Err(TableError::WrongKind {
-            expected: Kind::Density,
-            found: h.kind,
-        });
-    }
-    if h.axis_count != 3 || h.channel_count != 3 {
-        return Err(TableError::BadDimensions);
+    if let Err(e) = h.expect(Kind::Density, 3, 3) {
+        return Err(e);
     }
     let g = &h.axes[0];
     if !(g.lo > -1.0 && g.hi < 1.0) {

@@ -161,14 +161,8 @@ pub const G_VALID_MIN: f32 = -0.5;
 
 const fn check_shape(t: &Table<'_>) -> Result<(), TableError> {
     let h = t.header();
-    if !matches!(h.kind, Kind::Coefficients) {
-        return Err(TableError::WrongKind {
-            expected: Kind::Coefficients,
-            found: h.kind,
-        });
-    }
-    if h.axis_count != 3 || h.channel_count != 3 {
-        return Err(TableError::BadDimensions);
+    if let Err(e) = h.expect(Kind::Coefficients, 3, 3) {
+        return Err(e);
     }
     if !(h.axes[0].lo > -1.0 && h.axes[0].hi < 1.0) {
         return Err(TableError::BadAxis(0));

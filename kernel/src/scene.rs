@@ -248,6 +248,8 @@ impl<'a> Scene<'a> {
             return Err(SceneError::TooShort);
         }
         // The directory: contiguous tables from the end of the records to the end of the blob.
+        // Each table's single `g` node, for the records' check below.
+        let mut table_g = [0.0f32; MAX_MATERIALS as usize];
         let mut expected = records_end;
         let mut t = 0;
         while t < tables as usize {
@@ -264,12 +266,14 @@ impl<'a> Scene<'a> {
                     });
                 }
             };
-            if table.table().header().axes[0].count != 1 {
+            let g_axis = &table.table().header().axes[0];
+            if g_axis.count != 1 {
                 return Err(SceneError::Table {
                     index: t as u32,
                     error: TableError::BadAxis(0),
                 });
             }
+            table_g[t] = g_axis.lo;
             expected = at + len;
             t += 1;
         }
@@ -321,12 +325,7 @@ impl<'a> Scene<'a> {
             if index >= tables {
                 return Err(SceneError::BadTableIndex(i as u32));
             }
-            let (at, len) = table_range(bytes, index as usize);
-            let table_g = match DensityTable::try_from_trusted_bytes(sub(bytes, at, len)) {
-                Ok(d) => d.table().header().axes[0].lo,
-                Err(_) => f32::NAN,
-            };
-            if table_g != g {
+            if table_g[index as usize] != g {
                 return Err(SceneError::BadTableIndex(i as u32));
             }
             i += 1;

@@ -348,6 +348,21 @@ const fn u64_at(b: &[u8], i: usize) -> u64 {
 }
 
 impl Header {
+    /// `Ok` if this is a `kind` table with `axes` axes and `channels` channels: the common part
+    /// of the typed loaders' shape checks (`WrongKind`, then `BadDimensions`).
+    pub const fn expect(&self, kind: Kind, axes: u8, channels: u8) -> Result<(), TableError> {
+        if self.kind as u16 != kind as u16 {
+            return Err(TableError::WrongKind {
+                expected: kind,
+                found: self.kind,
+            });
+        }
+        if self.axis_count != axes || self.channel_count != channels {
+            return Err(TableError::BadDimensions);
+        }
+        Ok(())
+    }
+
     /// A header for `kind` with these axes and channels, the unused slots zero. The lengths and
     /// the checksum are filled in by [`Header::write`] and [`seal`]. `BadDimensions` if there
     /// are no or too many axes or channels. Never panics.
