@@ -39,6 +39,20 @@ pub struct Geometry64 {
     pub n: DVec3,
 }
 
+impl Geometry64 {
+    /// The kernel's f32 geometry, exactly, in f64.
+    pub fn from_f32(g: &translucent::Geometry) -> Self {
+        let d = |v: glam::Vec3| DVec3::new(v.x.into(), v.y.into(), v.z.into());
+        Self {
+            xi: d(g.xi),
+            wi: d(g.wi),
+            xo: d(g.xo),
+            wo: d(g.wo),
+            n: d(g.n),
+        }
+    }
+}
+
 /// Quadrature resolution.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Resolution {

@@ -473,7 +473,7 @@ pub fn report(
         let m = scene.material(i).map_err(|e| e.to_string())?;
         let k = &m.material;
         for (c, ch) in ["r", "g", "b"].iter().enumerate() {
-            let key = [k.g.to_bits(), k.albedo[c].to_bits(), k.eta.to_bits()];
+            let key = channel_key(k.g.into(), k.albedo[c].into(), k.eta.into());
             let e = keys.entry(key).or_insert((
                 SimMaterial {
                     albedo: f64::from(k.albedo[c]),
@@ -527,16 +527,13 @@ pub fn report(
                 scene: errors(&own),
             });
         }
+        let (points, error) = model_error(*mat, &general, &own, theta_i);
         model_rows.push(ModelRow {
             label: labels.join(", "),
             material: *mat,
-            points: 0,
-            error: (0.0, 0.0),
+            points,
+            error,
         });
-        let last = model_rows.len() - 1;
-        let (points, error) = model_error(*mat, &general, &own, theta_i);
-        model_rows[last].points = points;
-        model_rows[last].error = error;
         log(&format!(
             "scene-report: channel {}/{} ({}) done, {:.0} s",
             k + 1,
@@ -558,7 +555,6 @@ fn model_error(
     theta_i: &[f64],
 ) -> (usize, (f64, f64)) {
     use crate::reference64::{self, Channel64, Geometry64, Resolution};
-    use glam::DVec3;
     use translucent::{Geometry, Options, Vec3};
     let opts = Options {
         samples: 256,
@@ -586,15 +582,7 @@ fn model_error(
                         wo,
                         n: Vec3::Z,
                     };
-                    let d = |v: Vec3| DVec3::new(v.x.into(), v.y.into(), v.z.into());
-                    let g64 = Geometry64 {
-                        xi: d(geo.xi),
-                        wi: d(geo.wi),
-                        xo: d(geo.xo),
-                        wo: d(geo.wo),
-                        n: d(geo.n),
-                    };
-                    let m = reference64::double(&ch, &g64, Resolution::FINE);
+                    let m = reference64::double(&ch, &Geometry64::from_f32(&geo), Resolution::FINE);
                     eg += (f64::from(general.evaluate_channel(&geo, &opts, 0).0) - m).abs();
                     es += (f64::from(own.evaluate_channel(&geo, &opts, 0).0) - m).abs();
                     sum += m;

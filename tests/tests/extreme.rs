@@ -18,7 +18,6 @@
 //! and only its finiteness and sign are asserted.
 
 use baker::reference64::{self, Channel64, Geometry64, Resolution};
-use glam::DVec3;
 use translucent::bssrdf::RHO_REG;
 use translucent::extrapolate::Fallback;
 use translucent::extrapolate::default_coefficients;
@@ -53,10 +52,6 @@ fn base() -> Geometry {
     }
 }
 
-fn to64(v: Vec3) -> DVec3 {
-    DVec3::new(v.x as f64, v.y as f64, v.z as f64)
-}
-
 fn reference(m: &Material, geo: &Geometry, c: usize, g_model: f64, res: Resolution) -> f64 {
     let ch = Channel64 {
         sigma_t: m.sigma_t[c] as f64,
@@ -64,14 +59,7 @@ fn reference(m: &Material, geo: &Geometry, c: usize, g_model: f64, res: Resoluti
         g: g_model,
         eta: m.eta as f64,
     };
-    let g64 = Geometry64 {
-        xi: to64(geo.xi),
-        wi: to64(geo.wi),
-        xo: to64(geo.xo),
-        wo: to64(geo.wo),
-        n: to64(geo.n),
-    };
-    reference64::double(&ch, &g64, res)
+    reference64::double(&ch, &Geometry64::from_f32(geo), res)
 }
 
 fn kernel(m: &Material, geo: &Geometry, samples: u32) -> (Evaluation, Validity) {
