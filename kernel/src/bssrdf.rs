@@ -280,10 +280,19 @@ impl<'a> Prepared<'a> {
             / (self.eta * self.eta);
         let delta = geo.xo - geo.xi;
         let mut out = zero;
+        // The integral depends on the channel only through σt: channels sharing σt (a grey
+        // extinction) share one integration.
+        let mut done: [Option<(f32, f32)>; 3] = [None; 3];
         for c in (0..3).filter(|&c| which[c]) {
             let sigma = self.sigma_t[c];
-            let d = delta * sigma;
-            let integral = self.line_integral(d, ri, down, n, opts);
+            let integral = match done.iter().flatten().find(|(s, _)| *s == sigma) {
+                Some(&(_, v)) => v,
+                None => {
+                    let v = self.line_integral(delta * sigma, ri, down, n, opts);
+                    done[c] = Some((sigma, v));
+                    v
+                }
+            };
             let x = self.albedo2[c] * fresnel * integral;
             let s2 = sigma * sigma;
             out.double[c] = clean(s2 * x);
