@@ -13,6 +13,7 @@ pub mod dipole;
 pub mod optics64;
 pub mod plot;
 pub mod quadrature;
+pub mod radial;
 pub mod reference64;
 pub mod report;
 pub mod scene;

@@ -104,7 +104,26 @@ fn a_run_writes_complete_files_and_no_temporaries() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     names.sort();
-    assert_eq!(names, ["bssrdf.bin", "orders.csv", "summary.csv"]);
+    assert_eq!(
+        names,
+        [
+            "azimuth.csv",
+            "bssrdf.bin",
+            "orders.csv",
+            "profile.csv",
+            "summary.csv"
+        ]
+    );
+    let profile = std::fs::read_to_string(dir.join("profile.csv")).unwrap();
+    assert!(
+        profile.starts_with(
+            "theta_i,r_lo,r_hi,single,double,multiple,single_se,double_se,multiple_se\n"
+        )
+    );
+    // 2 angles × (48 bins + the one beyond 1000 mfp).
+    assert_eq!(profile.lines().count(), 1 + 2 * 49);
+    let azimuth = std::fs::read_to_string(dir.join("azimuth.csv")).unwrap();
+    assert_eq!(azimuth.lines().count(), 1 + 2 * 30);
     let csv = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
     assert!(csv.starts_with("theta_i_deg,order,estimator,reflectance,stderr\n"));
     // 2 angles × (2 estimators × 4 rows + truncated).

@@ -15,7 +15,7 @@
 //! layout`; lists are comma-separated, numbers in shortest round-trip form.
 
 use super::grid::Grid;
-use super::{Material, Output};
+use super::{Estimate, Material, Output};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
@@ -164,7 +164,82 @@ pub fn write_all(out: &Output, dir: &Path) -> std::io::Result<()> {
     if out.config.orders > 3 {
         write_atomic(&dir.join("orders.csv"), orders_csv(out).as_bytes())?;
     }
+    write_atomic(&dir.join("profile.csv"), profile_csv(out).as_bytes())?;
+    write_atomic(&dir.join("azimuth.csv"), azimuth_csv(out).as_bytes())?;
     write_atomic(&dir.join("summary.csv"), summary_csv(out).as_bytes())
+}
+
+/// Sums of the classes 1, 2 and ≥ 3 of one escape cell (`per` cells per class), with their
+/// standard errors added in quadrature.
+fn by_order(e: &[Estimate], classes: usize, per: usize, cell: usize) -> [(f64, f64); 3] {
+    let mut out = [(0.0f64, 0.0f64); 3];
+    for c in 0..classes {
+        let x = e[c * per + cell];
+        let o = &mut out[c.min(2)];
+        o.0 += x.value;
+        o.1 = o.1.hypot(x.stderr);
+    }
+    out
+}
+
+/// `profile.csv`: the analog escapes per radial bin of `crate::radial` (the binning of
+/// `baker profile`), per incidence angle, orders 1, 2 and ≥ 3, energy per unit incident power,
+/// with standard errors; the last row of each angle (`r_hi = inf`) is everything beyond 1000 mfp.
+pub fn profile_csv(out: &Output) -> String {
+    use crate::radial;
+    let mut s =
+        String::from("theta_i,r_lo,r_hi,single,double,multiple,single_se,double_se,multiple_se\n");
+    let per = radial::RADIAL_BINS + 1;
+    for a in &out.angles {
+        for k in 0..per {
+            let (lo, hi) = radial::radial_edges(k);
+            let v = by_order(&a.profile, out.config.orders, per, k);
+            s += &format!(
+                "{},{},{},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+                a.theta_i_deg,
+                radial::edge_text(lo),
+                radial::edge_text(hi),
+                v[0].0,
+                v[1].0,
+                v[2].0,
+                v[0].1,
+                v[1].1,
+                v[2].1
+            );
+        }
+    }
+    s
+}
+
+/// `azimuth.csv`: the analog escapes per radius band × θs sector of `crate::radial`, as
+/// `profile.csv`.
+pub fn azimuth_csv(out: &Output) -> String {
+    use crate::radial;
+    let mut s = String::from(
+        "theta_i,r_lo,r_hi,theta_s_lo,theta_s_hi,single,double,multiple,single_se,double_se,multiple_se\n",
+    );
+    for a in &out.angles {
+        for cell in 0..radial::AZIMUTH_CELLS {
+            let (lo, hi) = radial::band_edges(cell / radial::SECTORS);
+            let sector = (cell % radial::SECTORS) as f64 * 30.0;
+            let v = by_order(&a.azimuth, out.config.orders, radial::AZIMUTH_CELLS, cell);
+            s += &format!(
+                "{},{},{},{},{},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+                a.theta_i_deg,
+                radial::edge_text(lo),
+                radial::edge_text(hi),
+                sector,
+                sector + 30.0,
+                v[0].0,
+                v[1].0,
+                v[2].0,
+                v[0].1,
+                v[1].1,
+                v[2].1
+            );
+        }
+    }
+    s
 }
 
 /// A `bssrdf.bin` read back.

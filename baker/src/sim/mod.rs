@@ -13,6 +13,7 @@ pub mod file;
 pub mod grid;
 pub mod walk;
 
+use crate::radial;
 use grid::Grid;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -179,6 +180,11 @@ pub struct AngleResult {
     pub bssrdf: Vec<f64>,
     /// Standard error of each bin (batch means over chunks).
     pub bssrdf_stderr: Vec<f64>,
+    /// Analog escapes per class and radial bin (`crate::radial`: 48 bins and one beyond
+    /// 1000 mfp), `class × 49`, per unit incident power, with batch-means standard errors.
+    pub profile: Vec<Estimate>,
+    /// Analog escapes per class and azimuthal cell (`crate::radial`), `class × 30`.
+    pub azimuth: Vec<Estimate>,
     /// Collisions walked.
     pub collisions: u64,
     /// Detector connections evaluated.
@@ -201,6 +207,9 @@ struct Merge {
     pending: BTreeMap<u64, ChunkTally>,
     bins_sum: Vec<f64>,
     bins_sq: Vec<f64>,
+    /// Σ over chunks of each chunk's profile and azimuth sums, and of their squares.
+    escapes_sum: Vec<f64>,
+    escapes_sq: Vec<f64>,
     acc: ChunkTally,
 }
 
@@ -246,6 +255,8 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(u64, u64, f64)) -> Result<Outp
             pending: BTreeMap::new(),
             bins_sum: vec![0.0; classes * nbins],
             bins_sq: vec![0.0; classes * nbins],
+            escapes_sum: vec![0.0; classes * ESCAPE_CELLS],
+            escapes_sq: vec![0.0; classes * ESCAPE_CELLS],
             acc: ChunkTally::new(classes, 0),
         })
         .collect();
@@ -290,6 +301,8 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(u64, u64, f64)) -> Result<Outp
         .zip(walkers.iter().zip(merges))
         .map(|(&theta, (w, m))| {
             let (bssrdf, bssrdf_stderr) = bin_estimates(cfg, &m, chunks, chunk);
+            let escapes = escape_estimates(&m, chunks, chunk);
+            let split = classes * (radial::RADIAL_BINS + 1);
             AngleResult {
                 theta_i_deg: theta,
                 transmission: w.transmission(),
@@ -316,6 +329,8 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(u64, u64, f64)) -> Result<Outp
                 truncated: Estimate::from_sums(m.acc.truncated, n),
                 bssrdf,
                 bssrdf_stderr,
+                profile: escapes[..split].to_vec(),
+                azimuth: escapes[split..].to_vec(),
                 collisions: m.acc.collisions,
                 connections: m.acc.connections,
             }
@@ -328,7 +343,35 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(u64, u64, f64)) -> Result<Outp
     })
 }
 
+/// Escape cells per class: the radial bins and the azimuthal cells.
+const ESCAPE_CELLS: usize = radial::RADIAL_BINS + 1 + radial::AZIMUTH_CELLS;
+
+/// Batch means over chunks of the escape tallies (profile then azimuth), per unit power.
+fn escape_estimates(m: &Merge, chunks: u64, chunk: u64) -> Vec<Estimate> {
+    let (b, n) = (chunks as f64, chunk as f64);
+    m.escapes_sum
+        .iter()
+        .zip(&m.escapes_sq)
+        .map(|(&s, &q)| {
+            let mean = s / (n * b);
+            let var = if chunks > 1 {
+                ((q / (n * n) - b * mean * mean) / (b * (b - 1.0))).max(0.0)
+            } else {
+                f64::NAN
+            };
+            Estimate {
+                value: mean,
+                stderr: var.sqrt(),
+            }
+        })
+        .collect()
+}
+
 fn merge_chunk(m: &mut Merge, t: ChunkTally) {
+    for (i, &v) in t.profile.iter().chain(&t.azimuth).enumerate() {
+        m.escapes_sum[i] += v;
+        m.escapes_sq[i] += v * v;
+    }
     for ((s, q), &v) in m.bins_sum.iter_mut().zip(m.bins_sq.iter_mut()).zip(&t.bins) {
         *s += v;
         *q += v * v;

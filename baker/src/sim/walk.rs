@@ -19,6 +19,7 @@
 
 use super::grid::{DirectionBins, Grid};
 use crate::optics64 as o;
+use crate::radial;
 use glam::DVec3;
 use rand_core::Rng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -72,6 +73,10 @@ pub struct ChunkTally {
     pub ge3: [[f64; 2]; 2],
     /// Σ and Σ² of the truncated energy.
     pub truncated: [f64; 2],
+    /// Analog escapes per class and radial bin (`crate::radial`), `class × 49`.
+    pub profile: Vec<f64>,
+    /// Analog escapes per class and azimuthal cell (`crate::radial`), `class × 30`.
+    pub azimuth: Vec<f64>,
     /// Photons walked.
     pub photons: u64,
     /// Collisions.
@@ -90,6 +95,8 @@ impl ChunkTally {
             all: [[0.0; 2]; 2],
             ge3: [[0.0; 2]; 2],
             truncated: [0.0; 2],
+            profile: vec![0.0; classes * (radial::RADIAL_BINS + 1)],
+            azimuth: vec![0.0; classes * radial::AZIMUTH_CELLS],
             photons: 0,
             collisions: 0,
             connections: 0,
@@ -98,19 +105,19 @@ impl ChunkTally {
 }
 
 #[inline]
-fn uniform(rng: &mut Xoshiro256PlusPlus) -> f64 {
+pub(crate) fn uniform(rng: &mut Xoshiro256PlusPlus) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
 }
 
 /// A free path `−ln ξ`, `ξ ∈ (0, 1]`.
 #[inline]
-fn free_path(rng: &mut Xoshiro256PlusPlus) -> f64 {
+pub(crate) fn free_path(rng: &mut Xoshiro256PlusPlus) -> f64 {
     -(1.0 - uniform(rng)).ln()
 }
 
 /// Unit vector scattered from `dir` by HG.
 #[inline]
-fn scatter(dir: DVec3, g: f64, rng: &mut Xoshiro256PlusPlus) -> DVec3 {
+pub(crate) fn scatter(dir: DVec3, g: f64, rng: &mut Xoshiro256PlusPlus) -> DVec3 {
     let mu = o::sample_henyey_greenstein(g, uniform(rng));
     let sin = (1.0 - mu * mu).max(0.0).sqrt();
     let (sp, cp) = (2.0 * std::f64::consts::PI * uniform(rng)).sin_cos();
@@ -291,12 +298,20 @@ impl<'a> Walker<'a> {
                     if t >= s {
                         // Reaches the surface from inside.
                         let f = o::fresnel_dielectric(dir.z, inv_eta);
-                        pa[(order as usize).clamp(1, k) - 1] += w * (1.0 - f);
+                        let class = (order as usize).clamp(1, k) - 1;
+                        pa[class] += w * (1.0 - f);
+                        pos = DVec3::new(pos.x + s * dir.x, pos.y + s * dir.y, 0.0);
+                        if f < 1.0 {
+                            let e = w * (1.0 - f);
+                            let rb = radial::radial_bin(pos.x.hypot(pos.y));
+                            tally.profile[class * (radial::RADIAL_BINS + 1) + rb] += e;
+                            let ab = radial::azimuth_cell(pos.x, pos.y);
+                            tally.azimuth[class * radial::AZIMUTH_CELLS + ab] += e;
+                        }
                         w *= f;
                         if w <= 0.0 {
                             break;
                         }
-                        pos = DVec3::new(pos.x + s * dir.x, pos.y + s * dir.y, 0.0);
                         dir.z = -dir.z;
                         continue;
                     }
