@@ -234,7 +234,7 @@ pub fn table_bytes(
     provenance: &str,
     stored: impl IntoIterator<Item = f64>,
 ) -> Result<Vec<u8>, String> {
-    let mut bytes = vec![0u8; Header::len_for(provenance.len())];
+    let mut bytes = vec![0u8; header.len_for(provenance.len())];
     header
         .write(provenance, &mut bytes)
         .map_err(|e| e.to_string())?;

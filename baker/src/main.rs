@@ -40,6 +40,17 @@ enum Command {
     /// simulation, and bake tables/coefficients.tbl; then measure the interpolation error at
     /// held-out cell midpoints (~40 min with the defaults).
     BakeCoefficients(BakeCoefficientsArgs),
+    /// Bake the exit profiles of orders ≥ 3 (tables/profiles.tbl): per (g, η, θi) one set of
+    /// walks without absorption, reweighted for every albedo node (~30 min with the defaults).
+    BakeProfiles(BakeProfilesArgs),
+    /// The kernel's exit energy per annulus (and per azimuthal sector): the BSSRDF (default
+    /// tables, σt = 1) integrated over each bin and the outgoing hemisphere, in the binning of
+    /// `simulate`'s profile.csv; prints the totals and the integration's own error.
+    Profile(ProfileArgs),
+    /// Energy closure of the multiple-scattering models: the kernel (profile and paper modes)
+    /// and both dipoles integrated over the surface and the hemisphere, against the simulator's
+    /// analog R2 and R>=3, for the materials of the energy issue (or one given material).
+    Energy(EnergyArgs),
     /// Validate baked tables and scene blobs with the kernel's own loaders (header, sizes,
     /// checksum, payload, shape of their kind); exit 2 if any is invalid.
     Check(CheckArgs),
@@ -151,6 +162,87 @@ struct BakeCoefficientsArgs {
     #[arg(long)]
     report: Option<PathBuf>,
     /// Worker threads (the bytes are the same for any count).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
+struct BakeProfilesArgs {
+    /// g axis as count:mapping:lo:hi[:param].
+    #[arg(long, allow_negative_numbers = true)]
+    g: Option<String>,
+    /// s = sqrt(1 - albedo) axis, same syntax (within [0, 1)).
+    #[arg(long)]
+    s: Option<String>,
+    /// η axis, same syntax.
+    #[arg(long)]
+    eta: Option<String>,
+    /// Incidence-angle axis, degrees, same syntax.
+    #[arg(long)]
+    theta_i: Option<String>,
+    /// Radius axis, mean free paths (a sinh map from 0).
+    #[arg(long)]
+    r: Option<String>,
+    /// Photons per (g, η, θi).
+    #[arg(long)]
+    photons: Option<u64>,
+    /// Collisions followed at most.
+    #[arg(long)]
+    max_order: Option<u32>,
+    /// Seed of all streams.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output table.
+    #[arg(long, default_value = "tables/profiles.tbl")]
+    out: PathBuf,
+    /// Worker threads (the bytes are the same for any count).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct ProfileArgs {
+    /// Single-scattering albedo σs/σt, in [0, 1].
+    #[arg(long)]
+    albedo: f32,
+    /// Henyey–Greenstein mean cosine.
+    #[arg(long, allow_negative_numbers = true)]
+    g: f32,
+    /// n_inside / n_outside.
+    #[arg(long)]
+    eta: f32,
+    /// Incidence angle, degrees from the normal.
+    #[arg(long)]
+    theta_i: f64,
+    /// Output CSV: r_lo,r_hi,double,multiple (48 bins, edges 10^(k/8 - 3) mfp, bin 0 from 0).
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write the azimuthal split: radius bands 0, 0.3, 1, 3, 10, inf × six 30° sectors.
+    #[arg(long)]
+    azimuth: Option<PathBuf>,
+    /// Multiple-scattering model: profile (default) or paper.
+    #[arg(long, default_value = "profile")]
+    model: String,
+    /// Samples along the refracted ray.
+    #[arg(long, default_value_t = 8)]
+    samples: u32,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
+struct EnergyArgs {
+    /// Reference photons per material.
+    #[arg(long, default_value_t = 200_000)]
+    photons: u64,
+    /// Materials as albedo,g,eta,theta_i (repeatable); default: the energy issue's seven.
+    #[arg(long, allow_hyphen_values = true)]
+    material: Vec<String>,
+    /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
 }
@@ -304,6 +396,9 @@ fn main() {
         Command::DensityReport(a) => density_report(a),
         Command::Study(a) => study(a),
         Command::BakeCoefficients(a) => bake_coefficients(a),
+        Command::BakeProfiles(a) => bake_profiles(a),
+        Command::Profile(a) => profile(a),
+        Command::Energy(a) => energy_closure(a),
         Command::Check(a) => check(a),
         Command::Report(a) => report(a),
         Command::BakeScene(a) => bake_scene(a),
@@ -398,13 +493,15 @@ fn bake_scene(a: BakeSceneArgs) -> Result<(), String> {
         .map_err(|e| format!("{}: {e}", a.out.display()))?;
     let default_len = default_set_len();
     println!(
-        "wrote {} ({} bytes: {} materials, {} density tables of {} bytes, {} fits); the default set is {} bytes ({:.1} %)",
+        "wrote {} ({} bytes: {} materials, {} density tables of {} bytes, {} fits, {} profile tables of {} bytes); the default set is {} bytes ({:.1} %)",
         a.out.display(),
         baked.bytes.len(),
         spec.materials.len(),
         baked.gs.len(),
         baked.table_bytes.iter().sum::<usize>(),
         baked.fits.len(),
+        baked.profile_bytes.len(),
+        baked.profile_bytes.iter().sum::<usize>(),
         default_len,
         100.0 * baked.bytes.len() as f64 / default_len as f64
     );
@@ -444,6 +541,7 @@ fn default_set_len() -> usize {
             .table()
             .bytes()
             .len()
+        + translucent::default_profiles().table().bytes().len()
 }
 
 fn scene_report(a: SceneReportArgs) -> Result<(), String> {
@@ -854,6 +952,259 @@ fn bake_coefficients(a: BakeCoefficientsArgs) -> Result<(), String> {
     Ok(())
 }
 
+fn bake_profiles(a: BakeProfilesArgs) -> Result<(), String> {
+    use baker::profiles;
+    let mut grid = profiles::ProfileGrid::default_set();
+    set_axis(&mut grid.g, &a.g)?;
+    set_axis(&mut grid.s, &a.s)?;
+    set_axis(&mut grid.eta, &a.eta)?;
+    set_axis(&mut grid.theta_i, &a.theta_i)?;
+    set_axis(&mut grid.r, &a.r)?;
+    if let Some(p) = a.photons {
+        grid.photons = p;
+    }
+    if let Some(m) = a.max_order {
+        grid.max_order = m;
+    }
+    if let Some(s) = a.seed {
+        grid.seed = s;
+    }
+    grid.validate()?;
+    let provenance = format!(
+        "cargo run --release -p baker -- bake-profiles {} (baker {})",
+        grid.args(),
+        env!("CARGO_PKG_VERSION")
+    );
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let baked = profiles::bake(
+        &grid,
+        &provenance,
+        threads,
+        progress_printer("bake-profiles".into(), "(g, eta, theta_i) runs", a.quiet),
+    )?;
+    sim::file::write_atomic(&a.out, &baked.bytes)
+        .map_err(|e| format!("{}: {e}", a.out.display()))?;
+    println!("wrote {} ({} bytes)", a.out.display(), baked.bytes.len());
+    println!("provenance: {provenance}");
+    let worst_trunc = baked.nodes.iter().map(|n| n.truncated).fold(0.0, f64::max);
+    let worst_beyond = baked.nodes.iter().map(|n| n.beyond).fold(0.0, f64::max);
+    let worst_fit = baked.nodes.iter().map(|n| n.fit_error).fold(0.0, f64::max);
+    println!(
+        "bake time {:.1} s on {threads} threads; worst share of orders >= 3 beyond the last cell {:.2e}, worst weight left after max-order {:.2e}, worst mismatch of a cell's energy and the stored interpolant's {:.2e}",
+        baked.seconds, worst_beyond, worst_trunc, worst_fit
+    );
+    Ok(())
+}
+
+/// `--model` of `profile`, `report` and the renders.
+fn parse_model(s: &str) -> Result<translucent::MultipleModel, String> {
+    match s {
+        "profile" => Ok(translucent::MultipleModel::Profile),
+        "paper" => Ok(translucent::MultipleModel::Paper),
+        _ => Err(format!("--model: expected profile or paper, got {s:?}")),
+    }
+}
+
+fn profile(a: ProfileArgs) -> Result<(), String> {
+    use baker::{energy, radial};
+    use std::fmt::Write as _;
+    let valid = (0.0..=1.0).contains(&a.albedo) && a.g > -1.0 && a.g < 1.0 && a.eta > 0.0;
+    if !valid {
+        return Err("--albedo must be in [0, 1], --g in (-1, 1), --eta positive".into());
+    }
+    if !(0.0..90.0).contains(&a.theta_i) {
+        return Err("--theta-i must be in [0, 90)".into());
+    }
+    let opts = translucent::Options {
+        samples: a.samples,
+        multiple_model: parse_model(&a.model)?,
+        ..Default::default()
+    };
+    let m = translucent::Material {
+        sigma_t: [1.0; 3],
+        albedo: [a.albedo; 3],
+        g: a.g,
+        eta: a.eta,
+    };
+    let p = translucent::Prepared::new(
+        &m,
+        &translucent::default_density(),
+        &translucent::extrapolate::default_coefficients(),
+        &translucent::default_profiles(),
+    );
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let start = std::time::Instant::now();
+    let base = energy::kernel_profile(
+        &p,
+        a.theta_i,
+        &opts,
+        energy::Resolution::BASE,
+        a.azimuth.is_some(),
+        threads,
+    );
+    let fine = energy::kernel_profile(
+        &p,
+        a.theta_i,
+        &opts,
+        energy::Resolution::BASE.doubled(),
+        false,
+        threads,
+    );
+    let mut csv = String::from("r_lo,r_hi,double,multiple\n");
+    for (k, v) in base.radial.iter().take(radial::RADIAL_BINS).enumerate() {
+        let (lo, hi) = radial::radial_edges(k);
+        let _ = writeln!(csv, "{lo},{hi},{:e},{:e}", v[0], v[1]);
+    }
+    sim::file::write_atomic(&a.out, csv.as_bytes())
+        .map_err(|e| format!("{}: {e}", a.out.display()))?;
+    if let Some(path) = &a.azimuth {
+        let mut csv = String::from("r_lo,r_hi,theta_s_lo,theta_s_hi,double,multiple\n");
+        for (c, v) in base.azimuth.iter().enumerate() {
+            let (lo, hi) = radial::band_edges(c / radial::SECTORS);
+            let s = (c % radial::SECTORS) * 30;
+            let _ = writeln!(
+                csv,
+                "{},{},{s},{},{:e},{:e}",
+                radial::edge_text(lo),
+                radial::edge_text(hi),
+                s + 30,
+                v[0],
+                v[1]
+            );
+        }
+        sim::file::write_atomic(path, csv.as_bytes())
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let (t, f) = (base.total(), fine.total());
+    let rel = |a: f64, b: f64| {
+        if b != 0.0 {
+            (a - b).abs() / b.abs()
+        } else {
+            0.0
+        }
+    };
+    let worst_bin = base
+        .radial
+        .iter()
+        .zip(&fine.radial)
+        .filter(|(_, f)| f[1] > 0.01 * t[1].max(1e-300))
+        .map(|(b, f)| rel(b[1], f[1]))
+        .fold(0.0, f64::max);
+    println!("wrote {}", a.out.display());
+    println!(
+        "totals: double {:.6e}, multiple {:.6e} (beyond 1000 mfp: {:.3e}); model {}",
+        t[0],
+        t[1],
+        base.radial[radial::RADIAL_BINS][1],
+        a.model
+    );
+    println!(
+        "integration error (base against doubled resolution): double {:.2e}, multiple {:.2e} relative; worst multiple bin holding >= 1 %: {:.2e}; {:.1} s",
+        rel(t[0], f[0]),
+        rel(t[1], f[1]),
+        worst_bin,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn energy_closure(a: EnergyArgs) -> Result<(), String> {
+    use baker::dipole::{BetterDipole, ClassicalDipole, Medium};
+    use baker::energy;
+    let list: Vec<[f64; 4]> = if a.material.is_empty() {
+        vec![
+            [0.9, 0.0, 1.0, 0.0],
+            [0.9, 0.0, 1.0, 60.0],
+            [0.95, 0.3, 1.3, 0.0],
+            [0.6, 0.5, 1.3, 45.0],
+            [0.8, -0.3, 1.5, 30.0],
+            [0.99, 0.7, 1.2, 70.0],
+            [0.999, 0.9, 1.4, 0.0],
+        ]
+    } else {
+        a.material
+            .iter()
+            .map(|m| {
+                let v: Vec<f64> = m.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+                <[f64; 4]>::try_from(v)
+                    .map_err(|_| format!("--material {m:?}: expected albedo,g,eta,theta_i"))
+            })
+            .collect::<Result<_, _>>()?
+    };
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    println!(
+        "| α, g, η, θi | R₂ true | R≥3 true | R₂ kernel / true | R≥3 profile / true | R≥3 paper / true | R≥2 profile / true | R≥2 paper / true | classical dipole / R≥2 | better dipole / R≥2 |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for [albedo, g, eta, theta] in list {
+        let cfg = sim::Config {
+            material: sim::Material { albedo, g, eta },
+            theta_i_deg: vec![theta],
+            grid: None,
+            photons: a.photons,
+            seed: 7,
+            orders: 3,
+            max_order: 1_000_000,
+            skip_attenuation: 0.0,
+            threads,
+        };
+        let out = sim::run(&cfg, |_, _, _| {})?;
+        let s = &out.angles[0];
+        let (r2, r3) = (s.analog[1], s.ge3[0]);
+        let m = translucent::Material {
+            sigma_t: [1.0; 3],
+            albedo: [albedo as f32; 3],
+            g: g as f32,
+            eta: eta as f32,
+        };
+        let p = translucent::Prepared::new(
+            &m,
+            &translucent::default_density(),
+            &translucent::extrapolate::default_coefficients(),
+            &translucent::default_profiles(),
+        );
+        let total = |model| {
+            let o = translucent::Options {
+                multiple_model: model,
+                ..Default::default()
+            };
+            energy::kernel_profile(&p, theta, &o, energy::Resolution::BASE, false, threads).total()
+        };
+        let kp = total(translucent::MultipleModel::Profile);
+        let kq = total(translucent::MultipleModel::Paper);
+        let medium = Medium {
+            sigma_t: 1.0,
+            albedo,
+            g,
+            eta,
+        };
+        let cos_i = theta.to_radians().cos();
+        let (cd, bd) = (ClassicalDipole::new(&medium), BetterDipole::new(&medium));
+        let cl: f64 = energy::symmetric_profile(|r, mu| cd.bssrdf(r, cos_i, mu))
+            .iter()
+            .sum();
+        let be: f64 = energy::symmetric_profile(|r, mu| bd.bssrdf(r, cos_i, mu))
+            .iter()
+            .sum();
+        let r23 = r2.value + r3.value;
+        println!(
+            "| {albedo}, {g}, {eta}, {theta}° | {:.5} ± {:.5} | {:.5} ± {:.5} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            r2.value,
+            r2.stderr,
+            r3.value,
+            r3.stderr,
+            kp[0] / r2.value,
+            kp[1] / r3.value,
+            kq[1] / r3.value,
+            (kp[0] + kp[1]) / r23,
+            (kq[0] + kq[1]) / r23,
+            cl / r23,
+            be / r23
+        );
+    }
+    Ok(())
+}
+
 /// The `.tbl` and `.blob` files under `dir` (and its sub-folders), sorted.
 fn tables_in(dir: &std::path::Path, out: &mut Vec<PathBuf>) -> Result<(), String> {
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
@@ -900,7 +1251,7 @@ fn check(a: CheckArgs) -> Result<(), String> {
                         .collect();
                     let made_by = s.density(0).map_or("", |d| d.table().provenance());
                     println!(
-                        "ok   {} ({} bytes): scene, {} materials ({}), {} density tables; made by: {made_by}",
+                        "ok   {} ({} bytes): scene, {} materials ({}), {} tables (density and profiles); made by: {made_by}",
                         f.display(),
                         bytes.len(),
                         s.len(),
@@ -921,6 +1272,7 @@ fn check(a: CheckArgs) -> Result<(), String> {
                 Kind::Coefficients => {
                     translucent::CoefficientTable::try_from_bytes(&bytes).map(|_| ())
                 }
+                Kind::Profile => translucent::ProfileTable::try_from_bytes(&bytes).map(|_| ()),
             }?;
             Ok(t)
         });

@@ -16,11 +16,12 @@ use crate::correlation;
 use crate::dipole::{BetterDipole, ClassicalDipole, Medium};
 use crate::plot::{PALETTE, Plot, Series, Style};
 use crate::sim::{self, Material, file::write_atomic, grid::Grid};
+use crate::{energy, radial};
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
-use translucent::{Geometry, Options as KOptions, Prepared, Vec3};
+use translucent::{Geometry, MultipleModel, Options as KOptions, Prepared, Vec3};
 
 /// One material case (reduced units: `σt` only scales lengths, so an RGB material whose
 /// channels share `α` is one case).
@@ -137,6 +138,36 @@ pub struct Row {
     pub better: (Err3, Err3),
     /// Plain MC: (seconds for the whole grid, photons, error ≥ 2).
     pub mc: Vec<(f64, u64, f64)>,
+    /// Kernel ≥ 2 at 8 samples with the paper's extrapolation for orders ≥ 3.
+    pub paper: Err3,
+    /// Integrated energy and radial profiles.
+    pub energy: Energy,
+}
+
+/// Integrated exit energy and radial profiles of one case and angle (`crate::energy`,
+/// `crate::radial`), per unit incident power.
+#[derive(Clone, Debug)]
+pub struct Energy {
+    /// The simulator's analog R₂ and R≥3.
+    pub r2: sim::Estimate,
+    /// See `r2`.
+    pub r3: sim::Estimate,
+    /// The simulator's analog escapes per radial bin: `[double, ≥ 3]`.
+    pub sim: Vec<[f64; 2]>,
+    /// The kernel (8 samples), profile model: per radial bin `[double, multiple]`.
+    pub profile: Vec<[f64; 2]>,
+    /// The kernel, paper model.
+    pub paper: Vec<[f64; 2]>,
+    /// Classical dipole per radial bin.
+    pub classical: Vec<f64>,
+    /// Better dipole per radial bin.
+    pub better: Vec<f64>,
+}
+
+impl Energy {
+    fn sum(v: &[[f64; 2]], c: usize) -> f64 {
+        v.iter().map(|x| x[c]).sum()
+    }
 }
 
 /// Report size.
@@ -189,6 +220,7 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
     let coeffs = translucent::extrapolate::default_coefficients();
     let start = Instant::now();
     let cases = cases(o.quick);
+    let o_threads = o.threads;
     let mut rows = Vec::new();
     for (ci, c) in cases.iter().enumerate() {
         let (out, grid) = simulate(c.material, &c.theta_i, o.photons, 11 + ci as u64, o.threads)?;
@@ -199,7 +231,7 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
             g: c.material.g as f32,
             eta: c.material.eta as f32,
         };
-        let prepared = Prepared::new(&mat, &density, &coeffs);
+        let prepared = Prepared::new(&mat, &density, &coeffs, &translucent::default_profiles());
         let medium = Medium {
             sigma_t: 1.0,
             albedo: c.material.albedo,
@@ -246,6 +278,7 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                         samples: ns,
                         multiple: true,
                         image_source: false,
+                        ..Default::default()
                     },
                 );
                 let kd: Vec<f64> = kb.iter().map(|v| v[0]).collect();
@@ -266,13 +299,54 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                         samples: 8,
                         multiple: true,
                         image_source: true,
+                        ..Default::default()
                     },
                 );
                 let kd: Vec<f64> = kb.iter().map(|v| v[0]).collect();
                 let k2: Vec<f64> = kb.iter().map(|v| v[0] + v[1]).collect();
                 (err(&m, &kd, l2), err(&m, &k2, &ge2))
             });
+            let paper = {
+                let kb = compare::kernel_bins(
+                    &prepared,
+                    &grid,
+                    a.theta_i_deg,
+                    &KOptions {
+                        multiple_model: MultipleModel::Paper,
+                        ..Default::default()
+                    },
+                );
+                let k2: Vec<f64> = kb.iter().map(|v| v[0] + v[1]).collect();
+                err(&m, &k2, &ge2)
+            };
             let cos_i = a.theta_i_deg.to_radians().cos();
+            let radial = |model| {
+                let o = KOptions {
+                    multiple_model: model,
+                    ..Default::default()
+                };
+                energy::kernel_profile(
+                    &prepared,
+                    a.theta_i_deg,
+                    &o,
+                    energy::Resolution::BASE,
+                    false,
+                    o_threads,
+                )
+                .radial
+            };
+            let per = radial::RADIAL_BINS + 1;
+            let energy = Energy {
+                r2: a.analog[1],
+                r3: a.ge3[0],
+                sim: (0..per)
+                    .map(|b| [a.profile[per + b].value, a.profile[2 * per + b].value])
+                    .collect(),
+                profile: radial(MultipleModel::Profile),
+                paper: radial(MultipleModel::Paper),
+                classical: energy::symmetric_profile(|r, mu| cd.bssrdf(r, cos_i, mu)),
+                better: energy::symmetric_profile(|r, mu| bd.bssrdf(r, cos_i, mu)),
+            };
             let dip = |f: &dyn Fn(f64, f64) -> f64| -> Vec<f64> {
                 compare::bin_average(&grid, |xo, wo| {
                     let r = (xo.x as f64).hypot(xo.y as f64);
@@ -306,6 +380,8 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                 classical: (err(&m, &cl, &ge2), err(&m, &with_single(&cl), &total)),
                 better: (err(&m, &be, &ge2), err(&m, &with_single(&be), &total)),
                 mc,
+                paper,
+                energy,
             });
         }
         log(&format!(
@@ -326,6 +402,8 @@ pub struct Timing {
     pub kernel: Vec<(u32, f64, f64)>,
     /// Kernel double only at 8 samples (multiple off): (single, batched).
     pub kernel_double_only: (f64, f64),
+    /// Kernel at 8 samples with the paper's extrapolation for orders ≥ 3: (single, batched).
+    pub kernel_paper: (f64, f64),
     /// Classical dipole, 3 channels: (single, batched).
     pub classical: (f64, f64),
     /// Better dipole, 3 channels: (single, batched).
@@ -344,7 +422,7 @@ pub fn timing(samples: &[u32]) -> Timing {
         g: 0.3,
         eta: 1.3,
     };
-    let p = Prepared::new(&mat, &density, &coeffs);
+    let p = Prepared::new(&mat, &density, &coeffs, &translucent::default_profiles());
     let mut state = 12345u64;
     let mut rnd = || {
         state = state
@@ -408,6 +486,7 @@ pub fn timing(samples: &[u32]) -> Timing {
             samples: n,
             multiple: true,
             image_source: false,
+            ..Default::default()
         };
         let (s, b) = time(&mut |g| p.evaluate(g, &o).orders_ge2()[1]);
         kernel.push((n, s, b));
@@ -416,8 +495,14 @@ pub fn timing(samples: &[u32]) -> Timing {
         samples: 8,
         multiple: false,
         image_source: false,
+        ..Default::default()
     };
     let kernel_double_only = time(&mut |g| p.evaluate(g, &o8).double[1]);
+    let paper = KOptions {
+        multiple_model: MultipleModel::Paper,
+        ..Default::default()
+    };
+    let kernel_paper = time(&mut |g| p.evaluate(g, &paper).multiple[1]);
     let dipole = |g: &Geometry, f: &dyn Fn(usize, f64, f64, f64) -> f64| -> f32 {
         let r = (g.xo - g.xi).length() as f64;
         let (ci, co) = (-g.wi.z as f64, g.wo.z as f64);
@@ -428,6 +513,7 @@ pub fn timing(samples: &[u32]) -> Timing {
     Timing {
         kernel,
         kernel_double_only,
+        kernel_paper,
         classical,
         better,
     }
@@ -445,7 +531,7 @@ pub fn timing_table(timing: &Timing) -> String {
     for (n, s, b) in &timing.kernel {
         let _ = writeln!(
             md,
-            "| kernel, {n} samples, double + multiple | {s:.0} | {b:.0} | {:.1}× |",
+            "| kernel, {n} samples, double + multiple (profile) | {s:.0} | {b:.0} | {:.1}× |",
             b / cl
         );
     }
@@ -453,6 +539,12 @@ pub fn timing_table(timing: &Timing) -> String {
     let _ = writeln!(
         md,
         "| kernel, 8 samples, double only | {s:.0} | {b:.0} | {:.1}× |",
+        b / cl
+    );
+    let (s, b) = timing.kernel_paper;
+    let _ = writeln!(
+        md,
+        "| kernel, 8 samples, double + the paper's extrapolation | {s:.0} | {b:.0} | {:.1}× |",
         b / cl
     );
     let _ = writeln!(
@@ -468,6 +560,101 @@ pub fn timing_table(timing: &Timing) -> String {
         timing.better.1 / cl
     );
     md
+}
+
+/// The energy closure table, the per-bin error of orders ≥ 2 with either multiple-scattering
+/// model, and one radial-profile plot per class (`radial-<class>.png`: its first case at the
+/// first angle).
+fn energy_section(rows: &[Row], out: &Path) -> Result<String, String> {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "\n## Energy closure (integrated over the surface and the hemisphere)\n\n         Kernel (8 samples, default tables) and dipoles integrated over each radial bin and the outgoing hemisphere          (`baker::energy`, base resolution: its own error is printed by `baker profile`, below 1e−3), against the          simulator's analog escapes of the same run. Profile = the default multiple-scattering model, paper = the          paper's extrapolation `f(L₂)`; the dipoles model orders ≥ 2 (they do not separate orders). Beside it the          per-bin directional error of orders ≥ 2 on the sample grid with either model.\n\n         | case | θi | R₂ true | R≥3 true | R₂ kernel / true | R≥3 profile / true | R≥3 paper / true | R≥2 profile / true | R≥2 paper / true | classical / R≥2 | better / R≥2 | per-bin error ≥2: profile | paper | noise |\n         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for r in rows {
+        let e = &r.energy;
+        let k8 = r.kernel.iter().find(|k| k.0 == 8).unwrap_or(&r.kernel[0]);
+        let r23 = e.r2.value + e.r3.value;
+        let (pd, pm) = (Energy::sum(&e.profile, 0), Energy::sum(&e.profile, 1));
+        let qm = Energy::sum(&e.paper, 1);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.4} ± {:.4} | {:.4} ± {:.4} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            r.case,
+            r.theta_i,
+            e.r2.value,
+            e.r2.stderr,
+            e.r3.value,
+            e.r3.stderr,
+            pd / e.r2.value,
+            pm / e.r3.value,
+            qm / e.r3.value,
+            (pd + pm) / r23,
+            (pd + qm) / r23,
+            e.classical.iter().sum::<f64>() / r23,
+            e.better.iter().sum::<f64>() / r23,
+            k8.2.e,
+            r.paper.e,
+            r.noise[1]
+        );
+    }
+    let mut classes: Vec<&'static str> = rows.iter().map(|r| r.class).collect();
+    classes.sort();
+    classes.dedup();
+    for class in classes {
+        let Some(r) = rows.iter().find(|r| r.class == class) else {
+            continue;
+        };
+        let e = &r.energy;
+        // Energy per unit ln r of orders ≥ 2 at each bin's geometric centre.
+        let series = |label: &str, color, style, v: Vec<f64>| Series {
+            label: label.into(),
+            color,
+            style,
+            points: (0..radial::RADIAL_BINS)
+                .map(|k| {
+                    let (lo, hi) = radial::radial_edges(k);
+                    let lo = if lo == 0.0 {
+                        hi / 10f64.powf(0.125)
+                    } else {
+                        lo
+                    };
+                    ((lo * hi).sqrt(), v[k] / (hi / lo).ln())
+                })
+                .collect(),
+        };
+        let sum2 = |v: &[[f64; 2]]| v.iter().map(|x| x[0] + x[1]).collect::<Vec<f64>>();
+        let plot = Plot {
+            title: format!("{}: exit energy of orders >= 2, θi = {}", r.case, r.theta_i),
+            x_label: "r (mean free paths)".into(),
+            y_label: "energy per unit ln r".into(),
+            x_log: true,
+            y_log: true,
+            x_range: Some((1e-3, 1e3)),
+            y_range: None,
+            series: vec![
+                series("simulator", [0, 0, 0], Style::Points(3), sum2(&e.sim)),
+                series(
+                    "kernel (profile)",
+                    PALETTE[0],
+                    Style::Line,
+                    sum2(&e.profile),
+                ),
+                series("kernel (paper)", PALETTE[1], Style::Line, sum2(&e.paper)),
+                series(
+                    "classical dipole",
+                    PALETTE[2],
+                    Style::Line,
+                    e.classical.clone(),
+                ),
+                series("better dipole", PALETTE[3], Style::Line, e.better.clone()),
+            ],
+        };
+        let name = format!("radial-{}.png", class.replace('/', "-"));
+        write_atomic(&out.join(&name), &plot.png(900, 560)?).map_err(|e| e.to_string())?;
+        let _ = writeln!(md, "\n![{class}]({name})");
+    }
+    Ok(md)
 }
 
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
@@ -570,6 +757,7 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
             r.case, r.theta_i, k8.1.e, d.e, k8.2.e, g2.e, r.noise[0]
         );
     }
+    md.push_str(&energy_section(&rows, out)?);
     md.push_str(&timing_table(&timing));
     // Per class: mean errors against time, and the plots.
     let mut classes: Vec<&'static str> = rows.iter().map(|r| r.class).collect();

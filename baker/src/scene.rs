@@ -244,6 +244,8 @@ pub struct Baked {
     pub gs: Vec<f32>,
     /// Bytes of each density table.
     pub table_bytes: Vec<usize>,
+    /// Bytes of each profile table (one per distinct channel).
+    pub profile_bytes: Vec<usize>,
     /// The fits, keyed by the channel's `(g, α, η)` as f32 bits.
     pub fits: Vec<([u32; 3], Fit)>,
     /// Seconds for the density tables and for the fits.
@@ -343,23 +345,69 @@ pub fn bake(spec: &SceneSpec, o: &BakeOptions, log: &mut dyn FnMut(&str)) -> Res
         fits.push((*key, fit));
     }
     let fit_seconds = t1.elapsed().as_secs_f64();
-    let bytes = encode(spec, &gs, &tables, &fits)?;
+    // One single-node profile table per distinct channel (in the order of `fits`), cut from
+    // the default profiles.
+    let profiles = keys
+        .values()
+        .enumerate()
+        .map(|(k, mat)| profile_slice(mat, &format!("{} (profile table {k})", o.command)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let bytes = encode(spec, &gs, &tables, &fits, &profiles)?;
     Ok(Baked {
         bytes,
         gs,
         table_bytes: tables.iter().map(Vec::len).collect(),
+        profile_bytes: profiles.iter().map(Vec::len).collect(),
         fits,
         seconds: (density_seconds, fit_seconds),
     })
 }
 
-/// Writes the blob (format in `translucent::scene`) and validates it with the kernel's loader.
+/// The default profile table (`tables/profiles.tbl`) interpolated at one channel, as a table
+/// with one `(g, s, η)` node and the default `θi` and `r` axes; the `s` node is the kernel's own
+/// `√(1 − α)` of the f32 albedo, so a lookup at the channel lands on it exactly.
+pub fn profile_slice(mat: &SimMaterial, command: &str) -> Result<Vec<u8>, String> {
+    let t = translucent::default_profiles();
+    let h = t.table().header();
+    let (g, albedo, eta) = (mat.g as f32, mat.albedo as f32, mat.eta as f32);
+    let ch = t.prepare(g, albedo, eta);
+    let s = translucent::math::sqrt_clamped(1.0 - albedo.clamp(0.0, 1.0));
+    let single = |x: f32| bake::axis(1, Mapping::Linear, x, x, 0.0);
+    let axes = [single(g), single(s), single(eta), h.axes[3], h.axes[4]];
+    let mut values = Vec::new();
+    for it in 0..h.axes[3].count {
+        for ir in 0..h.axes[4].count {
+            values.extend(t.node_values(&ch, it, ir).map(f64::from));
+        }
+    }
+    let provenance = format!(
+        "{command}: the default profiles at g = {g}, albedo = {albedo}, eta = {eta} (inside their axes: {}) (baker {})",
+        ch.validated,
+        env!("CARGO_PKG_VERSION")
+    );
+    let header = table::Header::new(
+        table::Kind::Profile,
+        &axes,
+        &h.channels[..h.channel_count as usize],
+    )
+    .map_err(|e| e.to_string())?;
+    bake::table_bytes(&header, &provenance, values)
+}
+
+/// Writes the blob (format in `translucent::scene`) and validates it with the kernel's loader:
+/// the density `tables` (one per `g` of `gs`), then the `profiles` (one per entry of `fits`,
+/// in its order).
 pub fn encode(
     spec: &SceneSpec,
     gs: &[f32],
     tables: &[Vec<u8>],
     fits: &[([u32; 3], Fit)],
+    profiles: &[Vec<u8>],
 ) -> Result<Vec<u8>, String> {
+    if profiles.len() != fits.len() {
+        return Err("internal: one profile table per fit".into());
+    }
+    let tables: Vec<&Vec<u8>> = tables.iter().chain(profiles).collect();
     let (nm, nt) = (spec.materials.len(), tables.len());
     let records_at = HEADER_LEN + 8 * nt;
     let mut b = vec![0u8; records_at + RECORD_LEN * nm];
@@ -393,6 +441,19 @@ pub fn encode(
             if fit_validated(fit) {
                 flags |= 1 << c;
             }
+            let profile = translucent::default_profiles().prepare(
+                m.g as f32,
+                m.albedo[c] as f32,
+                m.eta as f32,
+            );
+            if profile.validated {
+                flags |= 1 << (3 + c);
+            }
+            let p = fits
+                .iter()
+                .position(|(k, _)| *k == key)
+                .ok_or("internal: a channel has no profile")?;
+            put_u32(&mut b, r + 112 + 4 * c, (gs.len() + p) as u32);
             let (a, bb, p) = fit.coefficients;
             put_f32(&mut b, r + 72 + 12 * c, a);
             put_f32(&mut b, r + 76 + 12 * c, bb);
@@ -498,11 +559,11 @@ pub fn report(
             g: mat.g as f32,
             eta: mat.eta as f32,
         };
-        let general = Prepared::new(&grey, &density, &coeffs);
+        let general = Prepared::new(&grey, &density, &coeffs, &translucent::default_profiles());
         let table = scene
             .density(sm.table as usize)
             .ok_or("blob: missing table")?;
-        let own = Prepared::with_extrapolation(&grey, &table, [sm.extrapolation[*c]; 3], true);
+        let own = Prepared::from_parts(&grey, &table, [sm.extrapolation[*c]; 3], true, [None; 3]);
         let (out, grid) = simulate(*mat, theta_i, photons, fit_seed(*key) ^ 0x5eed, threads)?;
         let n = grid.bins();
         for a in &out.angles {
@@ -560,6 +621,7 @@ fn model_error(
         samples: 256,
         multiple: false,
         image_source: false,
+        ..Default::default()
     };
     let ch = Channel64 {
         sigma_t: 1.0,

@@ -36,8 +36,22 @@
 //! the term; it is off by default.
 //!
 //! ## Multiple scattering
-//! Orders ≥ 3: `σt² · f(S₂/σt²; a, b, p)` with the coefficients of the material's `(g, α, η)`
-//! per channel. Orders ≥ 2 is `S₂` plus that.
+//! Orders ≥ 3, two models ([`MultipleModel`]):
+//! - **Profile** (the default): the simulator's exit profile of orders ≥ 3 from the profile
+//!   table ([`crate::profile`]), `S_{≥3} = σt² · T(θi) · E(r; θi) · A(θs) · D(μo)`: `E` the
+//!   exit flux per unit area at the projected distance `r` (reduced units) per unit power
+//!   entering, `A = 1 + 2 Σ b_k cos kθs` its azimuthal variation (`θs` between `xo − xi` and the
+//!   incident beam's horizontal direction), and `D(μo) = T(θo) · (β₀ + β₁ μo + β₂ μo²)` the
+//!   exit-direction distribution: Fresnel-diffuse, corrected by the quadratic whose moments
+//!   `∫ D μo dω = 1`, `∫ D μo² dω = ⟨μo⟩`, `∫ D μo³ dω = ⟨μo²⟩` match the table's. The term
+//!   integrates over the outgoing hemisphere to `E·A` exactly, so its energy is the simulator's
+//!   (up to the table's interpolation and noise).
+//! - **Paper**: the paper's extrapolation, `σt² · f(S₂/σt²; a, b, p)` with the coefficients of
+//!   the material's `(g, α, η)` per channel; kept for comparison. It follows double scattering,
+//!   which decays like `e^{−r}` where multiple scattering decays like `e^{−σtr r}`, so it loses
+//!   light: 2–93 % of orders ≥ 3 at `α ≥ 0.8` (`baker report`).
+//!
+//! Orders ≥ 2 is `S₂` plus that.
 //!
 //! This module never panics and never allocates.
 
@@ -46,6 +60,7 @@ use crate::extrapolate::{CoefficientTable, Extrapolation};
 use crate::fresnel::{clamp_eta, fresnel_dielectric};
 use crate::math;
 use crate::phase::clamp_g;
+use crate::profile::{ChannelProfile, ProfileTable};
 use crate::refract::refract;
 use glam::Vec3;
 
@@ -72,14 +87,27 @@ pub struct Material {
     pub eta: f32,
 }
 
+/// Which model gives multiple scattering (orders ≥ 3); see the module docs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MultipleModel {
+    /// The simulator's tabulated exit profile: right in energy, radial and azimuthal shape.
+    #[default]
+    Profile,
+    /// The paper's extrapolation `f(L₂)` (loses light; for comparison).
+    Paper,
+}
+
 /// What to compute.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Options {
     /// Samples along the refracted outgoing ray per channel (0 gives zeros).
     pub samples: u32,
-    /// Extrapolate multiple scattering (needs the double-scattering integral, which is then
-    /// computed even if not returned). Ignored (zeros) without the `multiple` feature.
+    /// Compute multiple scattering (orders ≥ 3). Ignored (zeros) without the `multiple`
+    /// feature.
     pub multiple: bool,
+    /// Which model: the tabulated profile (default) or the paper's extrapolation (which needs
+    /// the double-scattering integral).
+    pub multiple_model: MultipleModel,
     /// Add the image-source term for `η ≠ 1` (module docs); doubles the lookups. Ignored
     /// without the `image-source` feature.
     pub image_source: bool,
@@ -90,6 +118,7 @@ impl Default for Options {
         Self {
             samples: 8,
             multiple: true,
+            multiple_model: MultipleModel::Profile,
             image_source: false,
         }
     }
@@ -100,7 +129,7 @@ impl Default for Options {
 pub struct Evaluation {
     /// Exactly two scattering events.
     pub double: [f32; 3],
-    /// Three or more (extrapolated); zero unless [`Options::multiple`].
+    /// Three or more; zero unless [`Options::multiple`].
     pub multiple: [f32; 3],
 }
 
@@ -120,19 +149,26 @@ impl Evaluation {
 pub struct Validity {
     /// `g` within the density table's range.
     pub g_in_table: bool,
-    /// Every channel's `(g, α, η)` within the coefficient table and `g ≥ −0.5`.
+    /// Every channel's `(g, α, η)` within the coefficient table and `g ≥ −0.5` (the paper's
+    /// extrapolation, [`MultipleModel::Paper`]).
     pub coefficients: bool,
+    /// Every channel's `(g, α, η)` within the profile table's axes ([`MultipleModel::Profile`]);
+    /// `false` also when the material has no profiles.
+    pub profiles: bool,
     /// All inputs finite and in their physical ranges (`σt > 0`, `α ∈ [0, 1]`, `η > 0`).
     pub physical: bool,
 }
 
-/// A material prepared for evaluation: table slice for its `g`, coefficients per channel,
-/// clamped constants. Preparing costs one coefficient lookup per channel; evaluation repeats
-/// none of it.
+/// A material prepared for evaluation: table slice for its `g`, coefficients and profile cell
+/// per channel, clamped constants. Preparing costs one coefficient and one profile lookup per
+/// channel; evaluation repeats none of it.
 #[derive(Clone, Copy, Debug)]
 pub struct Prepared<'a> {
     slice: DensitySlice<'a>,
     extrapolation: [Extrapolation; 3],
+    profiles: [Option<(ProfileTable<'a>, ChannelProfile)>; 3],
+    /// `H⁻¹` of the exit-direction moments (module docs): `β = H⁻¹ (1, ⟨μo⟩, ⟨μo²⟩)`.
+    exit_basis: [[f32; 3]; 3],
     sigma_t: [f32; 3],
     albedo2: [f32; 3],
     eta: f32,
@@ -175,6 +211,7 @@ impl<'a> Prepared<'a> {
         m: &Material,
         density: &DensityTable<'a>,
         coefficients: &CoefficientTable<'_>,
+        profiles: &ProfileTable<'a>,
     ) -> Self {
         let g = clamp_g(finite_or(m.g, 0.0));
         let eta = clamp_eta(finite_or(m.eta, 1.0));
@@ -184,17 +221,26 @@ impl<'a> Prepared<'a> {
             validated &= k.validated;
             k.extrapolation
         });
-        Self::with_extrapolation(m, density, extrapolation, validated)
+        let profile = [0, 1, 2].map(|c| {
+            Some((
+                *profiles,
+                profiles.prepare(g, sanitized_albedo(m.albedo[c]), eta),
+            ))
+        });
+        Self::from_parts(m, density, extrapolation, validated, profile)
     }
 
-    /// [`Prepared::new`] with the extrapolation given per channel instead of looked up (a
-    /// scene blob's own fits, [`crate::scene`]); `validated` becomes
-    /// [`Validity::coefficients`]. Same sanitising. Never panics.
-    pub fn with_extrapolation(
+    /// [`Prepared::new`] with the extrapolation and the profiles given per channel instead of
+    /// looked up (a scene blob's own fits, [`crate::scene`]); `validated` becomes
+    /// [`Validity::coefficients`]; a channel without a profile falls back to the extrapolation
+    /// in [`MultipleModel::Profile`] too, and [`Validity::profiles`] is `false`. Same
+    /// sanitising. Never panics.
+    pub fn from_parts(
         m: &Material,
         density: &DensityTable<'a>,
         extrapolation: [Extrapolation; 3],
         validated: bool,
+        profiles: [Option<(ProfileTable<'a>, ChannelProfile)>; 3],
     ) -> Self {
         let physical = m.sigma_t.iter().all(|s| s.is_finite() && *s > 0.0)
             && m.albedo.iter().all(|a| (0.0..=1.0).contains(a))
@@ -206,9 +252,12 @@ impl<'a> Prepared<'a> {
         let g = clamp_g(finite_or(m.g, 0.0));
         let eta = clamp_eta(finite_or(m.eta, 1.0));
         let (glo, ghi) = density.g_range();
+        let profiles_valid = profiles.iter().all(|p| p.is_some_and(|(_, c)| c.validated));
         Self {
             slice: density.slice(g),
             extrapolation,
+            profiles,
+            exit_basis: exit_basis(eta),
             sigma_t: m
                 .sigma_t
                 .map(|s| math::clamp(finite_or(s, 1.0), 1e-30, 1e30)),
@@ -220,6 +269,7 @@ impl<'a> Prepared<'a> {
             validity: Validity {
                 g_in_table: g >= glo && g <= ghi,
                 coefficients: validated,
+                profiles: profiles_valid,
                 physical,
             },
         }
@@ -228,7 +278,13 @@ impl<'a> Prepared<'a> {
     /// Double scattering only: no coefficient table needed, [`Options::multiple`] gives zeros
     /// and [`Validity::coefficients`] is `false`. Never panics.
     pub fn without_multiple(m: &Material, density: &DensityTable<'a>) -> Self {
-        Self::with_extrapolation(m, density, [Extrapolation::new(0.0, 0.0, 0.5); 3], false)
+        Self::from_parts(
+            m,
+            density,
+            [Extrapolation::new(0.0, 0.0, 0.5); 3],
+            false,
+            [None; 3],
+        )
     }
 
     /// Whether the material lay inside the validated ranges.
@@ -275,10 +331,28 @@ impl<'a> Prepared<'a> {
             return zero;
         };
         // The light reaching xo travels along ω′o = −down inside; P(s) = xo + s·down.
-        let fresnel = (1.0 - fresnel_dielectric(cos_i, self.eta))
-            * (1.0 - fresnel_dielectric(cos_o, self.eta))
-            / (self.eta * self.eta);
+        let (t_in, t_out) = (
+            1.0 - fresnel_dielectric(cos_i, self.eta),
+            1.0 - fresnel_dielectric(cos_o, self.eta),
+        );
+        let fresnel = t_in * t_out / (self.eta * self.eta);
         let delta = geo.xo - geo.xi;
+        let multiple = cfg!(feature = "multiple") && opts.multiple;
+        let profile_model = opts.multiple_model == MultipleModel::Profile;
+        // Profile model: the projected distance, the azimuth from the beam's horizontal
+        // direction, the incidence angle and the exit-direction factor D(μo) without β.
+        let (r_plane, cos_theta_s, theta_i_deg) = if multiple && profile_model {
+            let (dh, wh) = (delta - n * delta.dot(n), wi - n * wi.dot(n));
+            let (ld, lw) = (dh.length(), wh.length());
+            let cos_s = if ld > 0.0 && lw > 1e-6 {
+                dh.dot(wh) / (ld * lw)
+            } else {
+                1.0
+            };
+            (ld, cos_s, math::acos(cos_i).to_degrees())
+        } else {
+            (0.0, 1.0, 0.0)
+        };
         let mut out = zero;
         // The integral depends on the channel only through σt: channels sharing σt (a grey
         // extinction) share one integration.
@@ -296,9 +370,25 @@ impl<'a> Prepared<'a> {
             let x = self.albedo2[c] * fresnel * integral;
             let s2 = sigma * sigma;
             out.double[c] = clean(s2 * x);
-            if cfg!(feature = "multiple") && opts.multiple {
-                out.multiple[c] = clean(s2 * self.extrapolation[c].eval(x));
+            if !multiple {
+                continue;
             }
+            out.multiple[c] = clean(match opts.multiple_model {
+                MultipleModel::Paper => s2 * self.extrapolation[c].eval(x),
+                MultipleModel::Profile => match &self.profiles[c] {
+                    Some((table, ch)) => {
+                        let p = table.at(ch, theta_i_deg, r_plane * sigma);
+                        let h = &self.exit_basis;
+                        let m = [1.0, p.mu[0], p.mu[1]];
+                        let beta = h.map(|row| row[0] * m[0] + row[1] * m[1] + row[2] * m[2]);
+                        let d = t_out * (beta[0] + cos_o * (beta[1] + cos_o * beta[2])).max(0.0);
+                        s2 * t_in * p.flux * p.azimuth(cos_theta_s) * d
+                    }
+                    // No profile for this channel (a scene blob of format v1): the paper's
+                    // extrapolation, flagged by `Validity::profiles`.
+                    None => s2 * self.extrapolation[c].eval(x),
+                },
+            });
         }
         out
     }
@@ -394,6 +484,51 @@ impl<'a> Prepared<'a> {
         }
         total
     }
+}
+
+/// `H⁻¹` for the exit-direction factor `D(μ) = T(μ)(β₀ + β₁μ + β₂μ²)` (module docs):
+/// `H_jk = M_{j+k}`, `M_k = 2π ∫₀¹ T(μ) μ^{k+1} dμ` with `T` the Fresnel transmission at the
+/// outside cosine `μ` (128-point midpoint rule: relative error below 1e−5). If `H` is singular
+/// (never for `η > 0`) the pure Fresnel-diffuse `β = (1/M₀, 0, 0)` is used.
+fn exit_basis(eta: f32) -> [[f32; 3]; 3] {
+    const N: usize = 128;
+    let mut m = [0.0f32; 5];
+    for i in 0..N {
+        let mu = (i as f32 + 0.5) / N as f32;
+        let w = core::f32::consts::TAU * (1.0 - fresnel_dielectric(mu, eta)) * mu / N as f32;
+        let mut p = w;
+        for mk in &mut m {
+            *mk += p;
+            p *= mu;
+        }
+    }
+    let h = [[m[0], m[1], m[2]], [m[1], m[2], m[3]], [m[2], m[3], m[4]]];
+    let cof =
+        |r0: usize, r1: usize, c0: usize, c1: usize| h[r0][c0] * h[r1][c1] - h[r0][c1] * h[r1][c0];
+    let det = h[0][0] * cof(1, 2, 1, 2) - h[0][1] * cof(1, 2, 0, 2) + h[0][2] * cof(1, 2, 0, 1);
+    if !(det.abs() > 1e-30 && det.is_finite() && m[0] > 0.0) {
+        let inv = if m[0] > 0.0 { 1.0 / m[0] } else { 0.0 };
+        return [[inv, 0.0, 0.0], [0.0; 3], [0.0; 3]];
+    }
+    // The inverse of a symmetric matrix by cofactors.
+    let i = 1.0 / det;
+    [
+        [
+            cof(1, 2, 1, 2) * i,
+            -cof(0, 2, 1, 2) * i,
+            cof(0, 1, 1, 2) * i,
+        ],
+        [
+            -cof(1, 2, 0, 2) * i,
+            cof(0, 2, 0, 2) * i,
+            -cof(0, 1, 0, 2) * i,
+        ],
+        [
+            cof(1, 2, 0, 1) * i,
+            -cof(0, 2, 0, 1) * i,
+            cof(0, 1, 0, 1) * i,
+        ],
+    ]
 }
 
 /// `v/|v|`, or zero for a zero or non-finite `v`. Scaled by its largest component first, so

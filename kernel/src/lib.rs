@@ -3,7 +3,10 @@
 //! Double- and multiple-scattering BSSRDF of homogeneous translucent materials (milk, marble,
 //! jade, wax, skin), after Holzschuch & Gascuel, "Double and multiple-scattering effects in
 //! translucent materials": light leaving after exactly two scattering events comes from a compact
-//! precomputed density, and higher orders are extrapolated from it.
+//! precomputed density. Higher orders come by default from exit profiles tabulated from a Monte
+//! Carlo simulation (energy, radial and azimuthal shape, exit direction: [`profile`]); the
+//! paper's extrapolation from double scattering, which loses light (2–97 % of orders ≥ 3 at
+//! albedo ≥ 0.8), stays available as [`MultipleModel::Paper`] for comparison.
 //!
 //! `#![no_std]`, no allocation, no `unsafe`, and no function panics.
 //!
@@ -21,12 +24,12 @@
 //! Prepare a material once with the tables, then evaluate per point pair:
 //!
 //! ```
-//! use translucent::{default_density, extrapolate::default_coefficients};
+//! use translucent::{default_density, default_profiles, extrapolate::default_coefficients};
 //! use translucent::{Geometry, Material, Options, Prepared, Vec3};
 //!
 //! // The paper's Figure 1 material, σt per millimetre.
 //! let m = Material { sigma_t: [0.164, 0.26, 1.192], albedo: [0.95; 3], g: 0.3, eta: 1.3 };
-//! let p = Prepared::new(&m, &default_density(), &default_coefficients());
+//! let p = Prepared::new(&m, &default_density(), &default_coefficients(), &default_profiles());
 //! let s = p.evaluate(
 //!     &Geometry {
 //!         xi: Vec3::ZERO,
@@ -35,11 +38,11 @@
 //!         wo: Vec3::new(0.0, 0.3, 0.954),  // leaving the surface
 //!         n: Vec3::Z,
 //!     },
-//!     &Options::default(), // 8 samples, double + extrapolated multiple scattering
+//!     &Options::default(), // 8 samples, double + tabulated multiple scattering
 //! );
 //! let rgb = s.orders_ge2(); // 1/(mm²·sr) per unit incident power
 //! assert!(rgb.iter().all(|x| x.is_finite() && *x > 0.0));
-//! assert!(p.validity().coefficients);
+//! assert!(p.validity().profiles);
 //! ```
 //!
 //! ## Single scattering, with the renderer's own lights
@@ -81,14 +84,15 @@
 //!
 //! ## Scenes
 //! A scene blob from `baker bake-scene` holds only what a handful of materials need: one density
-//! table per distinct `g` and each material's own fitted coefficients ([`scene`]). Load one at
+//! table per distinct `g`, one single-node profile table per distinct channel and each
+//! material's own fitted coefficients ([`scene`]). Load one at
 //! run time with [`Scene::try_from_bytes`] or embed one at build time (feature `embed-scene`,
 //! path in `TRANSLUCENT_SCENE_BLOB`), then [`Scene::prepare_named`]; a material that is not in
 //! the blob is an error there, never at evaluation.
 //!
 //! ## Features
-//! All default: `double` (density tables, BSSRDF, scenes), `multiple` (extrapolated multiple
-//! scattering in [`Prepared::evaluate`]), `image-source`, `runtime-loading` (the `try_from_bytes`
+//! All default: `double` (density tables, BSSRDF, scenes), `multiple` (multiple scattering in
+//! [`Prepared::evaluate`]), `image-source`, `runtime-loading` (the `try_from_bytes`
 //! validators), `default-tables` (embeds `tables/`). Not default: `embed-scene`. With none, the
 //! kernel is the optical primitives, the table format and the extrapolation.
 //!
@@ -109,13 +113,16 @@ pub mod frame;
 pub mod fresnel;
 pub mod math;
 pub mod phase;
+pub mod profile;
 pub mod refract;
 #[cfg(feature = "double")]
 pub mod scene;
 pub mod table;
 
 #[cfg(feature = "double")]
-pub use bssrdf::{Evaluation, Geometry, Material, Options, Prepared, Validity, sample_distance};
+pub use bssrdf::{
+    Evaluation, Geometry, Material, MultipleModel, Options, Prepared, Validity, sample_distance,
+};
 #[cfg(all(feature = "double", feature = "default-tables"))]
 pub use density::default_density;
 #[cfg(feature = "double")]
@@ -127,6 +134,9 @@ pub use glam::Vec3;
 pub use phase::{
     AngleSample, henyey_greenstein, sample_henyey_greenstein, sample_henyey_greenstein_direction,
 };
+#[cfg(feature = "default-tables")]
+pub use profile::default_profiles;
+pub use profile::{ChannelProfile, ExitProfile, ProfileTable};
 pub use refract::{refract, refract_cos};
 #[cfg(feature = "double")]
 pub use scene::{Scene, SceneError, SceneMaterial};

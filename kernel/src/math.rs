@@ -4,6 +4,12 @@
 //! the `no_std` build and the host build compute bit-identical results (libm on both) and a
 //! change of math backend is one file. Nothing here may panic; NaN propagates as IEEE says.
 
+/// `acos(x)` in radians, `x` clamped to `[−1, 1]` (NaN stays NaN).
+#[inline]
+pub fn acos(x: f32) -> f32 {
+    libm::acosf(if x.is_nan() { x } else { clamp(x, -1.0, 1.0) })
+}
+
 /// `√x` (NaN for `x < 0`, as IEEE).
 #[inline]
 pub fn sqrt(x: f32) -> f32 {

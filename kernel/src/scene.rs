@@ -1,27 +1,32 @@
 //! Scene blobs: exactly what a handful of materials need, baked by `baker bake-scene` — one
 //! density table per distinct `g` (a single `g` slice each, so no interpolation between `g`
-//! tables and half the lookups of the default set), and per material the extrapolation
+//! tables and half the lookups of the default set), one exit-profile table per distinct
+//! channel `(g, α, η)` (a single node each: the default profiles interpolated at the channel,
+//! so no interpolation over `g`, `α`, `η` at evaluation), and per material the extrapolation
 //! coefficients fitted on its own simulation, with its constants (`σt` per scene unit, albedo,
 //! `g`, `η`) and its name.
 //!
-//! ## Format, version 1 (little-endian; `tables/FORMAT.md` has the same)
+//! ## Format, version 2 (little-endian; `tables/FORMAT.md` has the same)
 //! | offset | size | field |
 //! |---|---|---|
 //! | 0 | 8 | magic `TRNSCENE` |
 //! | 8 | 4 | version (1) |
 //! | 12 | 4 | material count `M` (1 ..= 256) |
-//! | 16 | 4 | table count `T` (1 ..= `M`) |
+//! | 16 | 4 | table count `T` (1 ..= 4 `M`) |
 //! | 20 | 4 | record size (128) |
 //! | 24 | 8 | FNV-1a 64 of the whole blob with these 8 bytes read as zero (as for tables) |
 //! | 32 | 8 `T` | table directory: (offset u32, length u32) of each table, in order, contiguous |
 //! | 32 + 8 `T` | 128 `M` | material records |
-//! | … | … | the tables, each a complete density table (`tables/FORMAT.md`) with one `g` node |
+//! | … | … | the tables: complete density tables (`tables/FORMAT.md`, kind 1) with one `g` node and profile tables (kind 3) with one `(g, s, η)` node |
 //!
 //! Record: name (32 bytes, UTF-8, NUL-padded, non-empty, unique), `σt` (3 × f32, per scene
 //! unit, finite, > 0), albedo (3 × f32 in `[0, 1]`), `g` (f32, the `g` node of its table), `η`
-//! (f32, finite, > 0), table index (u32 < `T`), flags (u32: bit `c` set when channel `c`'s fit
-//! is validated), `(a, b, p)` per channel (9 × f32, finite), metres per scene unit (f32,
-//! finite, > 0), 16 zero bytes.
+//! (f32, finite, > 0), table index (u32 < `T`, a density table), flags (u32: bit `c` set when
+//! channel `c`'s fit is validated, bit `3 + c` when its profile lies inside the default
+//! profile table's axes), `(a, b, p)` per channel (9 × f32, finite), metres per scene unit
+//! (f32, finite, > 0), the profile table of each channel (3 × u32 < `T`, profile tables whose
+//! `g` and `η` nodes are the material's and whose `s` node is `√(1 − α)` of the channel's
+//! albedo within 1e−5), 4 zero bytes.
 //!
 //! A blob handed over at run time is validated completely by [`Scene::try_from_bytes`]
 //! (feature `runtime-loading`); an embedded one (feature `embed-scene`) is checked when the
@@ -33,14 +38,15 @@
 use crate::bssrdf::{Material, Prepared};
 use crate::density::DensityTable;
 use crate::extrapolate::Extrapolation;
-use crate::table::TableError;
+use crate::profile::ProfileTable;
 #[cfg(feature = "runtime-loading")]
 use crate::table::checksum;
+use crate::table::{Kind, Table, TableError};
 
 /// First eight bytes of a scene blob.
 pub const MAGIC: [u8; 8] = *b"TRNSCENE";
-/// The version this kernel reads and the baker writes.
-pub const VERSION: u32 = 1;
+/// The version this kernel reads and the baker writes (version 1 had no profile tables).
+pub const VERSION: u32 = 2;
 /// Bytes per material record.
 pub const RECORD_LEN: usize = 128;
 /// Bytes of the fixed header before the table directory.
@@ -49,6 +55,8 @@ pub const HEADER_LEN: usize = 32;
 pub const NAME_LEN: usize = 32;
 /// Most materials in one blob.
 pub const MAX_MATERIALS: u32 = 256;
+/// Most tables in one blob: a density table and three profile tables per material.
+pub const MAX_TABLES: u32 = 4 * MAX_MATERIALS;
 
 /// Why bytes are not a valid scene blob, or a lookup failed. `Copy`, `const`-friendly.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -75,7 +83,10 @@ pub enum SceneError {
     BadMaterial(u32),
     /// Material `i` names a table that does not exist, or whose `g` is not the material's.
     BadTableIndex(u32),
-    /// Table `index` is not a valid single-slice density table.
+    /// Material `i` names a profile table that does not exist, is not a profile table, or
+    /// whose node is not the channel's `(g, α, η)`.
+    BadProfileIndex(u32),
+    /// Table `index` is not a valid single-slice density table or single-node profile table.
     Table {
         /// Which table.
         index: u32,
@@ -104,6 +115,9 @@ impl core::fmt::Display for SceneError {
             Self::DuplicateName(i) => write!(f, "material {i}: name used twice"),
             Self::BadMaterial(i) => write!(f, "material {i}: value out of range"),
             Self::BadTableIndex(i) => write!(f, "material {i}: bad table index or g"),
+            Self::BadProfileIndex(i) => {
+                write!(f, "material {i}: bad profile table index or node")
+            }
             Self::Table { index, error } => write!(f, "table {index}: {error}"),
             Self::UnknownMaterial => write!(f, "no material of that name in the scene"),
             Self::IndexOutOfRange(i) => write!(f, "material index {i} out of range"),
@@ -143,6 +157,10 @@ pub struct SceneMaterial<'a> {
     pub metres_per_unit: f32,
     /// Index of its density table.
     pub table: u32,
+    /// Index of each channel's profile table.
+    pub profiles: [u32; 3],
+    /// Per channel: its profile lies inside the default profile table's axes.
+    pub profiles_validated: [bool; 3],
 }
 
 const fn table_range(b: &[u8], t: usize) -> (usize, usize) {
@@ -213,7 +231,14 @@ impl<'a> Scene<'a> {
         }
         for t in 0..scene.tables {
             let (at, len) = table_range(bytes, t as usize);
-            if let Err(error) = DensityTable::try_from_bytes(&bytes[at..at + len]) {
+            let b = &bytes[at..at + len];
+            let checked = match Table::try_from_bytes(b) {
+                Ok(t) if t.header().kind == Kind::Profile => {
+                    ProfileTable::try_from_bytes(b).map(|_| ())
+                }
+                _ => DensityTable::try_from_bytes(b).map(|_| ()),
+            };
+            if let Err(error) = checked {
                 return Err(SceneError::Table { index: t, error });
             }
         }
@@ -238,7 +263,7 @@ impl<'a> Scene<'a> {
         if materials == 0
             || materials > MAX_MATERIALS
             || tables == 0
-            || tables > materials
+            || tables > 4 * materials
             || u32_at(bytes, 20) as usize != RECORD_LEN
         {
             return Err(SceneError::BadCounts);
@@ -248,8 +273,9 @@ impl<'a> Scene<'a> {
             return Err(SceneError::TooShort);
         }
         // The directory: contiguous tables from the end of the records to the end of the blob.
-        // Each table's single `g` node, for the records' check below.
-        let mut table_g = [0.0f32; MAX_MATERIALS as usize];
+        // Each density table's single `g` node, for the records' check below (NaN for the
+        // profile tables, whose headers the records' check parses again).
+        let mut table_g = [0.0f32; MAX_TABLES as usize];
         let mut expected = records_end;
         let mut t = 0;
         while t < tables as usize {
@@ -257,23 +283,48 @@ impl<'a> Scene<'a> {
             if at != expected || len > bytes.len() || at > bytes.len() - len {
                 return Err(SceneError::BadDirectory);
             }
-            let table = match DensityTable::try_from_trusted_bytes(sub(bytes, at, len)) {
-                Ok(d) => d,
-                Err(error) => {
-                    return Err(SceneError::Table {
-                        index: t as u32,
-                        error,
-                    });
+            let b = sub(bytes, at, len);
+            let is_profile = match Table::try_from_trusted_bytes(b) {
+                Ok(t) => t.header().kind as u16 == Kind::Profile as u16,
+                Err(_) => false,
+            };
+            let header = if is_profile {
+                match ProfileTable::try_from_trusted_bytes(b) {
+                    Ok(p) => *p.table().header(),
+                    Err(error) => {
+                        return Err(SceneError::Table {
+                            index: t as u32,
+                            error,
+                        });
+                    }
+                }
+            } else {
+                match DensityTable::try_from_trusted_bytes(b) {
+                    Ok(d) => *d.table().header(),
+                    Err(error) => {
+                        return Err(SceneError::Table {
+                            index: t as u32,
+                            error,
+                        });
+                    }
                 }
             };
-            let g_axis = &table.table().header().axes[0];
-            if g_axis.count != 1 {
-                return Err(SceneError::Table {
-                    index: t as u32,
-                    error: TableError::BadAxis(0),
-                });
+            let single = if is_profile { 3 } else { 1 };
+            let mut k = 0;
+            while k < single {
+                if header.axes[k].count != 1 {
+                    return Err(SceneError::Table {
+                        index: t as u32,
+                        error: TableError::BadAxis(k as u8),
+                    });
+                }
+                k += 1;
             }
-            table_g[t] = g_axis.lo;
+            table_g[t] = if is_profile {
+                f32::NAN
+            } else {
+                header.axes[0].lo
+            };
             expected = at + len;
             t += 1;
         }
@@ -311,9 +362,9 @@ impl<'a> Scene<'a> {
             let g = f32_at(bytes, rec + 56);
             ok &= g > -1.0 && g < 1.0;
             ok &= positive_finite(f32_at(bytes, rec + 60));
-            ok &= u32_at(bytes, rec + 68) < 8;
+            ok &= u32_at(bytes, rec + 68) < 64;
             ok &= positive_finite(f32_at(bytes, rec + 108));
-            let mut k = 112;
+            let mut k = 124;
             while k < RECORD_LEN {
                 ok &= bytes[rec + k] == 0;
                 k += 1;
@@ -327,6 +378,26 @@ impl<'a> Scene<'a> {
             }
             if table_g[index as usize] != g {
                 return Err(SceneError::BadTableIndex(i as u32));
+            }
+            let eta = f32_at(bytes, rec + 60);
+            let mut c = 0;
+            while c < 3 {
+                let p = u32_at(bytes, rec + 112 + 4 * c);
+                let albedo = f32_at(bytes, rec + 44 + 4 * c);
+                if p >= tables || !table_g[p as usize].is_nan() {
+                    return Err(SceneError::BadProfileIndex(i as u32));
+                }
+                let (at, len) = table_range(bytes, p as usize);
+                let Ok(t) = ProfileTable::try_from_trusted_bytes(sub(bytes, at, len)) else {
+                    return Err(SceneError::BadProfileIndex(i as u32));
+                };
+                let a = &t.table().header().axes;
+                let s = a[1].lo;
+                let gap = s * s - (1.0 - albedo);
+                if a[0].lo != g || a[2].lo != eta || gap.is_nan() || gap.abs() > 1e-5 {
+                    return Err(SceneError::BadProfileIndex(i as u32));
+                }
+                c += 1;
             }
             i += 1;
         }
@@ -347,18 +418,30 @@ impl<'a> Scene<'a> {
         self.materials == 0
     }
 
-    /// Number of density tables (distinct `g`).
+    /// Number of tables (density tables, one per distinct `g`, and profile tables, one per
+    /// distinct channel).
     pub fn table_count(&self) -> usize {
         self.tables as usize
     }
 
-    /// Density table `t` (`None` beyond [`Scene::table_count`]).
-    pub fn density(&self, t: usize) -> Option<DensityTable<'a>> {
+    fn table_bytes(&self, t: usize) -> Option<&'a [u8]> {
         if t >= self.tables as usize {
             return None;
         }
         let (at, len) = table_range(self.bytes, t);
-        DensityTable::try_from_trusted_bytes(&self.bytes[at..at + len]).ok()
+        self.bytes.get(at..at + len)
+    }
+
+    /// Table `t` as a density table (`None` beyond [`Scene::table_count`] or for a profile
+    /// table).
+    pub fn density(&self, t: usize) -> Option<DensityTable<'a>> {
+        DensityTable::try_from_trusted_bytes(self.table_bytes(t)?).ok()
+    }
+
+    /// Table `t` as a profile table (`None` beyond [`Scene::table_count`] or for a density
+    /// table).
+    pub fn profile(&self, t: usize) -> Option<ProfileTable<'a>> {
+        ProfileTable::try_from_trusted_bytes(self.table_bytes(t)?).ok()
     }
 
     /// The index of the material called `name`, or [`SceneError::UnknownMaterial`].
@@ -394,21 +477,35 @@ impl<'a> Scene<'a> {
             validated: [0, 1, 2].map(|c| flags >> c & 1 == 1),
             metres_per_unit: f(108),
             table: u32_at(b, rec + 64),
+            profiles: [0, 1, 2].map(|c| u32_at(b, rec + 112 + 4 * c)),
+            profiles_validated: [0, 1, 2].map(|c| flags >> (3 + c) & 1 == 1),
         })
     }
 
-    /// Material `i` prepared with its own table and coefficients. Errors only for an index out
-    /// of range; evaluation of the result cannot fail.
+    /// Material `i` prepared with its own tables and coefficients. Errors only for an index
+    /// out of range; evaluation of the result cannot fail.
     pub fn prepare(&self, i: usize) -> Result<Prepared<'a>, SceneError> {
         let m = self.material(i)?;
         let density = self
             .density(m.table as usize)
             .ok_or(SceneError::BadTableIndex(i as u32))?;
-        Ok(Prepared::with_extrapolation(
+        let mut profiles = [None; 3];
+        for (c, p) in profiles.iter_mut().enumerate() {
+            let t = self
+                .profile(m.profiles[c] as usize)
+                .ok_or(SceneError::BadProfileIndex(i as u32))?;
+            let mut ch = t.prepare(m.material.g, m.material.albedo[c], m.material.eta);
+            // The single node is the channel's own: what counts is whether the default table
+            // it was cut from covered the channel.
+            ch.validated = m.profiles_validated[c];
+            *p = Some((t, ch));
+        }
+        Ok(Prepared::from_parts(
             &m.material,
             &density,
             m.extrapolation,
             m.validated.iter().all(|v| *v),
+            profiles,
         ))
     }
 

@@ -12,13 +12,20 @@ use crate::math;
 
 /// The first eight bytes of every table.
 pub const MAGIC: [u8; 8] = *b"TRNSLCNT";
-/// The format version this kernel reads and the baker writes.
+/// The format version of tables with at most four axes (every table before the profile tables).
 pub const VERSION: u16 = 1;
-/// Most axes a table may have.
-pub const MAX_AXES: usize = 4;
+/// The format version of tables with five or six axes: the same layout with six axis slots
+/// (`tables/FORMAT.md`). [`Header::new`] picks the version from the axis count, so tables of
+/// up to four axes keep their version-1 bytes.
+pub const VERSION_6_AXES: u16 = 2;
+/// Most axes a table may have (version 2; version 1 has [`V1_AXES`] slots).
+pub const MAX_AXES: usize = 6;
+/// Axis slots of a version-1 header.
+pub const V1_AXES: usize = 4;
 /// Most channels (values per node) a table may have.
 pub const MAX_CHANNELS: usize = 8;
-/// Length of the fixed part of the header; the provenance text follows it.
+/// Length of the fixed part of a version-1 header (the shortest there is); the provenance text
+/// follows it. Version 2's is [`Layout::fixed_len`] of its six slots, 244.
 pub const FIXED_HEADER_LEN: usize = 196;
 /// Longest provenance text, bytes.
 pub const MAX_PROVENANCE: usize = 4096;
@@ -28,9 +35,39 @@ pub const MAX_NODES: usize = 1 << 24;
 const CHECKSUM_AT: usize = 24;
 const AXES_AT: usize = 32;
 const AXIS_LEN: usize = 24;
-const CHANNELS_AT: usize = AXES_AT + MAX_AXES * AXIS_LEN;
 const CHANNEL_LEN: usize = 8;
-const PROVENANCE_LEN_AT: usize = CHANNELS_AT + MAX_CHANNELS * CHANNEL_LEN;
+
+/// Where the fields after the axes sit, which depends on the version's number of axis slots.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// Axis slots (4 for version 1, 6 for version 2).
+    pub axis_slots: usize,
+}
+
+impl Layout {
+    /// The layout of `version`, or `None` for a version this kernel does not read.
+    pub const fn of(version: u16) -> Option<Self> {
+        match version {
+            VERSION => Some(Self {
+                axis_slots: V1_AXES,
+            }),
+            VERSION_6_AXES => Some(Self {
+                axis_slots: MAX_AXES,
+            }),
+            _ => None,
+        }
+    }
+    const fn channels_at(&self) -> usize {
+        AXES_AT + self.axis_slots * AXIS_LEN
+    }
+    const fn provenance_len_at(&self) -> usize {
+        self.channels_at() + MAX_CHANNELS * CHANNEL_LEN
+    }
+    /// Length of the fixed header: everything before the provenance text.
+    pub const fn fixed_len(&self) -> usize {
+        self.provenance_len_at() + 4
+    }
+}
 
 /// Why bytes are not a valid table. `Copy`, so it can be returned from `const fn` and stored.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -84,7 +121,10 @@ impl core::fmt::Display for TableError {
             Self::TooShort => write!(f, "table shorter than its {FIXED_HEADER_LEN}-byte header"),
             Self::BadMagic => write!(f, "not a translucent table (bad magic)"),
             Self::UnsupportedVersion(v) => {
-                write!(f, "table version {v}, this kernel reads {VERSION}")
+                write!(
+                    f,
+                    "table version {v}, this kernel reads {VERSION} and {VERSION_6_AXES}"
+                )
             }
             Self::UnknownKind(k) => write!(f, "unknown table kind {k}"),
             Self::WrongKind { expected, found } => {
@@ -115,6 +155,8 @@ pub enum Kind {
     Density = 1,
     /// Extrapolation coefficients from double to multiple scattering.
     Coefficients = 2,
+    /// Exit profiles of orders ≥ 3: axes `(g, s, η, θi, r)` (see `profile`).
+    Profile = 3,
 }
 
 impl Kind {
@@ -122,6 +164,7 @@ impl Kind {
         match k {
             1 => Some(Self::Density),
             2 => Some(Self::Coefficients),
+            3 => Some(Self::Profile),
             _ => None,
         }
     }
@@ -314,6 +357,8 @@ impl Channel {
 /// A table header, validated by [`Header::parse`] or written by [`Header::write`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Header {
+    /// Format version: [`VERSION`] for up to four axes, [`VERSION_6_AXES`] for more.
+    pub version: u16,
     /// What the table holds.
     pub kind: Kind,
     /// Bytes before the payload (a multiple of 8).
@@ -375,6 +420,11 @@ impl Header {
             return Err(TableError::BadDimensions);
         }
         let mut h = Self {
+            version: if axes.len() > V1_AXES {
+                VERSION_6_AXES
+            } else {
+                VERSION
+            },
             kind,
             header_len: 0,
             payload_len: 0,
@@ -390,9 +440,23 @@ impl Header {
         Ok(h)
     }
 
-    /// Header length for a provenance text of `provenance_len` bytes.
-    pub const fn len_for(provenance_len: usize) -> usize {
-        (FIXED_HEADER_LEN + provenance_len).div_ceil(8) * 8
+    /// The layout of this header's version.
+    pub const fn layout(&self) -> Layout {
+        match Layout::of(self.version) {
+            Some(l) => l,
+            None => Layout {
+                axis_slots: V1_AXES,
+            },
+        }
+    }
+
+    /// Header length for a provenance text of `provenance_len` bytes in this header's version.
+    pub const fn len_for(&self, provenance_len: usize) -> usize {
+        Self::len_in(self.layout(), provenance_len)
+    }
+
+    const fn len_in(layout: Layout, provenance_len: usize) -> usize {
+        (layout.fixed_len() + provenance_len).div_ceil(8) * 8
     }
 
     /// Parses and validates a header: magic, version, kind, lengths, dimensions with checked
@@ -411,8 +475,11 @@ impl Header {
             i += 1;
         }
         let version = u16_at(b, 8);
-        if version != VERSION {
+        let Some(layout) = Layout::of(version) else {
             return Err(TableError::UnsupportedVersion(version));
+        };
+        if b.len() < layout.fixed_len() {
+            return Err(TableError::TooShort);
         }
         let kind = match Kind::from_u16(u16_at(b, 10)) {
             Some(k) => k,
@@ -425,17 +492,17 @@ impl Header {
         if u16_at(b, 22) != 0 {
             return Err(TableError::BadDimensions);
         }
-        let provenance_len = u32_at(b, PROVENANCE_LEN_AT);
+        let provenance_len = u32_at(b, layout.provenance_len_at());
         if provenance_len as usize > MAX_PROVENANCE {
             return Err(TableError::BadProvenance);
         }
-        if header_len as usize != Self::len_for(provenance_len as usize)
+        if header_len as usize != Self::len_in(layout, provenance_len as usize)
             || header_len as usize > b.len()
         {
             return Err(TableError::BadHeaderLength);
         }
         if axis_count == 0
-            || axis_count as usize > MAX_AXES
+            || axis_count as usize > layout.axis_slots
             || channel_count == 0
             || channel_count as usize > MAX_CHANNELS
         {
@@ -444,7 +511,7 @@ impl Header {
         let mut axes = [Axis::UNUSED; MAX_AXES];
         let mut nodes: usize = 1;
         let mut a = 0;
-        while a < MAX_AXES {
+        while a < layout.axis_slots {
             let at = AXES_AT + a * AXIS_LEN;
             let count = u32_at(b, at);
             let mapping = u32_at(b, at + 4);
@@ -497,7 +564,7 @@ impl Header {
         let mut channels = [Channel::UNUSED; MAX_CHANNELS];
         let mut c = 0;
         while c < MAX_CHANNELS {
-            let at = CHANNELS_AT + c * CHANNEL_LEN;
+            let at = layout.channels_at() + c * CHANNEL_LEN;
             let (encoding, scale) = (u32_at(b, at), f32_at(b, at + 4));
             if c >= channel_count as usize {
                 if encoding != 0 || u32_at(b, at + 4) != 0 {
@@ -528,6 +595,7 @@ impl Header {
             return Err(TableError::TrailingBytes);
         }
         Ok(Self {
+            version,
             kind,
             header_len,
             payload_len,
@@ -554,7 +622,8 @@ impl Header {
     /// [`seal`]. `header_len`, `payload_len` and `provenance_len` are computed here, not taken
     /// from `self`. Errors if the result would not parse.
     pub fn write(&self, provenance: &str, out: &mut [u8]) -> Result<(), TableError> {
-        let header_len = Self::len_for(provenance.len());
+        let layout = self.layout();
+        let header_len = self.len_for(provenance.len());
         if provenance.len() > MAX_PROVENANCE {
             return Err(TableError::BadProvenance);
         }
@@ -568,13 +637,16 @@ impl Header {
             .and_then(|n| u32::try_from(n).ok())
             .ok_or(TableError::SizeOverflow)?;
         out[..8].copy_from_slice(&MAGIC);
-        out[8..10].copy_from_slice(&VERSION.to_le_bytes());
+        out[8..10].copy_from_slice(&self.version.to_le_bytes());
         out[10..12].copy_from_slice(&(self.kind as u16).to_le_bytes());
         out[12..16].copy_from_slice(&(header_len as u32).to_le_bytes());
         out[16..20].copy_from_slice(&payload_len.to_le_bytes());
         out[20] = self.axis_count;
         out[21] = self.channel_count;
-        for (i, a) in self.axes[..(self.axis_count as usize).min(MAX_AXES)]
+        if self.axis_count as usize > layout.axis_slots {
+            return Err(TableError::BadDimensions);
+        }
+        for (i, a) in self.axes[..(self.axis_count as usize).min(layout.axis_slots)]
             .iter()
             .enumerate()
         {
@@ -589,14 +661,13 @@ impl Header {
             .iter()
             .enumerate()
         {
-            let at = CHANNELS_AT + i * CHANNEL_LEN;
+            let at = layout.channels_at() + i * CHANNEL_LEN;
             out[at..at + 4].copy_from_slice(&(c.encoding as u32).to_le_bytes());
             out[at + 4..at + 8].copy_from_slice(&c.scale.to_le_bytes());
         }
-        out[PROVENANCE_LEN_AT..PROVENANCE_LEN_AT + 4]
-            .copy_from_slice(&(provenance.len() as u32).to_le_bytes());
-        out[FIXED_HEADER_LEN..FIXED_HEADER_LEN + provenance.len()]
-            .copy_from_slice(provenance.as_bytes());
+        let (len_at, text_at) = (layout.provenance_len_at(), layout.fixed_len());
+        out[len_at..len_at + 4].copy_from_slice(&(provenance.len() as u32).to_le_bytes());
+        out[text_at..text_at + provenance.len()].copy_from_slice(provenance.as_bytes());
         Ok(())
     }
 }
@@ -703,8 +774,9 @@ impl<'a> Table<'a> {
     }
 
     fn provenance_bytes(&self) -> &'a [u8] {
-        let end = FIXED_HEADER_LEN + self.header.provenance_len as usize;
-        self.bytes.get(FIXED_HEADER_LEN..end).unwrap_or(&[])
+        let start = self.header.layout().fixed_len();
+        let end = start + self.header.provenance_len as usize;
+        self.bytes.get(start..end).unwrap_or(&[])
     }
 
     /// The command and parameters that made the table (empty if not UTF-8, which
@@ -728,6 +800,19 @@ impl<'a> Table<'a> {
         match self.bytes.get(at..at + 2) {
             Some(p) => decode_f16(u16::from_le_bytes([p[0], p[1]])),
             None => 0.0,
+        }
+    }
+
+    /// The `N` stored f16 values from flat index `flat` on (before scale and encoding; one
+    /// bounds check for all of them), zeros beyond the payload.
+    #[inline]
+    pub fn stored_run<const N: usize>(&self, flat: usize) -> [f32; N] {
+        let at = self.header.header_len as usize + 2 * flat;
+        match self.bytes.get(at..at + 2 * N) {
+            Some(p) => {
+                core::array::from_fn(|k| decode_f16(u16::from_le_bytes([p[2 * k], p[2 * k + 1]])))
+            }
+            None => [0.0; N],
         }
     }
 

@@ -4,7 +4,7 @@
 
 use baker::{compare, correlation, sim};
 use translucent::extrapolate::default_coefficients;
-use translucent::{Geometry, Material, Options, Prepared, Vec3, default_density};
+use translucent::{Geometry, Material, Options, Prepared, Vec3, default_density, default_profiles};
 
 fn prepared(albedo: f32, g: f32, eta: f32, sigma_t: [f32; 3]) -> Prepared<'static> {
     let m = Material {
@@ -13,7 +13,12 @@ fn prepared(albedo: f32, g: f32, eta: f32, sigma_t: [f32; 3]) -> Prepared<'stati
         g,
         eta,
     };
-    Prepared::new(&m, &default_density(), &default_coefficients())
+    Prepared::new(
+        &m,
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    )
 }
 
 #[test]
@@ -56,6 +61,7 @@ fn double_scattering_matches_the_simulator_at_eta_one() {
                 samples: 16,
                 multiple: false,
                 image_source: false,
+                ..Options::default()
             },
         );
         let (mut sk, mut ss, mut var) = (0.0, 0.0, 0.0);
@@ -98,6 +104,7 @@ fn the_line_integral_converges_in_the_sample_count() {
                     samples: n,
                     multiple: false,
                     image_source: false,
+                    ..Options::default()
                 },
             )
             .double[0]
@@ -227,6 +234,7 @@ fn edges_give_zero_or_finite_non_negative_values() {
         },
         &default_density(),
         &default_coefficients(),
+        &default_profiles(),
     );
     let vd = bad.validity();
     assert!(!vd.physical && !vd.coefficients);

@@ -142,9 +142,12 @@ fn each_header_check_has_its_typed_error() {
         (0, b"TRNSLCNX".to_vec(), TableError::BadMagic),
         (
             8,
-            2u16.to_le_bytes().to_vec(),
-            TableError::UnsupportedVersion(2),
+            3u16.to_le_bytes().to_vec(),
+            TableError::UnsupportedVersion(3),
         ),
+        // Version 2 has six axis slots: version-1 bytes read that way have the wrong header
+        // length for their provenance.
+        (8, 2u16.to_le_bytes().to_vec(), TableError::BadHeaderLength),
         (10, 9u16.to_le_bytes().to_vec(), TableError::UnknownKind(9)),
         (12, 8u32.to_le_bytes().to_vec(), TableError::BadHeaderLength),
         (

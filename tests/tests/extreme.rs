@@ -22,7 +22,8 @@ use translucent::bssrdf::RHO_REG;
 use translucent::extrapolate::Fallback;
 use translucent::extrapolate::default_coefficients;
 use translucent::{
-    Evaluation, Geometry, Material, Options, Prepared, Validity, Vec3, default_density,
+    Evaluation, Geometry, Material, MultipleModel, Options, Prepared, Validity, Vec3,
+    default_density, default_profiles,
 };
 
 const TOL_256: f64 = 0.04;
@@ -63,10 +64,18 @@ fn reference(m: &Material, geo: &Geometry, c: usize, g_model: f64, res: Resoluti
 }
 
 fn kernel(m: &Material, geo: &Geometry, samples: u32) -> (Evaluation, Validity) {
-    let p = Prepared::new(m, &default_density(), &default_coefficients());
+    let p = Prepared::new(
+        m,
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    );
     let opts = Options {
         samples,
         multiple: true,
+        // The extrapolation in f64 is this file's reference for orders ≥ 3; the profile
+        // model's edges are tested in `tests/tests/profile.rs`.
+        multiple_model: MultipleModel::Paper,
         image_source: false,
     };
     (p.evaluate(geo, &opts), p.validity())
@@ -420,7 +429,12 @@ fn singular_rays_give_the_value_regularised_at_rho_reg() {
 #[test]
 fn direction_and_position_inputs_of_any_magnitude() {
     let m = grey(0.3, 0.9, 1.3, 1.0);
-    let p = Prepared::new(&m, &default_density(), &default_coefficients());
+    let p = Prepared::new(
+        &m,
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    );
     let opts = Options::default();
     let unit = p.evaluate(&base(), &opts);
     // Non-unit directions of any finite magnitude, subnormal to f32::MAX, normalise.

@@ -148,7 +148,11 @@ fn small_blob() -> (SceneSpec, Vec<u8>) {
             fits.push((k, fake_fit(m.g, m.albedo[c], m.eta, abp, 100)));
         }
     }
-    let bytes = scene::encode(&spec, &gs, &tables, &fits).unwrap();
+    let profiles: Vec<Vec<u8>> = fits
+        .iter()
+        .map(|(_, f)| scene::profile_slice(&f.material, "test").unwrap())
+        .collect();
+    let bytes = scene::encode(&spec, &gs, &tables, &fits, &profiles).unwrap();
     (spec, bytes)
 }
 
@@ -156,7 +160,8 @@ fn small_blob() -> (SceneSpec, Vec<u8>) {
 fn a_blob_holds_one_table_per_g_and_each_materials_own_fit() {
     let (spec, bytes) = small_blob();
     let s = Scene::try_from_bytes(&bytes).unwrap();
-    assert_eq!((s.len(), s.table_count()), (3, 2));
+    // Two density tables and one profile table per distinct channel (1 + 3 + 1).
+    assert_eq!((s.len(), s.table_count()), (3, 2 + 5));
     for (i, m) in spec.materials.iter().enumerate() {
         let sm = s.material(i).unwrap();
         assert_eq!(sm.name, m.name);
@@ -190,17 +195,37 @@ fn a_blob_holds_one_table_per_g_and_each_materials_own_fit() {
     };
     for i in 0..3 {
         let sm = s.material(i).unwrap();
-        let by_hand = Prepared::with_extrapolation(
+        let profiles = [0, 1, 2].map(|c| {
+            let t = s.profile(sm.profiles[c] as usize).unwrap();
+            let mut ch = t.prepare(sm.material.g, sm.material.albedo[c], sm.material.eta);
+            ch.validated = sm.profiles_validated[c];
+            Some((t, ch))
+        });
+        // Each channel's profile table is its own single node.
+        for c in 0..3 {
+            let t = s.profile(sm.profiles[c] as usize).unwrap();
+            let a = t.table().header().axes;
+            assert_eq!((a[0].lo, a[2].lo), (sm.material.g, sm.material.eta));
+            assert!(
+                t.prepare(sm.material.g, sm.material.albedo[c], sm.material.eta)
+                    .validated
+            );
+        }
+        // Inside the default profiles' axes: jade's η = 1.6 and back's g = −0.7 are not.
+        assert_eq!(sm.profiles_validated, [i == 1; 3]);
+        let by_hand = Prepared::from_parts(
             &sm.material,
             &s.density(sm.table as usize).unwrap(),
             sm.extrapolation,
             sm.validated.iter().all(|v| *v),
+            profiles,
         );
         let p = s.prepare(i).unwrap();
         let e = p.evaluate(&geo, &Options::default());
         assert_eq!(e, by_hand.evaluate(&geo, &Options::default()));
         assert!(e.double.iter().all(|x| *x > 0.0) && e.multiple.iter().all(|x| *x > 0.0));
         assert_eq!(p.validity().coefficients, sm.validated[0]);
+        assert_eq!(p.validity().profiles, sm.profiles_validated[0]);
     }
 }
 
@@ -219,7 +244,8 @@ fn unknown_materials_fail_at_preparation() {
         Some(SceneError::IndexOutOfRange(u32::MAX))
     );
     assert!(s.prepare_named("milk").is_ok());
-    assert!(s.density(2).is_none());
+    assert!(s.density(2).is_none() && s.profile(2).is_some());
+    assert!(s.density(7).is_none() && s.profile(7).is_none() && s.profile(0).is_none());
 }
 
 /// `bytes` with `new` at `at`, checksum resealed.
@@ -244,27 +270,32 @@ fn every_corruption_is_a_typed_error() {
     let mut longer = bytes.clone();
     longer.push(0);
     assert!(Scene::try_from_bytes(&longer).is_err());
-    let records_end = 32 + 8 * 2 + 128 * 3;
+    let tables = 7;
+    let records_end = 32 + 8 * tables + 128 * 3;
     for bit in 0..8 * records_end {
         let mut b = bytes.clone();
         b[bit / 8] ^= 1 << (bit % 8);
         assert!(Scene::try_from_bytes(&b).is_err(), "bit {bit} flipped");
     }
     // Resealed edits reach the structural checks, each with its own error.
-    let rec = |i: usize| 32 + 16 + 128 * i;
+    let rec = |i: usize| 32 + 8 * tables + 128 * i;
     let f = |x: f32| x.to_le_bytes();
     let cases: Vec<(Vec<u8>, SceneError)> = vec![
         (patched(&bytes, 0, b"TRNSCENX"), SceneError::BadMagic),
         (
-            patched(&bytes, 8, &2u32.to_le_bytes()),
-            SceneError::UnsupportedVersion(2),
+            patched(&bytes, 8, &3u32.to_le_bytes()),
+            SceneError::UnsupportedVersion(3),
+        ),
+        (
+            patched(&bytes, 8, &1u32.to_le_bytes()),
+            SceneError::UnsupportedVersion(1),
         ),
         (
             patched(&bytes, 12, &0u32.to_le_bytes()),
             SceneError::BadCounts,
         ),
         (
-            patched(&bytes, 16, &4u32.to_le_bytes()),
+            patched(&bytes, 16, &13u32.to_le_bytes()),
             SceneError::BadCounts,
         ),
         (
@@ -303,12 +334,34 @@ fn every_corruption_is_a_typed_error() {
             SceneError::BadMaterial(0),
         ),
         (
-            patched(&bytes, rec(0) + 120, &[1]),
+            patched(&bytes, rec(0) + 124, &[1]),
+            SceneError::BadMaterial(0),
+        ),
+        (
+            patched(&bytes, rec(0) + 68, &64u32.to_le_bytes()),
             SceneError::BadMaterial(0),
         ),
         (
             patched(&bytes, rec(0) + 64, &7u32.to_le_bytes()),
             SceneError::BadTableIndex(0),
+        ),
+        // A profile table as the density table.
+        (
+            patched(&bytes, rec(0) + 64, &2u32.to_le_bytes()),
+            SceneError::BadTableIndex(0),
+        ),
+        // Profile indices: beyond the tables, a density table, another channel's node.
+        (
+            patched(&bytes, rec(0) + 112, &7u32.to_le_bytes()),
+            SceneError::BadProfileIndex(0),
+        ),
+        (
+            patched(&bytes, rec(0) + 116, &0u32.to_le_bytes()),
+            SceneError::BadProfileIndex(0),
+        ),
+        (
+            patched(&bytes, rec(1) + 120, &bytes[rec(1) + 112..rec(1) + 116]),
+            SceneError::BadProfileIndex(1),
         ),
         (
             patched(&bytes, rec(0) + 64, &1u32.to_le_bytes()),
@@ -333,6 +386,6 @@ fn every_corruption_is_a_typed_error() {
     let b = patched(&bytes, last, &[bytes[last] ^ 0x01]);
     assert!(matches!(
         Scene::try_from_bytes(&b),
-        Err(SceneError::Table { index: 1, .. })
+        Err(SceneError::Table { index: 6, .. })
     ));
 }

@@ -22,7 +22,7 @@ pub extern "C" fn _start() -> ! {
         g: 0.3,
         eta: 1.3,
     });
-    let p = Prepared::new(&m, &density, &default_coefficients());
+    let p = Prepared::new(&m, &density, &default_coefficients(), &translucent::default_profiles());
     let opts = black_box(Options {
         samples: 8,
         multiple: true,

@@ -9,7 +9,7 @@
 //! from the input. Nothing may panic; every lookup must be finite, with `d₂ ≥ 0` and `g_P < 1`.
 
 use translucent::table;
-use translucent::{DensityTable, default_density};
+use translucent::{DensityTable, default_density, default_profiles};
 
 /// A sealed three-axis, three-channel table of `kind` with a payload of input bytes from
 /// `payload_at` on; `None` if the header would not write.
@@ -21,7 +21,7 @@ fn sealed_table(
     payload_at: usize,
 ) -> Option<Vec<u8>> {
     let header = table::Header::new(kind, &axes, &channels).ok()?;
-    let mut bytes = vec![0u8; table::Header::len_for(0)];
+    let mut bytes = vec![0u8; header.len_for(0)];
     header.write("", &mut bytes).ok()?;
     let values = (axes[0].count * axes[1].count * axes[2].count * 3) as usize;
     bytes.extend((0..2 * values).map(|i| input.get(payload_at + i).copied().unwrap_or(0)));
@@ -152,7 +152,7 @@ pub fn extrapolation(data: &[u8]) {
 /// be finite and non-negative, whatever the input.
 pub fn bssrdf(data: &[u8]) {
     use translucent::extrapolate::default_coefficients;
-    use translucent::{Geometry, Material, Options, Prepared, Vec3};
+    use translucent::{Geometry, Material, MultipleModel, Options, Prepared, Vec3};
     let b = |i: usize| data.get(i).copied().unwrap_or(0);
     let f = |i: usize| f32::from_le_bytes([b(i), b(i + 1), b(i + 2), b(i + 3)]);
     let v = |i: usize| Vec3::new(f(i), f(i + 4), f(i + 8));
@@ -162,7 +162,12 @@ pub fn bssrdf(data: &[u8]) {
         g: f(24),
         eta: f(28),
     };
-    let p = Prepared::new(&m, &default_density(), &default_coefficients());
+    let p = Prepared::new(
+        &m,
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    );
     let geo = Geometry {
         xi: v(32),
         wi: v(44),
@@ -173,6 +178,11 @@ pub fn bssrdf(data: &[u8]) {
     let opts = Options {
         samples: u32::from(b(92) % 33),
         multiple: b(93) & 1 == 1,
+        multiple_model: if b(93) & 4 == 4 {
+            MultipleModel::Paper
+        } else {
+            MultipleModel::Profile
+        },
         image_source: b(93) & 2 == 2,
     };
     let e = p.evaluate(&geo, &opts);

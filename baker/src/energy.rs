@@ -1,0 +1,224 @@
+//! Energy closure: the kernel's BSSRDF integrated over surface regions and the outgoing
+//! hemisphere — the exit energy per radial bin and per azimuthal cell of `crate::radial`, in
+//! the units of `baker simulate`'s analog escapes (energy per unit incident power), so a model
+//! is compared with the simulator like with like.
+//!
+//! Quadrature: composite 8-point Gauss–Legendre in `r` (in `ln r` for bins away from 0), in
+//! `θs` over `[θ₀, θ₁]` (the mirror half `−θs` counted by a factor 2) and in `μo`; the periodic
+//! trapezoid rule in `φo`. [`Resolution::doubled`] doubles every count: the difference between
+//! the two is the integration's own error estimate.
+
+use crate::radial;
+use translucent::{Geometry, Options, Prepared, Vec3};
+
+/// Panels (8 Gauss points each) per dimension, and trapezoid points in `φo`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Resolution {
+    /// Panels in `r`.
+    pub r: usize,
+    /// Panels in `θs`.
+    pub theta_s: usize,
+    /// Panels in `μo`.
+    pub mu: usize,
+    /// Points in `φo`.
+    pub phi: usize,
+}
+
+impl Resolution {
+    /// The default of `baker profile`.
+    pub const BASE: Self = Self {
+        r: 1,
+        theta_s: 1,
+        mu: 1,
+        phi: 16,
+    };
+
+    /// Every count doubled.
+    pub fn doubled(&self) -> Self {
+        Self {
+            r: 2 * self.r,
+            theta_s: 2 * self.theta_s,
+            mu: 2 * self.mu,
+            phi: 2 * self.phi,
+        }
+    }
+}
+
+/// Outer radius used for the open last bin and band (beyond it the kernel's profile is
+/// negligible for every tabulated material).
+pub const R_OUTER: f64 = 3.0e4;
+
+fn panels(a: f64, b: f64, n: usize) -> Vec<(f64, f64)> {
+    let h = (b - a) / n as f64;
+    (0..n)
+        .flat_map(|i| crate::quadrature::gauss_legendre_8(a + i as f64 * h, a + (i + 1) as f64 * h))
+        .collect()
+}
+
+/// `(r, weight)` with `Σ w f(r) ≈ ∫ f(r) r dr` over `[lo, hi]`.
+fn radial_nodes(lo: f64, hi: f64, n: usize) -> Vec<(f64, f64)> {
+    let hi = hi.min(R_OUTER);
+    if lo <= 0.0 {
+        panels(0.0, hi, n)
+            .into_iter()
+            .map(|(r, w)| (r, w * r))
+            .collect()
+    } else {
+        panels(lo.ln(), hi.ln(), n)
+            .into_iter()
+            .map(|(u, w)| {
+                let r = u.exp();
+                (r, w * r * r)
+            })
+            .collect()
+    }
+}
+
+/// `[double, multiple]` energy leaving the region `r ∈ [r_lo, r_hi]`, `|θs| ∈ [th_lo, th_hi]`
+/// (radians; both mirror halves), per unit incident power, for a material prepared with
+/// `σt = 1` (channel 0).
+#[allow(clippy::too_many_arguments)]
+pub fn region(
+    p: &Prepared<'_>,
+    theta_i_deg: f64,
+    opts: &Options,
+    r_lo: f64,
+    r_hi: f64,
+    th_lo: f64,
+    th_hi: f64,
+    res: Resolution,
+) -> [f64; 2] {
+    let wi = crate::compare::incident(theta_i_deg);
+    let rs = radial_nodes(r_lo, r_hi, res.r);
+    let ths = panels(th_lo, th_hi, res.theta_s);
+    let mus = panels(0.0, 1.0, res.mu);
+    let dphi = std::f64::consts::TAU / res.phi as f64;
+    let mut acc = [0.0f64; 2];
+    for &(r, wr) in &rs {
+        for &(th, wt) in &ths {
+            let xo = Vec3::new((r * th.cos()) as f32, (r * th.sin()) as f32, 0.0);
+            let mut hemi = [0.0f64; 2];
+            for &(mu, wm) in &mus {
+                let sin = (1.0 - mu * mu).max(0.0).sqrt();
+                for k in 0..res.phi {
+                    let phi = k as f64 * dphi;
+                    let wo = Vec3::new(
+                        (sin * phi.cos()) as f32,
+                        (sin * phi.sin()) as f32,
+                        mu as f32,
+                    );
+                    let geo = Geometry {
+                        xi: Vec3::ZERO,
+                        wi,
+                        xo,
+                        wo,
+                        n: Vec3::Z,
+                    };
+                    let (d, m) = p.evaluate_channel(&geo, opts, 0);
+                    hemi[0] += wm * mu * d as f64;
+                    hemi[1] += wm * mu * m as f64;
+                }
+            }
+            for c in 0..2 {
+                acc[c] += 2.0 * wr * wt * hemi[c] * dphi;
+            }
+        }
+    }
+    acc
+}
+
+/// Per radial bin of `crate::radial` (49, the last to [`R_OUTER`]): `∫∫ f(r, μo) μo dωo dA`
+/// for a radially symmetric model (the dipoles: `f` is `S(r, cos θo)` with the incidence fixed),
+/// energy per unit incident power.
+pub fn symmetric_profile(f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
+    let mus = panels(0.0, 1.0, 2);
+    (0..=radial::RADIAL_BINS)
+        .map(|k| {
+            let (lo, hi) = radial::radial_edges(k);
+            radial_nodes(lo, hi, if hi.is_infinite() { 8 } else { 1 })
+                .iter()
+                .map(|&(r, wr)| {
+                    let hemi: f64 = mus.iter().map(|&(mu, wm)| wm * mu * f(r, mu)).sum();
+                    std::f64::consts::TAU * wr * hemi * std::f64::consts::TAU
+                })
+                .sum::<f64>()
+        })
+        .collect()
+}
+
+/// The kernel's exit energy per radial bin (49: the 48 of `crate::radial` and the one beyond
+/// 1000 mfp, integrated to [`R_OUTER`]) and per azimuthal cell (30), `[double, multiple]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KernelProfile {
+    /// Per radial bin.
+    pub radial: Vec<[f64; 2]>,
+    /// Per band × sector.
+    pub azimuth: Vec<[f64; 2]>,
+}
+
+impl KernelProfile {
+    /// Σ over the radial bins.
+    pub fn total(&self) -> [f64; 2] {
+        self.radial
+            .iter()
+            .fold([0.0; 2], |a, v| [a[0] + v[0], a[1] + v[1]])
+    }
+}
+
+/// Integrates the kernel over every radial bin of `crate::radial` and, with `azimuth`, every
+/// azimuthal cell (else `azimuth` is empty), on `threads` threads.
+pub fn kernel_profile(
+    p: &Prepared<'_>,
+    theta_i_deg: f64,
+    opts: &Options,
+    res: Resolution,
+    azimuth: bool,
+    threads: usize,
+) -> KernelProfile {
+    use std::f64::consts::PI;
+    let sector = PI / radial::SECTORS as f64;
+    // Work items: radial bins, then azimuthal cells (bands are wide: 4× the r panels).
+    let items: Vec<(f64, f64, f64, f64, usize)> = (0..=radial::RADIAL_BINS)
+        .map(|k| {
+            let (lo, hi) = radial::radial_edges(k);
+            let n = if hi.is_infinite() { 8 * res.r } else { res.r };
+            (lo, hi, 0.0, PI, n)
+        })
+        .chain((0..radial::AZIMUTH_CELLS).filter(|_| azimuth).map(|c| {
+            let (lo, hi) = radial::band_edges(c / radial::SECTORS);
+            let s = (c % radial::SECTORS) as f64 * sector;
+            (lo, hi, s, s + sector, 4 * res.r)
+        }))
+        .collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results = std::sync::Mutex::new(vec![[0.0; 2]; items.len()]);
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&(lo, hi, t0, t1, nr)) = items.get(i) else {
+                        break;
+                    };
+                    let v = region(
+                        p,
+                        theta_i_deg,
+                        opts,
+                        lo,
+                        hi,
+                        t0,
+                        t1,
+                        Resolution { r: nr, ..res },
+                    );
+                    results.lock().expect("no poisoned lock")[i] = v;
+                }
+            });
+        }
+    });
+    let mut all = results.into_inner().expect("no poisoned lock");
+    let azimuth = all.split_off(radial::RADIAL_BINS + 1);
+    KernelProfile {
+        radial: all,
+        azimuth,
+    }
+}

@@ -1,0 +1,250 @@
+//! The default multiple-scattering term (the tabulated exit profiles of orders ≥ 3) against the
+//! simulator, like with like: the kernel integrated over each radial bin, azimuthal cell and the
+//! outgoing hemisphere (`baker::energy`) against the analog escapes of `baker simulate` in the
+//! same binning (`baker::radial`).
+//!
+//! The materials sit on nodes of the default table, so what is tested is the whole pipeline —
+//! the reweighted walks of the bake, the cell estimates and their node values, the f16 storage,
+//! the lookup, the azimuthal and exit-direction factors of the kernel — not the interpolation
+//! between nodes, which is a measurement (`baker energy`, `baker report`: the closing numbers in
+//! the README). Tolerances are the energy issue's goals (2 % in energy, 5 % per radial bin
+//! holding ≥ 1 % of orders ≥ 3, 5 % per sector share in bands holding ≥ 5 %) widened by 3
+//! standard errors of the fixed-seed reference; the kernel's own integration error is below
+//! 1e−3 (`baker profile` prints it).
+
+use baker::{energy, radial, sim};
+use translucent::extrapolate::default_coefficients;
+use translucent::{Material, MultipleModel, Options, Prepared, default_density, default_profiles};
+
+struct Case {
+    albedo: f64,
+    g: f64,
+    eta: f64,
+    theta_i: f64,
+    photons: u64,
+}
+
+/// A material on the nodes `(ig, is, ie, it)` of the default profile table.
+fn on_node(ig: u32, is: u32, ie: u32, it: u32, photons: u64) -> Case {
+    let a = default_profiles().table().header().axes;
+    let s = f64::from(a[1].node(is));
+    Case {
+        albedo: 1.0 - s * s,
+        g: f64::from(a[0].node(ig)),
+        eta: f64::from(a[2].node(ie)),
+        theta_i: f64::from(a[3].node(it)),
+        photons,
+    }
+}
+
+fn cases() -> Vec<Case> {
+    vec![
+        // Isotropic-ish, moderate albedo, oblique.
+        on_node(3, 8, 1, 3, 200_000),
+        // Backward, η = 1, low albedo, near normal.
+        on_node(1, 10, 0, 1, 400_000),
+        // Forward, high albedo, grazing-ish, η = 1.5.
+        on_node(5, 4, 2, 4, 40_000),
+        // Milk/skin class: α ≈ 0.9995, g ≈ 0.9, normal incidence.
+        on_node(6, 1, 1, 0, 20_000),
+    ]
+}
+
+fn reference(c: &Case, seed: u64) -> sim::AngleResult {
+    let cfg = sim::Config {
+        material: sim::Material {
+            albedo: c.albedo,
+            g: c.g,
+            eta: c.eta,
+        },
+        theta_i_deg: vec![c.theta_i],
+        grid: None,
+        photons: c.photons,
+        seed,
+        orders: 3,
+        max_order: 1_000_000,
+        skip_attenuation: 0.0,
+        threads: 2,
+    };
+    sim::run(&cfg, |_, _, _| {}).unwrap().angles.remove(0)
+}
+
+fn kernel(c: &Case) -> energy::KernelProfile {
+    let m = Material {
+        sigma_t: [1.0; 3],
+        albedo: [c.albedo as f32; 3],
+        g: c.g as f32,
+        eta: c.eta as f32,
+    };
+    let p = Prepared::new(
+        &m,
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    );
+    assert!(p.validity().profiles);
+    // One sample: the double term is not measured here and the profile term does not use it.
+    let opts = Options {
+        samples: 1,
+        multiple_model: MultipleModel::Profile,
+        ..Options::default()
+    };
+    energy::kernel_profile(&p, c.theta_i, &opts, energy::Resolution::BASE, true, 2)
+}
+
+#[test]
+fn profile_term_closes_energy_and_follows_the_simulator() {
+    let per = radial::RADIAL_BINS + 1;
+    for (i, c) in cases().iter().enumerate() {
+        let s = reference(c, 100 + i as u64);
+        let k = kernel(c);
+        let truth = s.ge3[0];
+        let total = k.total()[1];
+        let ratio = total / truth.value;
+        let sigma = truth.stderr / truth.value;
+        println!(
+            "α {} g {} η {} θi {}: R≥3 kernel {total:.5} / true {:.5} ± {:.5} = {ratio:.4}",
+            c.albedo, c.g, c.eta, c.theta_i, truth.value, truth.stderr
+        );
+        assert!(
+            (ratio - 1.0).abs() <= 0.02 + 3.0 * sigma,
+            "energy: ratio {ratio} (σ {sigma})"
+        );
+        // Radial bins holding ≥ 1 % of R≥3.
+        let mut worst = 0.0f64;
+        for b in 0..per {
+            let e = s.profile[2 * per + b];
+            if e.value < 0.01 * truth.value {
+                continue;
+            }
+            let rel = k.radial[b][1] / e.value - 1.0;
+            worst = worst.max(rel.abs());
+            assert!(
+                rel.abs() <= 0.05 + 3.0 * e.stderr / e.value,
+                "bin {b} {:?}: kernel {} sim {} ± {}",
+                radial::radial_edges(b),
+                k.radial[b][1],
+                e.value,
+                e.stderr
+            );
+        }
+        println!("  worst radial bin holding >= 1 %: {worst:.4}");
+        // Sector shares within bands holding ≥ 5 %.
+        let cells = radial::AZIMUTH_CELLS;
+        let mut worst = 0.0f64;
+        for band in 0..radial::BAND_EDGES.len() {
+            let range = band * radial::SECTORS..(band + 1) * radial::SECTORS;
+            let sim_band: f64 = range.clone().map(|j| s.azimuth[2 * cells + j].value).sum();
+            let ker_band: f64 = range.clone().map(|j| k.azimuth[j][1]).sum();
+            if sim_band < 0.05 * truth.value {
+                continue;
+            }
+            for j in range {
+                let e = s.azimuth[2 * cells + j];
+                let (ss, ks) = (e.value / sim_band, k.azimuth[j][1] / ker_band);
+                let rel = ks / ss - 1.0;
+                worst = worst.max(rel.abs());
+                assert!(
+                    rel.abs() <= 0.05 + 3.0 * e.stderr / e.value,
+                    "band {band} sector {}: share kernel {ks} sim {ss} (± {})",
+                    j % radial::SECTORS,
+                    e.stderr / sim_band
+                );
+            }
+        }
+        println!("  worst sector share: {worst:.4}");
+    }
+}
+
+#[test]
+fn profile_lookup_edges() {
+    let t = default_profiles();
+    let bytes = t.table().bytes();
+    translucent::ProfileTable::try_from_bytes(bytes).expect("the embedded table validates");
+    let ch = t.prepare(0.3, 0.95, 1.3);
+    assert!(ch.validated);
+    for r in [
+        0.0,
+        1e-6,
+        0.5,
+        10.0,
+        1999.0,
+        2000.0,
+        2500.0,
+        1e5,
+        f32::MAX,
+        -1.0,
+    ] {
+        for th in [0.0, 40.0, 80.0, 89.9, -5.0, f32::NAN] {
+            let p = t.at(&ch, th, r);
+            assert!(p.flux.is_finite() && p.flux >= 0.0, "{r} {th}: {p:?}");
+            assert!(p.azimuth(0.3).is_finite() && p.azimuth(f32::NAN) >= 0.0);
+        }
+    }
+    // Decreasing beyond the table, never rising.
+    let (a, b, c) = (
+        t.at(&ch, 30.0, 2000.0),
+        t.at(&ch, 30.0, 3000.0),
+        t.at(&ch, 30.0, 1e5),
+    );
+    assert!(a.flux >= b.flux && b.flux >= c.flux);
+    for r in [f32::NAN, f32::INFINITY] {
+        assert_eq!(t.at(&ch, 30.0, r).flux, 0.0);
+    }
+    // Outside the axes: the edge, flagged.
+    for (g, a, eta) in [
+        (-0.9, 0.9, 1.3),
+        (0.99, 0.9, 1.3),
+        (0.3, 0.01, 1.3),
+        (0.3, 0.9, 1.8),
+    ] {
+        let ch = t.prepare(g, a, eta);
+        assert!(!ch.validated, "{g} {a} {eta}");
+        assert!(t.at(&ch, 0.0, 1.0).flux.is_finite());
+    }
+    assert!(!t.prepare(f32::NAN, 0.9, 1.3).validated);
+    assert!(!t.prepare(0.3, f32::NAN, 1.3).validated);
+}
+
+#[test]
+fn profile_bake_is_reproducible_for_any_thread_count() {
+    use baker::bake::parse_axis;
+    use baker::profiles::{ProfileGrid, bake};
+    let grid = ProfileGrid {
+        g: parse_axis("2:tanh:-0.5:0.9").unwrap(),
+        s: parse_axis("3:sinh:0.01:0.8:0.02").unwrap(),
+        eta: parse_axis("2:linear:1:1.4").unwrap(),
+        theta_i: parse_axis("2:linear:0:60").unwrap(),
+        r: parse_axis("12:sinh:0:100:0.05").unwrap(),
+        photons: 1500,
+        max_order: 5000,
+        seed: 3,
+    };
+    let one = bake(&grid, "test", 1, |_, _, _| {}).unwrap();
+    let two = bake(&grid, "test", 2, |_, _, _| {}).unwrap();
+    assert_eq!(one.bytes, two.bytes);
+    let t = translucent::ProfileTable::try_from_bytes(&one.bytes).unwrap();
+    assert_eq!(
+        t.table().header().version,
+        translucent::table::VERSION_6_AXES
+    );
+    assert_eq!(t.table().header().nodes(), 2 * 3 * 2 * 2 * 12);
+    // Normal incidence is symmetric: every b_k stored as 0.
+    for n in one.nodes.iter().step_by(2) {
+        assert!(
+            n.values
+                .iter()
+                .all(|v| v[1] == 0.0 && v[2] == 0.0 && v[3] == 0.0)
+        );
+    }
+    // Invalid grids are rejected before any work, naming the axis.
+    let bad = ProfileGrid {
+        r: parse_axis("12:linear:0:100").unwrap(),
+        ..grid
+    };
+    assert!(
+        bake(&bad, "test", 1, |_, _, _| {})
+            .unwrap_err()
+            .contains("--r")
+    );
+}
