@@ -624,6 +624,10 @@ fn energy_section(rows: &[Row], out: &Path) -> Result<String, String> {
                 .collect(),
         };
         let sum2 = |v: &[[f64; 2]]| v.iter().map(|x| x[0] + x[1]).collect::<Vec<f64>>();
+        let sim = series("simulator", [0, 0, 0], Style::Points(3), sum2(&e.sim));
+        // Eight decades below the simulator's peak: the far tails of the dipoles and the
+        // kernel's stored floor (e^−60) would otherwise take the whole axis.
+        let peak = sim.points.iter().map(|p| p.1).fold(0.0, f64::max);
         let plot = Plot {
             title: format!("{}: exit energy of orders >= 2, θi = {}", r.case, r.theta_i),
             x_label: "r (mean free paths)".into(),
@@ -631,9 +635,9 @@ fn energy_section(rows: &[Row], out: &Path) -> Result<String, String> {
             x_log: true,
             y_log: true,
             x_range: Some((1e-3, 1e3)),
-            y_range: None,
+            y_range: (peak > 0.0).then_some((peak * 1e-8, peak * 3.0)),
             series: vec![
-                series("simulator", [0, 0, 0], Style::Points(3), sum2(&e.sim)),
+                sim,
                 series(
                     "kernel (profile)",
                     PALETTE[0],
@@ -792,6 +796,12 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
             );
             kpts.push((*b, e2));
         }
+        let ep = mean(rs.iter().map(|r| r.paper.e));
+        let _ = writeln!(
+            md,
+            "| {class} | kernel 8 samples, paper's extrapolation | {:.0} | {ep:.3} | – | {noise:.3} |",
+            timing.kernel_paper.1
+        );
         let ec = mean(rs.iter().map(|r| r.classical.0.e));
         let ect = mean(rs.iter().map(|r| r.classical.1.e));
         let eb = mean(rs.iter().map(|r| r.better.0.e));

@@ -5,8 +5,8 @@
 //! translucent materials": light leaving after exactly two scattering events comes from a compact
 //! precomputed density. Higher orders come by default from exit profiles tabulated from a Monte
 //! Carlo simulation (energy, radial and azimuthal shape, exit direction: [`profile`]); the
-//! paper's extrapolation from double scattering, which loses light (2–97 % of orders ≥ 3 at
-//! albedo ≥ 0.8), stays available as [`MultipleModel::Paper`] for comparison.
+//! paper's extrapolation from double scattering, which loses light (it carries 2–93 % of orders
+//! ≥ 3 at albedo ≥ 0.8, `baker energy`), stays available as [`MultipleModel::Paper`] for comparison.
 //!
 //! `#![no_std]`, no allocation, no `unsafe`, and no function panics.
 //!

@@ -5,7 +5,7 @@
 
 use core::hint::black_box;
 use translucent::extrapolate::default_coefficients;
-use translucent::{DensityTable, Material, Options, Prepared, default_density};
+use translucent::{DensityTable, Material, MultipleModel, Options, Prepared, default_density};
 
 static RUNTIME_BYTES: [u8; 4] = [0; 4];
 
@@ -22,10 +22,16 @@ pub extern "C" fn _start() -> ! {
         g: 0.3,
         eta: 1.3,
     });
-    let p = Prepared::new(&m, &density, &default_coefficients(), &translucent::default_profiles());
+    let p = Prepared::new(
+        &m,
+        &density,
+        &default_coefficients(),
+        &translucent::default_profiles(),
+    );
     let opts = black_box(Options {
         samples: 8,
         multiple: true,
+        multiple_model: MultipleModel::Profile,
         image_source: true,
     });
     size_common::run(|geo| p.evaluate(geo, &opts))
