@@ -563,7 +563,19 @@ pub fn report(
         let table = scene
             .density(sm.table as usize)
             .ok_or("blob: missing table")?;
-        let own = Prepared::from_parts(&grey, &table, [sm.extrapolation[*c]; 3], true, [None; 3]);
+        // The blob's own parts for this channel: its fit and its single-node profile table.
+        let profile = scene
+            .profile(sm.profiles[*c] as usize)
+            .ok_or("blob: missing profile table")?;
+        let mut ch = profile.prepare(grey.g, grey.albedo[0], grey.eta);
+        ch.validated = sm.profiles_validated[*c];
+        let own = Prepared::from_parts(
+            &grey,
+            &table,
+            [sm.extrapolation[*c]; 3],
+            true,
+            [Some((profile, ch)); 3],
+        );
         let (out, grid) = simulate(*mat, theta_i, photons, fit_seed(*key) ^ 0x5eed, threads)?;
         let n = grid.bins();
         for a in &out.angles {
@@ -669,7 +681,7 @@ pub fn report_markdown(
     let _ = writeln!(s, "Printed by `{command}`.\n");
     let _ = writeln!(
         s,
-        "Blob {blob_len} bytes; the default set (tables/density.tbl + tables/coefficients.tbl) {default_len} bytes ({:.1} %).\n",
+        "Blob {blob_len} bytes; the default set (tables/density.tbl + tables/coefficients.tbl + tables/profiles.tbl) {default_len} bytes ({:.1} %).\n",
         100.0 * blob_len as f64 / default_len as f64
     );
     let _ = writeln!(

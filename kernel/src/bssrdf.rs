@@ -49,7 +49,7 @@
 //! - **Paper**: the paper's extrapolation, `σt² · f(S₂/σt²; a, b, p)` with the coefficients of
 //!   the material's `(g, α, η)` per channel; kept for comparison. It follows double scattering,
 //!   which decays like `e^{−r}` where multiple scattering decays like `e^{−σtr r}`, so it loses
-//!   light: 2–93 % of orders ≥ 3 at `α ≥ 0.8` (`baker report`).
+//!   light: it carries 2–93 % of orders ≥ 3 at `α ≥ 0.8` (`baker energy`).
 //!
 //! Orders ≥ 2 is `S₂` plus that.
 //!
@@ -90,7 +90,10 @@ pub struct Material {
 /// Which model gives multiple scattering (orders ≥ 3); see the module docs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum MultipleModel {
-    /// The simulator's tabulated exit profile: right in energy, radial and azimuthal shape.
+    /// The simulator's tabulated exit profile: its energy, radial profile and azimuthal
+    /// variation (energy within 2 % of the simulator for most tested materials, `baker energy`);
+    /// the exit direction depends on `μo` only, so near the entry point its directional shape
+    /// is coarser than the paper's (`baker report`).
     #[default]
     Profile,
     /// The paper's extrapolation `f(L₂)` (loses light; for comparison).
@@ -339,8 +342,8 @@ impl<'a> Prepared<'a> {
         let delta = geo.xo - geo.xi;
         let multiple = cfg!(feature = "multiple") && opts.multiple;
         let profile_model = opts.multiple_model == MultipleModel::Profile;
-        // Profile model: the projected distance, the azimuth from the beam's horizontal
-        // direction, the incidence angle and the exit-direction factor D(μo) without β.
+        // Profile model: the distance projected on the surface, the azimuth from the beam's
+        // horizontal direction and the incidence angle.
         let (r_plane, cos_theta_s, theta_i_deg) = if multiple && profile_model {
             let (dh, wh) = (delta - n * delta.dot(n), wi - n * wi.dot(n));
             let (ld, lw) = (dh.length(), wh.length());
@@ -384,8 +387,8 @@ impl<'a> Prepared<'a> {
                         let d = t_out * (beta[0] + cos_o * (beta[1] + cos_o * beta[2])).max(0.0);
                         s2 * t_in * p.flux * p.azimuth(cos_theta_s) * d
                     }
-                    // No profile for this channel (a scene blob of format v1): the paper's
-                    // extrapolation, flagged by `Validity::profiles`.
+                    // No profile for this channel (`Prepared::from_parts` without one): the
+                    // paper's extrapolation, flagged by `Validity::profiles`.
                     None => s2 * self.extrapolation[c].eval(x),
                 },
             });
