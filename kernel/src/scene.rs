@@ -288,25 +288,25 @@ impl<'a> Scene<'a> {
                 Ok(t) => t.header().kind as u16 == Kind::Profile as u16,
                 Err(_) => false,
             };
-            let header = if is_profile {
+            // The typed loader of its kind checks the table's shape.
+            let parsed = if is_profile {
                 match ProfileTable::try_from_trusted_bytes(b) {
-                    Ok(p) => *p.table().header(),
-                    Err(error) => {
-                        return Err(SceneError::Table {
-                            index: t as u32,
-                            error,
-                        });
-                    }
+                    Ok(p) => Ok(*p.table().header()),
+                    Err(e) => Err(e),
                 }
             } else {
                 match DensityTable::try_from_trusted_bytes(b) {
-                    Ok(d) => *d.table().header(),
-                    Err(error) => {
-                        return Err(SceneError::Table {
-                            index: t as u32,
-                            error,
-                        });
-                    }
+                    Ok(d) => Ok(*d.table().header()),
+                    Err(e) => Err(e),
+                }
+            };
+            let header = match parsed {
+                Ok(h) => h,
+                Err(error) => {
+                    return Err(SceneError::Table {
+                        index: t as u32,
+                        error,
+                    });
                 }
             };
             let single = if is_profile { 3 } else { 1 };

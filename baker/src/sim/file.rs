@@ -169,9 +169,10 @@ pub fn write_all(out: &Output, dir: &Path) -> std::io::Result<()> {
     write_atomic(&dir.join("summary.csv"), summary_csv(out).as_bytes())
 }
 
-/// Sums of the classes 1, 2 and ≥ 3 of one escape cell (`per` cells per class), with their
-/// standard errors added in quadrature.
-fn by_order(e: &[Estimate], classes: usize, per: usize, cell: usize) -> [(f64, f64); 3] {
+/// The CSV columns `single,double,multiple,single_se,double_se,multiple_se` of one escape cell
+/// (`per` cells per class): the sums of the classes 1, 2 and ≥ 3, their standard errors added in
+/// quadrature.
+fn by_order(e: &[Estimate], classes: usize, per: usize, cell: usize) -> String {
     let mut out = [(0.0f64, 0.0f64); 3];
     for c in 0..classes {
         let x = e[c * per + cell];
@@ -179,7 +180,10 @@ fn by_order(e: &[Estimate], classes: usize, per: usize, cell: usize) -> [(f64, f
         o.0 += x.value;
         o.1 = o.1.hypot(x.stderr);
     }
-    out
+    format!(
+        "{:e},{:e},{:e},{:e},{:e},{:e}",
+        out[0].0, out[1].0, out[2].0, out[0].1, out[1].1, out[2].1
+    )
 }
 
 /// `profile.csv`: the analog escapes per radial bin of `crate::radial` (the binning of
@@ -195,16 +199,10 @@ pub fn profile_csv(out: &Output) -> String {
             let (lo, hi) = radial::radial_edges(k);
             let v = by_order(&a.profile, out.config.orders, per, k);
             s += &format!(
-                "{},{},{},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+                "{},{},{},{v}\n",
                 a.theta_i_deg,
                 radial::edge_text(lo),
-                radial::edge_text(hi),
-                v[0].0,
-                v[1].0,
-                v[2].0,
-                v[0].1,
-                v[1].1,
-                v[2].1
+                radial::edge_text(hi)
             );
         }
     }
@@ -224,18 +222,12 @@ pub fn azimuth_csv(out: &Output) -> String {
             let sector = (cell % radial::SECTORS) as f64 * 30.0;
             let v = by_order(&a.azimuth, out.config.orders, radial::AZIMUTH_CELLS, cell);
             s += &format!(
-                "{},{},{},{},{},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+                "{},{},{},{},{},{v}\n",
                 a.theta_i_deg,
                 radial::edge_text(lo),
                 radial::edge_text(hi),
                 sector,
-                sector + 30.0,
-                v[0].0,
-                v[1].0,
-                v[2].0,
-                v[0].1,
-                v[1].1,
-                v[2].1
+                sector + 30.0
             );
         }
     }
