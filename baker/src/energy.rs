@@ -89,6 +89,29 @@ pub fn region(
     res: Resolution,
 ) -> [f64; 2] {
     let wi = crate::compare::incident(theta_i_deg);
+    region_of(r_lo, r_hi, th_lo, th_hi, res, |xo, wo| {
+        let geo = Geometry {
+            xi: Vec3::ZERO,
+            wi,
+            xo,
+            wo,
+            n: Vec3::Z,
+        };
+        let (d, m) = p.evaluate_channel(&geo, opts, 0);
+        [d as f64, m as f64]
+    })
+}
+
+/// [`region`] for any model `f(xo, ωo) → [v₀, v₁]` (radiance per unit incident power, entry at
+/// the origin, beam's horizontal component along `+x`, normal `+z`).
+pub fn region_of(
+    r_lo: f64,
+    r_hi: f64,
+    th_lo: f64,
+    th_hi: f64,
+    res: Resolution,
+    mut f: impl FnMut(Vec3, Vec3) -> [f64; 2],
+) -> [f64; 2] {
     let rs = radial_nodes(r_lo, r_hi, res.r);
     let ths = panels(th_lo, th_hi, res.theta_s);
     let mus = panels(0.0, 1.0, res.mu);
@@ -101,22 +124,17 @@ pub fn region(
             for &(mu, wm) in &mus {
                 let sin = (1.0 - mu * mu).max(0.0).sqrt();
                 for k in 0..res.phi {
+                    // θs nodes (Gauss) never lie in the plane of incidence, so no node is on
+                    // the singular set of double scattering (NOTES §5).
                     let phi = k as f64 * dphi;
                     let wo = Vec3::new(
                         (sin * phi.cos()) as f32,
                         (sin * phi.sin()) as f32,
                         mu as f32,
                     );
-                    let geo = Geometry {
-                        xi: Vec3::ZERO,
-                        wi,
-                        xo,
-                        wo,
-                        n: Vec3::Z,
-                    };
-                    let (d, m) = p.evaluate_channel(&geo, opts, 0);
-                    hemi[0] += wm * mu * d as f64;
-                    hemi[1] += wm * mu * m as f64;
+                    let v = f(xo, wo);
+                    hemi[0] += wm * mu * v[0];
+                    hemi[1] += wm * mu * v[1];
                 }
             }
             for c in 0..2 {

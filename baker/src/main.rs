@@ -47,6 +47,14 @@ enum Command {
     /// tables, σt = 1) integrated over each bin and the outgoing hemisphere, in the binning of
     /// `simulate`'s profile.csv; prints the totals and the integration's own error.
     Profile(ProfileArgs),
+    /// The kernel's value at one point (`double,multiple`, 1/(mfp²·sr) per unit incident
+    /// power, σt = 1, the conventions of `simulate`); `--exact` prints the exact double
+    /// scattering of `baker::exact` in the double column instead.
+    Eval(EvalArgs),
+    /// The kernel's double scattering against the exact reference (baker::exact) at seeded
+    /// random off-singular geometries: median and worst error per class of g and η, per kernel
+    /// option, and the evaluation time of each; summary.md, cases.csv and ratio-vs-g.png.
+    DoubleAccuracy(DoubleAccuracyArgs),
     /// Energy closure of the multiple-scattering models: the kernel (profile and paper modes)
     /// and both dipoles integrated over the surface and the hemisphere, against the simulator's
     /// analog R2 and R>=3, for the materials of the energy issue (or one given material).
@@ -235,6 +243,61 @@ struct ProfileArgs {
 }
 
 #[derive(Args)]
+struct EvalArgs {
+    /// Single-scattering albedo σs/σt, in [0, 1].
+    #[arg(long)]
+    albedo: f32,
+    /// Henyey–Greenstein mean cosine, in (-1, 1).
+    #[arg(long, allow_negative_numbers = true)]
+    g: f32,
+    /// n_inside / n_outside, positive.
+    #[arg(long)]
+    eta: f32,
+    /// Incidence angle, degrees from the normal, in [0, 90); the beam's horizontal component
+    /// runs along +x.
+    #[arg(long)]
+    theta_i: f64,
+    /// Distance of the exit point from the entry point, mean free paths.
+    #[arg(long)]
+    r: f64,
+    /// Azimuth of the exit point, degrees from +x (0 = downstream).
+    #[arg(long, allow_negative_numbers = true)]
+    theta_s: f64,
+    /// Outgoing angle, degrees from the normal, in [0, 90).
+    #[arg(long)]
+    theta_o: f64,
+    /// Outgoing azimuth, degrees from +x (0 = leaving forward).
+    #[arg(long, allow_negative_numbers = true)]
+    phi_o: f64,
+    /// Samples along the refracted ray.
+    #[arg(long, default_value_t = 8)]
+    samples: u32,
+    /// Multiple-scattering model: profile (default) or paper.
+    #[arg(long, default_value = "profile")]
+    model: String,
+    /// Print the exact double scattering (baker::exact, internal reflection included) in the
+    /// double column; the multiple column stays the kernel's.
+    #[arg(long)]
+    exact: bool,
+}
+
+#[derive(Args)]
+struct DoubleAccuracyArgs {
+    /// Number of random geometries.
+    #[arg(long, default_value_t = 200)]
+    cases: usize,
+    /// Seed of the geometries.
+    #[arg(long, default_value_t = 2026)]
+    seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "results/double-accuracy")]
+    out: PathBuf,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
 struct EnergyArgs {
     /// Reference photons per material.
     #[arg(long, default_value_t = 200_000)]
@@ -398,6 +461,8 @@ fn main() {
         Command::BakeCoefficients(a) => bake_coefficients(a),
         Command::BakeProfiles(a) => bake_profiles(a),
         Command::Profile(a) => profile(a),
+        Command::Eval(a) => eval(a),
+        Command::DoubleAccuracy(a) => double_accuracy(a),
         Command::Energy(a) => energy_closure(a),
         Command::Check(a) => check(a),
         Command::Report(a) => report(a),
@@ -1105,6 +1170,175 @@ fn profile(a: ProfileArgs) -> Result<(), String> {
         worst_bin,
         start.elapsed().as_secs_f64()
     );
+    Ok(())
+}
+
+fn eval(a: EvalArgs) -> Result<(), String> {
+    use baker::exact;
+    use baker::reference64::{Channel64, Geometry64};
+    let valid = (0.0..=1.0).contains(&a.albedo) && a.g > -1.0 && a.g < 1.0 && a.eta > 0.0;
+    if !valid {
+        return Err("--albedo must be in [0, 1], --g in (-1, 1), --eta positive".into());
+    }
+    if !(0.0..90.0).contains(&a.theta_i) || !(0.0..90.0).contains(&a.theta_o) {
+        return Err("--theta-i and --theta-o must be in [0, 90)".into());
+    }
+    if !(a.r.is_finite() && a.r >= 0.0 && a.theta_s.is_finite() && a.phi_o.is_finite()) {
+        return Err("--r must be finite and non-negative, --theta-s and --phi-o finite".into());
+    }
+    let (ts, to, po) = (
+        a.theta_s.to_radians(),
+        a.theta_o.to_radians(),
+        a.phi_o.to_radians(),
+    );
+    let ti = a.theta_i.to_radians();
+    let geo = Geometry64 {
+        xi: glam::DVec3::ZERO,
+        wi: glam::DVec3::new(ti.sin(), 0.0, -ti.cos()),
+        xo: glam::DVec3::new(a.r * ts.cos(), a.r * ts.sin(), 0.0),
+        wo: glam::DVec3::new(to.sin() * po.cos(), to.sin() * po.sin(), to.cos()),
+        n: glam::DVec3::Z,
+    };
+    let f = |v: glam::DVec3| translucent::Vec3::new(v.x as f32, v.y as f32, v.z as f32);
+    let m = translucent::Material {
+        sigma_t: [1.0; 3],
+        albedo: [a.albedo; 3],
+        g: a.g,
+        eta: a.eta,
+    };
+    let p = translucent::Prepared::new(
+        &m,
+        &translucent::default_density(),
+        &translucent::extrapolate::default_coefficients(),
+        &translucent::default_profiles(),
+    );
+    let opts = translucent::Options {
+        samples: a.samples,
+        multiple_model: parse_model(&a.model)?,
+        ..Default::default()
+    };
+    let kernel_geo = translucent::Geometry {
+        xi: f(geo.xi),
+        wi: f(geo.wi),
+        xo: f(geo.xo),
+        wo: f(geo.wo),
+        n: translucent::Vec3::Z,
+    };
+    let (d, mult) = p.evaluate_channel(&kernel_geo, &opts, 0);
+    let double = if a.exact {
+        let c = Channel64 {
+            sigma_t: 1.0,
+            albedo: a.albedo.into(),
+            g: a.g.into(),
+            eta: a.eta.into(),
+        };
+        exact::double(&c, &geo, exact::Tolerance::FINE).total()
+    } else {
+        d.into()
+    };
+    println!("double,multiple\n{double:e},{mult:e}");
+    Ok(())
+}
+
+fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
+    use baker::double_accuracy as da;
+    use baker::plot;
+    use std::fmt::Write as _;
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let cases = da::cases(a.cases, a.seed);
+    let start = std::time::Instant::now();
+    let mut report = progress_printer("double-accuracy".into(), "geometries", false);
+    let rows = da::measure(&cases, threads, |done, total| {
+        report(done as u64, total as u64, start.elapsed().as_secs_f64())
+    });
+    let exact_secs = start.elapsed().as_secs_f64();
+    // Evaluation time of each variant over all cases, one thread, interleaved rounds so that
+    // machine noise hits every variant alike.
+    let prepared: Vec<_> = cases.iter().map(da::prepared).collect();
+    let geos: Vec<_> = cases.iter().map(da::kernel_geometry).collect();
+    let variants = da::variants();
+    let mut nanos = vec![0u128; variants.len()];
+    let mut sink = 0.0f32;
+    for _ in 0..20 {
+        for (k, (_, opts)) in variants.iter().enumerate() {
+            let t = std::time::Instant::now();
+            for (p, g) in prepared.iter().zip(&geos) {
+                sink += std::hint::black_box(p.evaluate(std::hint::black_box(g), opts)).double[0];
+            }
+            nanos[k] += t.elapsed().as_nanos();
+        }
+    }
+    std::hint::black_box(sink);
+    let mut md = format!(
+        "# Double scattering: kernel against the exact reference\n\n\
+         `cargo run --release -p baker -- double-accuracy --cases {} --seed {}` \
+         ({threads} threads, {exact_secs:.0} s for the exact values).\n\n",
+        a.cases, a.seed
+    );
+    md += &da::summary(&rows);
+    md += "\n| model | ns per RGB evaluation (one thread, mean of 20 rounds) |\n|---|---|\n";
+    for (k, (label, _)) in variants.iter().enumerate() {
+        let ns = nanos[k] as f64 / (20 * cases.len()) as f64;
+        let _ = writeln!(md, "| {label} | {ns:.0} |");
+    }
+    let mut csv = String::from(
+        "albedo,g,eta,theta_i,r,theta_s,theta_o,phi_o,exact_direct,exact_reflected,kernel,kernel_image,kernel_256\n",
+    );
+    for r in &rows {
+        let c = r.case;
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{:e},{:e},{:e},{:e},{:e}",
+            c.albedo,
+            c.g,
+            c.eta,
+            c.theta_i,
+            c.r,
+            c.theta_s,
+            c.theta_o,
+            c.phi_o,
+            r.exact.direct,
+            r.exact.reflected,
+            r.kernel[0],
+            r.kernel[1],
+            r.kernel[2]
+        );
+    }
+    let series = |k: usize, label: &str, eta_one: bool| plot::Series {
+        label: label.into(),
+        color: plot::PALETTE[k + if eta_one { 0 } else { 3 }],
+        style: plot::Style::Points(3),
+        points: rows
+            .iter()
+            .filter(|r| (r.case.eta == 1.0) == eta_one)
+            .map(|r| (r.case.g, r.kernel[k] / r.exact.total()))
+            .collect(),
+    };
+    let png = plot::Plot {
+        title: "Kernel double scattering / exact, 8 samples".into(),
+        x_label: "g".into(),
+        y_label: "kernel / exact".into(),
+        x_log: false,
+        y_log: true,
+        x_range: Some((-0.5, 1.0)),
+        y_range: Some((0.3, 3.0)),
+        series: vec![
+            series(0, "default, eta = 1", true),
+            series(0, "default, eta > 1", false),
+            series(1, "image source, eta > 1", false),
+        ],
+    }
+    .png(720, 480)?;
+    for (name, bytes) in [
+        ("summary.md", md.as_bytes()),
+        ("cases.csv", csv.as_bytes()),
+        ("ratio-vs-g.png", png.as_slice()),
+    ] {
+        let path = a.out.join(name);
+        sim::file::write_atomic(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    print!("{md}");
     Ok(())
 }
 

@@ -398,3 +398,53 @@ fn every_command_rejects_bad_input_with_a_message_and_a_non_zero_exit() {
     }
     assert!(!dir.exists(), "a rejected run writes nothing");
 }
+
+#[test]
+fn eval_prints_one_row_in_the_simulator_conventions() {
+    let base = [
+        "eval",
+        "--albedo",
+        "0.6",
+        "--g",
+        "0.5",
+        "--eta",
+        "1.3",
+        "--theta-i",
+        "0",
+        "--r",
+        "1",
+        "--theta-s",
+        "135",
+        "--theta-o",
+        "30",
+        "--phi-o",
+        "160",
+    ];
+    let parse = |args: &[&str]| -> [f64; 2] {
+        let out = baker(args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 2, "{text}");
+        assert_eq!(lines[0], "double,multiple");
+        let v: Vec<f64> = lines[1].split(',').map(|x| x.parse().unwrap()).collect();
+        [v[0], v[1]]
+    };
+    let kernel = parse(&base);
+    let exact = parse(&[&base[..], &["--exact"]].concat());
+    // Same multiple column; the double columns are the model and the reference, both positive
+    // and finite (their agreement is measured by `baker double-accuracy`, not asserted here).
+    assert_eq!(kernel[1], exact[1]);
+    for v in [kernel[0], exact[0], kernel[1]] {
+        assert!(v.is_finite() && v > 0.0, "{v}");
+    }
+    let mut grazing = base;
+    grazing[14] = "95";
+    let bad = baker(&grazing);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("theta-o"));
+}

@@ -1,0 +1,302 @@
+//! The kernel's double scattering against the exact reference ([`crate::exact`]) at seeded
+//! random geometries (`baker double-accuracy`): per point the ratio kernel / exact, summarised by
+//! class of `g` and of `η`, for several kernel options side by side.
+//!
+//! The geometries are off the singular set: the refracted outgoing ray misses the refracted
+//! incident ray by at least [`MIN_MISS`] mean free paths (on the set the value is infinite; near
+//! it, it is dominated by a logarithm that no tabulated model resolves).
+
+use crate::exact::{self, Double, Tolerance};
+use crate::optics64 as o;
+use crate::reference64::{Channel64, Geometry64};
+use glam::DVec3;
+use rand_core::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use translucent::{Geometry, Material, Options, Prepared, Vec3};
+
+/// Smallest distance (mean free paths) between the refracted incident and outgoing rays.
+pub const MIN_MISS: f64 = 0.02;
+
+/// One material and geometry, in the conventions of `baker simulate` (`σt = 1`, beam's
+/// horizontal component along `+x`, angles in degrees, `θs` and `φo` from `+x`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Case {
+    /// Single-scattering albedo.
+    pub albedo: f64,
+    /// HG mean cosine.
+    pub g: f64,
+    /// Relative index.
+    pub eta: f64,
+    /// Incidence angle.
+    pub theta_i: f64,
+    /// Exit distance, mean free paths.
+    pub r: f64,
+    /// Exit azimuth.
+    pub theta_s: f64,
+    /// Outgoing angle.
+    pub theta_o: f64,
+    /// Outgoing azimuth.
+    pub phi_o: f64,
+}
+
+impl Case {
+    /// The f64 geometry (entry at the origin, normal `+z`).
+    pub fn geometry(&self) -> Geometry64 {
+        let (ti, ts, to, po) = (
+            self.theta_i.to_radians(),
+            self.theta_s.to_radians(),
+            self.theta_o.to_radians(),
+            self.phi_o.to_radians(),
+        );
+        Geometry64 {
+            xi: DVec3::ZERO,
+            wi: DVec3::new(ti.sin(), 0.0, -ti.cos()),
+            xo: DVec3::new(self.r * ts.cos(), self.r * ts.sin(), 0.0),
+            wo: DVec3::new(to.sin() * po.cos(), to.sin() * po.sin(), to.cos()),
+            n: DVec3::Z,
+        }
+    }
+
+    /// The channel (`σt = 1`).
+    pub fn channel(&self) -> Channel64 {
+        Channel64 {
+            sigma_t: 1.0,
+            albedo: self.albedo,
+            g: self.g,
+            eta: self.eta,
+        }
+    }
+
+    /// Distance between the refracted incident ray (from the entry point) and the refracted
+    /// outgoing ray (from the exit point into the medium), both half-lines.
+    pub fn miss(&self) -> f64 {
+        let geo = self.geometry();
+        let (Some(a), Some(down)) = (
+            o::refract(geo.wi, geo.n, self.eta),
+            o::refract(-geo.wo, geo.n, self.eta),
+        ) else {
+            return f64::INFINITY;
+        };
+        let (a, down) = (a.normalize(), down.normalize());
+        // Closest points of the two half-lines t·a and d + s·down, t, s ≥ 0 (a dense search:
+        // the distance is convex in (t, s), and this runs once per case).
+        let d = geo.xo;
+        let dist = |s: f64| {
+            let p = d + down * s;
+            let t = p.dot(a).max(0.0);
+            (p - a * t).length()
+        };
+        let (mut lo, mut hi) = (0.0f64, 100.0f64);
+        for _ in 0..200 {
+            let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+            if dist(m1) < dist(m2) {
+                hi = m2;
+            } else {
+                lo = m1;
+            }
+        }
+        dist(0.5 * (lo + hi))
+    }
+}
+
+/// `n` cases from `seed`: `g ∈ [−0.5, 0.95]`, `α ∈ [0.3, 0.999]`, `η ∈ [1, 1.5]` (a quarter at
+/// exactly 1), `θi, θo ∈ [0°, 80°]` (uniform in the cosine), `r ∈ [0.05, 10]` log-uniform, `θs`
+/// and `φo` uniform; cases closer than [`MIN_MISS`] to the singular set are drawn again.
+pub fn cases(n: usize, seed: u64) -> Vec<Case> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut u = move || ((rng.next_u64() >> 11) as f64 + 0.5) / 9_007_199_254_740_992.0;
+    let c80 = 80f64.to_radians().cos();
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n {
+        let mut angle = || (1.0 - u() * (1.0 - c80)).acos().to_degrees();
+        let (theta_i, theta_o) = (angle(), angle());
+        let eta_u = u();
+        let c = Case {
+            albedo: 0.3 + 0.699 * u(),
+            g: -0.5 + 1.45 * u(),
+            eta: if eta_u < 0.25 {
+                1.0
+            } else {
+                1.0 + 0.5 * (eta_u - 0.25) / 0.75
+            },
+            theta_i,
+            r: 0.05 * (200f64).powf(u()),
+            theta_s: 180.0 * u(),
+            theta_o,
+            phi_o: 360.0 * u(),
+        };
+        if c.miss() >= MIN_MISS {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The kernel variants compared: label and options.
+pub fn variants() -> Vec<(&'static str, Options)> {
+    let base = Options {
+        multiple: false,
+        ..Options::default()
+    };
+    vec![
+        ("kernel (default, 8 samples)", base),
+        (
+            "kernel, image source (8 samples)",
+            Options {
+                image_source: true,
+                ..base
+            },
+        ),
+        (
+            "kernel (256 samples)",
+            Options {
+                samples: 256,
+                ..base
+            },
+        ),
+    ]
+}
+
+/// One measured case.
+#[derive(Clone, Copy, Debug)]
+pub struct Row {
+    /// The case.
+    pub case: Case,
+    /// The exact value.
+    pub exact: Double,
+    /// The kernel's double scattering per variant of [`variants`] (up to 4).
+    pub kernel: [f64; 4],
+}
+
+/// Measures every case (exact at [`Tolerance::FINE`], the kernel on the default tables) on
+/// `threads` threads; rows in the order of `cases`.
+pub fn measure(cases: &[Case], threads: usize, mut progress: impl FnMut(usize, usize)) -> Vec<Row> {
+    let variants = variants();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let rows = std::sync::Mutex::new(vec![None; cases.len()]);
+    let (tx, rx) = std::sync::mpsc::channel::<()>();
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            let tx = tx.clone();
+            let (next, rows, variants) = (&next, &rows, &variants);
+            s.spawn(move || {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(c) = cases.get(i) else {
+                        break;
+                    };
+                    let exact = exact::double(&c.channel(), &c.geometry(), Tolerance::FINE);
+                    let mut kernel = [0.0; 4];
+                    let p = prepared(c);
+                    let geo = kernel_geometry(c);
+                    for (k, (_, opts)) in variants.iter().enumerate() {
+                        kernel[k] = p.evaluate_channel(&geo, opts, 0).0.into();
+                    }
+                    rows.lock().expect("no poisoned lock")[i] = Some(Row {
+                        case: *c,
+                        exact,
+                        kernel,
+                    });
+                    let _ = tx.send(());
+                }
+            });
+        }
+        drop(tx);
+        for (k, ()) in rx.iter().enumerate() {
+            progress(k + 1, cases.len());
+        }
+    });
+    rows.into_inner()
+        .expect("no poisoned lock")
+        .into_iter()
+        .flatten()
+        .collect()
+}
+
+/// The kernel prepared for a case on the default tables.
+pub fn prepared(c: &Case) -> Prepared<'static> {
+    Prepared::new(
+        &Material {
+            sigma_t: [1.0; 3],
+            albedo: [c.albedo as f32; 3],
+            g: c.g as f32,
+            eta: c.eta as f32,
+        },
+        &translucent::default_density(),
+        &translucent::extrapolate::default_coefficients(),
+        &translucent::default_profiles(),
+    )
+}
+
+/// The kernel's geometry for a case.
+pub fn kernel_geometry(c: &Case) -> Geometry {
+    let g = c.geometry();
+    let f = |v: DVec3| Vec3::new(v.x as f32, v.y as f32, v.z as f32);
+    Geometry {
+        xi: f(g.xi),
+        wi: f(g.wi),
+        xo: f(g.xo),
+        wo: f(g.wo),
+        n: Vec3::Z,
+    }
+}
+
+/// Median and worst of `|ratio − 1|`, and the median ratio, over `ratios` (empty: NaNs).
+pub fn spread(ratios: &[f64]) -> (f64, f64, f64) {
+    if ratios.is_empty() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    let mut dev: Vec<f64> = ratios.iter().map(|r| (r - 1.0).abs()).collect();
+    dev.sort_by(f64::total_cmp);
+    let mut r = ratios.to_vec();
+    r.sort_by(f64::total_cmp);
+    (dev[dev.len() / 2], dev[dev.len() - 1], r[r.len() / 2])
+}
+
+/// The markdown summary: per variant and class, median and worst relative error, median ratio;
+/// also against the exact direct flights alone (what the paper's model describes).
+pub fn summary(rows: &[Row]) -> String {
+    use std::fmt::Write as _;
+    type Class = (&'static str, fn(&Case) -> bool);
+    let classes: [Class; 6] = [
+        ("all", |_| true),
+        ("g < 0.3", |c| c.g < 0.3),
+        ("0.3 ≤ g < 0.7", |c| (0.3..0.7).contains(&c.g)),
+        ("g ≥ 0.7", |c| c.g >= 0.7),
+        ("η = 1", |c| c.eta == 1.0),
+        ("η > 1", |c| c.eta > 1.0),
+    ];
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{} geometries; exact: baker::exact (Tolerance::FINE), internal reflection included.\n",
+        rows.len()
+    );
+    let _ = writeln!(
+        out,
+        "| model | against | class | n | median \\|err\\| | worst \\|err\\| | median ratio |\n|---|---|---|---|---|---|---|"
+    );
+    for (k, (label, _)) in variants().iter().enumerate() {
+        for (against, pick) in [
+            ("exact", (|d: &Double| d.total()) as fn(&Double) -> f64),
+            ("exact, direct flights only", |d: &Double| d.direct),
+        ] {
+            for (class, keep) in classes {
+                let ratios: Vec<f64> = rows
+                    .iter()
+                    .filter(|r| keep(&r.case))
+                    .map(|r| r.kernel[k] / pick(&r.exact))
+                    .collect();
+                let (med, worst, ratio) = spread(&ratios);
+                let _ = writeln!(
+                    out,
+                    "| {label} | {against} | {class} | {} | {:.1} % | {:.1} % | {ratio:.3} |",
+                    ratios.len(),
+                    100.0 * med,
+                    100.0 * worst
+                );
+            }
+        }
+    }
+    out
+}
