@@ -132,26 +132,31 @@ pub fn cases(n: usize, seed: u64) -> Vec<Case> {
     out
 }
 
-/// The kernel variants compared: label and options.
+/// The kernel variants compared: label and options (double scattering only).
 pub fn variants() -> Vec<(&'static str, Options)> {
     let base = Options {
         multiple: false,
         ..Options::default()
     };
+    let paper = Options {
+        image_source: false,
+        ..base
+    };
     vec![
-        ("kernel (default, 8 samples)", base),
+        ("kernel (default: image source, 8 samples)", base),
+        ("kernel, paper's model (no image source, 8 samples)", paper),
         (
-            "kernel, image source (8 samples)",
+            "kernel (default, 256 samples)",
             Options {
-                image_source: true,
+                samples: 256,
                 ..base
             },
         ),
         (
-            "kernel (256 samples)",
+            "kernel, paper's model (256 samples)",
             Options {
                 samples: 256,
-                ..base
+                ..paper
             },
         ),
     ]
@@ -276,11 +281,18 @@ pub fn summary(rows: &[Row]) -> String {
         out,
         "| model | against | class | n | median \\|err\\| | worst \\|err\\| | median ratio |\n|---|---|---|---|---|---|---|"
     );
-    for (k, (label, _)) in variants().iter().enumerate() {
-        for (against, pick) in [
-            ("exact", (|d: &Double| d.total()) as fn(&Double) -> f64),
-            ("exact, direct flights only", |d: &Double| d.direct),
-        ] {
+    for (k, (label, opts)) in variants().iter().enumerate() {
+        // The paper's model describes the direct flights only: measure it against those too.
+        type Pick = (&'static str, fn(&Double) -> f64);
+        let against: &[Pick] = if opts.image_source {
+            &[("exact", |d| d.total())]
+        } else {
+            &[
+                ("exact", |d| d.total()),
+                ("exact, direct flights only", |d| d.direct),
+            ]
+        };
+        for &(against, pick) in against {
             for (class, keep) in classes {
                 let ratios: Vec<f64> = rows
                     .iter()

@@ -1283,13 +1283,13 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
         let _ = writeln!(md, "| {label} | {ns:.0} |");
     }
     let mut csv = String::from(
-        "albedo,g,eta,theta_i,r,theta_s,theta_o,phi_o,exact_direct,exact_reflected,kernel,kernel_image,kernel_256\n",
+        "albedo,g,eta,theta_i,r,theta_s,theta_o,phi_o,exact_direct,exact_reflected,kernel,kernel_paper,kernel_256,kernel_paper_256\n",
     );
     for r in &rows {
         let c = r.case;
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{:e},{:e},{:e},{:e},{:e}",
+            "{},{},{},{},{},{},{},{},{:e},{:e},{:e},{:e},{:e},{:e}",
             c.albedo,
             c.g,
             c.eta,
@@ -1302,7 +1302,8 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
             r.exact.reflected,
             r.kernel[0],
             r.kernel[1],
-            r.kernel[2]
+            r.kernel[2],
+            r.kernel[3]
         );
     }
     let series = |k: usize, label: &str, eta_one: bool| plot::Series {
@@ -1326,7 +1327,7 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
         series: vec![
             series(0, "default, eta = 1", true),
             series(0, "default, eta > 1", false),
-            series(1, "image source, eta > 1", false),
+            series(1, "paper's model, eta > 1", false),
         ],
     }
     .png(720, 480)?;
@@ -1398,8 +1399,10 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
             &translucent::default_profiles(),
         );
         let total = |model| {
+            // The paper mode is the paper's whole model: no internally reflected flights.
             let o = translucent::Options {
                 multiple_model: model,
+                image_source: model == translucent::MultipleModel::Profile,
                 ..Default::default()
             };
             energy::kernel_profile(&p, theta, &o, energy::Resolution::BASE, false, threads).total()

@@ -130,7 +130,8 @@ pub struct Row {
     pub noise: [f64; 3],
     /// Kernel per sample count: (n, double, ≥ 2, total).
     pub kernel: Vec<(u32, Err3, Err3, Err3)>,
-    /// Kernel at 8 samples with the image-source term (η ≠ 1 only): double, ≥ 2.
+    /// Kernel at 8 samples without the image-source term, the paper's double scattering (η ≠ 1
+    /// only): double, ≥ 2.
     pub image: Option<(Err3, Err3)>,
     /// Classical dipole: ≥ 2, total.
     pub classical: (Err3, Err3),
@@ -277,7 +278,6 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                     &KOptions {
                         samples: ns,
                         multiple: true,
-                        image_source: false,
                         ..Default::default()
                     },
                 );
@@ -298,7 +298,7 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                     &KOptions {
                         samples: 8,
                         multiple: true,
-                        image_source: true,
+                        image_source: false,
                         ..Default::default()
                     },
                 );
@@ -313,6 +313,7 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                     a.theta_i_deg,
                     &KOptions {
                         multiple_model: MultipleModel::Paper,
+                        image_source: false,
                         ..Default::default()
                     },
                 );
@@ -321,8 +322,10 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
             };
             let cos_i = a.theta_i_deg.to_radians().cos();
             let radial = |model| {
+                // The paper mode is the paper's whole model: no internally reflected flights.
                 let o = KOptions {
                     multiple_model: model,
+                    image_source: model == MultipleModel::Profile,
                     ..Default::default()
                 };
                 energy::kernel_profile(
@@ -485,7 +488,6 @@ pub fn timing(samples: &[u32]) -> Timing {
         let o = KOptions {
             samples: n,
             multiple: true,
-            image_source: false,
             ..Default::default()
         };
         let (s, b) = time(&mut |g| p.evaluate(g, &o).orders_ge2()[1]);
@@ -494,12 +496,12 @@ pub fn timing(samples: &[u32]) -> Timing {
     let o8 = KOptions {
         samples: 8,
         multiple: false,
-        image_source: false,
         ..Default::default()
     };
     let kernel_double_only = time(&mut |g| p.evaluate(g, &o8).double[1]);
     let paper = KOptions {
         multiple_model: MultipleModel::Paper,
+        image_source: false,
         ..Default::default()
     };
     let kernel_paper = time(&mut |g| p.evaluate(g, &paper).multiple[1]);
@@ -749,7 +751,7 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
     write_atomic(&out.join("errors.csv"), csv.as_bytes()).map_err(|e| e.to_string())?;
     let _ = writeln!(
         md,
-        "\n## The image-source term (η > 1; kernel, 8 samples)\n\n\
+        "\n## The image-source term (η > 1; kernel, 8 samples; on by default, off is the paper's model)\n\n\
          | case | θi | double without | double with | ≥2 without | ≥2 with | noise double |\n|---|---|---|---|---|---|---|"
     );
     for r in rows.iter().filter(|r| r.image.is_some()) {
@@ -758,7 +760,7 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
         let _ = writeln!(
             md,
             "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
-            r.case, r.theta_i, k8.1.e, d.e, k8.2.e, g2.e, r.noise[0]
+            r.case, r.theta_i, d.e, k8.1.e, g2.e, k8.2.e, r.noise[0]
         );
     }
     md.push_str(&energy_section(&rows, out)?);

@@ -26,14 +26,19 @@
 //! (`s = c + h sinh u`, density `∝ 1/√(h² + (s − c)²)`), which flattens the peak. `n` is the
 //! quality knob; the cost is `n` table lookups per channel.
 //!
-//! ## Image source (optional)
-//! For `η ≠ 1` the first flight may reflect internally at the surface before the second
-//! collision. Those collisions at `P` are the table's collisions at the mirror image `P'` of `P`
-//! across the surface (the table holds the infinite medium, so `P'` above the surface is in it),
-//! with the lobe mirrored back and weighted by the internal Fresnel reflectance at the angle of
-//! the segment from the point one mean free path along the incident ray to `P'` (an
-//! approximation: the true angle varies over the first collisions). `baker report` measures
-//! the term; it is off by default.
+//! ## Internal reflection: the image source (on by default)
+//! For `η ≠ 1` the flight between the two collisions may reflect internally at the surface
+//! (at `η = 1.3` every flight beyond ~50° from the normal does). Those collisions at `P` are the
+//! table's collisions at the mirror image `P'` of `P` across the surface (the table holds the
+//! infinite medium, so `P'` above the surface is in it), with the lobe mirrored back and
+//! weighted by the internal Fresnel reflectance at the angle of the mean arrival direction at
+//! `P'` (the table's lobe is `g` times it; for `g = 0`, where the table has no direction, the
+//! segment from the point one mean free path along the incident ray to `P'`). One direction
+//! stands for a spread of flights, so this is an approximation: against the exact reference
+//! (`baker double-accuracy`, 145 geometries with `η ∈ (1, 1.5]`) the median error of `S₂` is
+//! 4.6 % with the term and 22 % (always low: the paper's model misses 10–60 % of `S₂`) without.
+//! It costs a second table lookup per sample. [`Options::image_source`] `= false` gives the
+//! paper's model.
 //!
 //! ## Multiple scattering
 //! Orders ≥ 3, two models ([`MultipleModel`]):
@@ -111,7 +116,8 @@ pub struct Options {
     /// Which model: the tabulated profile (default) or the paper's extrapolation (which needs
     /// the double-scattering integral).
     pub multiple_model: MultipleModel,
-    /// Add the image-source term for `η ≠ 1` (module docs); doubles the lookups. Ignored
+    /// The internally reflected flights for `η ≠ 1` by the image source (module docs; on by
+    /// default, `false` is the paper's model); doubles the lookups where `η ≠ 1`. Ignored
     /// without the `image-source` feature.
     pub image_source: bool,
 }
@@ -122,7 +128,7 @@ impl Default for Options {
             samples: 8,
             multiple: true,
             multiple_model: MultipleModel::Profile,
-            image_source: false,
+            image_source: true,
         }
     }
 }
@@ -458,9 +464,15 @@ impl<'a> Prepared<'a> {
                 let mirrored = p - n * (2.0 * p.dot(n));
                 let (c3i, mi) = contribution(mirrored, s);
                 if c3i > 0.0 {
+                    // The flight's angle with the surface: that of the mean arrival direction
+                    // at the image point (the lobe is ±g times it); for g = 0 (no direction in
+                    // the table) the segment from one mean free path along the incident ray.
+                    let lm = mi.length();
                     let seg = mirrored - ri;
                     let len = seg.length();
-                    let cos = if len > 0.0 {
+                    let cos = if lm > 1e-6 {
+                        mi.dot(n).abs() / lm
+                    } else if len > 0.0 {
                         seg.dot(n).abs() / len
                     } else {
                         1.0
