@@ -32,8 +32,9 @@
 //! table's collisions at the mirror image `P'` of `P` across the surface (the table holds the
 //! infinite medium, so `P'` above the surface is in it), with the lobe mirrored back and
 //! weighted by the internal Fresnel reflectance at the angle of the mean arrival direction at
-//! `P'` (the table's lobe is `g` times it; for `g = 0`, where the table has no direction, the
-//! segment from the point one mean free path along the incident ray to `P'`). One direction
+//! `P'` (the table's lobe over `g`, interpolated between `g` slices; where a slice at `g = 0`
+//! has no direction, the segment from the point one mean free path along the incident ray to
+//! `P'`). One direction
 //! stands for a spread of flights, so this is an approximation: against the exact reference
 //! (`baker double-accuracy`, 145 geometries with `η ∈ (1, 1.5]`) the median error of `S₂` is
 //! 4.6 % with the term and 22 % (always low: the paper's model misses 10–60 % of `S₂`) without.
@@ -436,19 +437,21 @@ impl<'a> Prepared<'a> {
                 1.0 / (span * math::sqrt(h * h + (s - center) * (s - center)))
             }
         };
-        // The table's contribution at p (relative to the entry point), lobe as a world vector.
-        let contribution = |p: Vec3, s: f32| -> (f32, Vec3) {
+        // The table's contribution at p (relative to the entry point): density, lobe and mean
+        // arrival direction as world vectors.
+        let contribution = |p: Vec3, s: f32| -> (f32, Vec3, Vec3) {
             let z = p.dot(ri);
             let radial = p - ri * z;
             let rho = radial.length();
             let v = self.slice.at_attenuated(rho, z, s);
             if v.d2 == 0.0 {
-                return (0.0, Vec3::ZERO);
+                return (0.0, Vec3::ZERO, Vec3::ZERO);
             }
             let rho_hat = if rho > 0.0 { radial / rho } else { Vec3::ZERO };
             (
                 v.per_volume(rho.max(RHO_REG)),
                 rho_hat * v.lobe[0] + ri * v.lobe[1],
+                rho_hat * v.arrival[0] + ri * v.arrival[1],
             )
         };
         let phase = |m: Vec3| {
@@ -458,20 +461,20 @@ impl<'a> Prepared<'a> {
         };
         let integrand = |s: f32| -> f32 {
             let p = d + down * s;
-            let (c3, m) = contribution(p, s);
+            let (c3, m, _) = contribution(p, s);
             let mut value = c3 * phase(m);
             if image {
                 let mirrored = p - n * (2.0 * p.dot(n));
-                let (c3i, mi) = contribution(mirrored, s);
+                let (c3i, mi, arrival) = contribution(mirrored, s);
                 if c3i > 0.0 {
                     // The flight's angle with the surface: that of the mean arrival direction
-                    // at the image point (the lobe is ±g times it); for g = 0 (no direction in
-                    // the table) the segment from one mean free path along the incident ray.
-                    let lm = mi.length();
+                    // at the image point; where the table has none (a slice at g = 0) the
+                    // segment from one mean free path along the incident ray.
+                    let la = arrival.length();
                     let seg = mirrored - ri;
                     let len = seg.length();
-                    let cos = if lm > 1e-6 {
-                        mi.dot(n).abs() / lm
+                    let cos = if la > 0.5 {
+                        arrival.dot(n).abs() / la
                     } else if len > 0.0 {
                         seg.dot(n).abs() / len
                     } else {

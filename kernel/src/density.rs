@@ -35,6 +35,10 @@ pub struct SecondScatter {
     pub lobe: [f32; 2],
     /// HG anisotropy of the lobe, `|m|` (clamped below 1).
     pub g_p: f32,
+    /// Unit mean arrival direction `(ρ̂, ẑ)` components, interpolated between the `g` slices as
+    /// `m/g` of each (so it stays defined where the interpolated `m` vanishes, between slices of
+    /// opposite sign); `[0, 0]` where unknown (a slice at `g = 0` has no direction).
+    pub arrival: [f32; 2],
 }
 
 impl SecondScatter {
@@ -43,6 +47,7 @@ impl SecondScatter {
         d2: 0.0,
         lobe: [0.0, 0.0],
         g_p: 0.0,
+        arrival: [0.0, 0.0],
     };
 
     /// Density per unit volume `d₂ / (2πρ)` at distance `rho` from the axis; `ρ` below `1e−20`
@@ -128,12 +133,18 @@ impl<'a> DensityTable<'a> {
         let (i, w) = h.axes[0].locate(g);
         let per_slice = (h.axes[1].count * h.axes[2].count) as usize;
         let hi = if h.axes[0].count > 1 { i + 1 } else { i };
+        // 1/g of each slice for the arrival direction; a slice at |g| < 1e−3 has none.
+        let inv_g = [i, hi].map(|k| {
+            let g = h.axes[0].node(k as u32);
+            if g.abs() >= 1e-3 { 1.0 / g } else { 0.0 }
+        });
         DensitySlice {
             table: *self,
             rho: h.axes[1].locator(),
             z: h.axes[2].locator(),
             base: [i * per_slice, hi * per_slice],
             weight: w,
+            inv_g,
         }
     }
 
@@ -152,6 +163,7 @@ pub struct DensitySlice<'a> {
     z: Locator,
     base: [usize; 2],
     weight: f32,
+    inv_g: [f32; 2],
 }
 
 impl DensitySlice<'_> {
@@ -184,6 +196,7 @@ impl DensitySlice<'_> {
             ((i + 1) * nz + j + 1, wr * wz),
         ];
         let mut acc = [0.0f32; 3];
+        let mut arr = [0.0f32; 2];
         for (s, ws) in [(0, 1.0 - self.weight), (1, self.weight)] {
             if ws == 0.0 {
                 continue;
@@ -197,6 +210,9 @@ impl DensitySlice<'_> {
                 for (c, a) in acc.iter_mut().enumerate() {
                     *a += w * t.stored(flat + c);
                 }
+                let wg = w * self.inv_g[s];
+                arr[0] += wg * t.stored(flat + 1);
+                arr[1] += wg * t.stored(flat + 2);
             }
         }
         let ch = &h.channels;
@@ -226,10 +242,20 @@ impl DensitySlice<'_> {
         } else {
             ([u[0] * smax, u[1] * smax], len)
         };
+        // The arrival direction's scale does not matter: normalise through the same bounded
+        // factors as u (no overflow whatever the table's scales).
+        let a = [arr[0] * (ch[1].scale / smax), arr[1] * (ch[2].scale / smax)];
+        let alen = math::sqrt(a[0] * a[0] + a[1] * a[1]);
+        let arrival = if alen > 0.0 && alen.is_finite() {
+            [a[0] / alen, a[1] / alen]
+        } else {
+            [0.0, 0.0]
+        };
         SecondScatter {
             d2: if d2.is_finite() { d2 } else { 0.0 },
             lobe,
             g_p,
+            arrival,
         }
     }
 }
