@@ -99,7 +99,7 @@ impl Case {
     }
 }
 
-/// `n` cases from `seed`: `g ∈ [−0.5, 0.95]`, `α ∈ [0.3, 0.999]`, `η ∈ [1, 1.5]` (a quarter at
+/// `n` cases from `seed`: `g ∈ [−0.5, 0.95]` (an eighth at exactly 0), `α ∈ [0.3, 0.999]`, `η ∈ [1, 1.5]` (a quarter at
 /// exactly 1), `θi, θo ∈ [0°, 80°]` (uniform in the cosine), `r ∈ [0.05, 10]` log-uniform, `θs`
 /// and `φo` uniform; cases closer than [`MIN_MISS`] to the singular set are drawn again.
 pub fn cases(n: usize, seed: u64) -> Vec<Case> {
@@ -111,9 +111,15 @@ pub fn cases(n: usize, seed: u64) -> Vec<Case> {
         let mut angle = || (1.0 - u() * (1.0 - c80)).acos().to_degrees();
         let (theta_i, theta_o) = (angle(), angle());
         let eta_u = u();
+        let (albedo, g_u) = (0.3 + 0.699 * u(), u());
         let c = Case {
-            albedo: 0.3 + 0.699 * u(),
-            g: -0.5 + 1.45 * u(),
+            albedo,
+            // An eighth isotropic: common in practice, and the table's lobe is zero there.
+            g: if g_u < 0.125 {
+                0.0
+            } else {
+                -0.5 + 1.45 * (g_u - 0.125) / 0.875
+            },
             eta: if eta_u < 0.25 {
                 1.0
             } else {
@@ -258,57 +264,113 @@ pub fn spread(ratios: &[f64]) -> (f64, f64, f64) {
     (dev[dev.len() / 2], dev[dev.len() - 1], r[r.len() / 2])
 }
 
-/// The markdown summary: per variant and class, median and worst relative error, median ratio;
-/// also against the exact direct flights alone (what the paper's model describes).
-pub fn summary(rows: &[Row]) -> String {
-    use std::fmt::Write as _;
-    type Class = (&'static str, fn(&Case) -> bool);
-    let classes: [Class; 6] = [
+/// A class of cases: label and membership.
+pub type Class = (&'static str, fn(&Case) -> bool);
+
+/// The classes the summaries split by.
+pub fn classes() -> [Class; 7] {
+    [
         ("all", |_| true),
+        ("g = 0", |c| c.g == 0.0),
         ("g < 0.3", |c| c.g < 0.3),
         ("0.3 ≤ g < 0.7", |c| (0.3..0.7).contains(&c.g)),
         ("g ≥ 0.7", |c| c.g >= 0.7),
         ("η = 1", |c| c.eta == 1.0),
         ("η > 1", |c| c.eta > 1.0),
-    ];
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "{} geometries; exact: baker::exact (Tolerance::FINE), internal reflection included.\n",
+    ]
+}
+
+const TABLE_HEAD: &str = "| model | against | class | n | median \\|err\\| | worst \\|err\\| | median ratio |\n|---|---|---|---|---|---|---|\n";
+
+/// One line per class of `ratio(row)` (rows where it is `None` are left out).
+fn class_lines(
+    out: &mut String,
+    label: &str,
+    against: &str,
+    rows: &[Row],
+    ratio: impl Fn(usize, &Row) -> f64,
+) {
+    use std::fmt::Write as _;
+    for (class, keep) in classes() {
+        let ratios: Vec<f64> = rows
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| keep(&r.case))
+            .map(|(i, r)| ratio(i, r))
+            .collect();
+        let (med, worst, median_ratio) = spread(&ratios);
+        let _ = writeln!(
+            out,
+            "| {label} | {against} | {class} | {} | {:.1} % | {:.1} % | {median_ratio:.3} |",
+            ratios.len(),
+            100.0 * med,
+            100.0 * worst
+        );
+    }
+}
+
+/// The markdown summary: per variant and class, median and worst relative error, median ratio;
+/// the paper's model also against the exact direct flights alone (what it describes).
+pub fn summary(rows: &[Row]) -> String {
+    let mut out = format!(
+        "{} geometries; exact: baker::exact (Tolerance::FINE), internal reflection included.\n\n{TABLE_HEAD}",
         rows.len()
     );
-    let _ = writeln!(
-        out,
-        "| model | against | class | n | median \\|err\\| | worst \\|err\\| | median ratio |\n|---|---|---|---|---|---|---|"
-    );
     for (k, (label, opts)) in variants().iter().enumerate() {
-        // The paper's model describes the direct flights only: measure it against those too.
-        type Pick = (&'static str, fn(&Double) -> f64);
-        let against: &[Pick] = if opts.image_source {
-            &[("exact", |d| d.total())]
-        } else {
-            &[
-                ("exact", |d| d.total()),
-                ("exact, direct flights only", |d| d.direct),
-            ]
-        };
-        for &(against, pick) in against {
-            for (class, keep) in classes {
-                let ratios: Vec<f64> = rows
-                    .iter()
-                    .filter(|r| keep(&r.case))
-                    .map(|r| r.kernel[k] / pick(&r.exact))
-                    .collect();
-                let (med, worst, ratio) = spread(&ratios);
-                let _ = writeln!(
-                    out,
-                    "| {label} | {against} | {class} | {} | {:.1} % | {:.1} % | {ratio:.3} |",
-                    ratios.len(),
-                    100.0 * med,
-                    100.0 * worst
-                );
-            }
+        class_lines(&mut out, label, "exact", rows, |_, r| {
+            r.kernel[k] / r.exact.total()
+        });
+        if !opts.image_source {
+            class_lines(
+                &mut out,
+                label,
+                "exact, direct flights only",
+                rows,
+                |_, r| r.kernel[k] / r.exact.direct,
+            );
         }
+    }
+    out
+}
+
+/// The table-free `K`-arc model ([`crate::lobes`], image source on) at every case, per `K` of
+/// `ks`, on `threads` threads.
+pub fn lobe_values(cases: &[Case], ks: &[usize], threads: usize) -> Vec<Vec<f64>> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let work: Vec<(usize, usize)> = (0..ks.len())
+        .flat_map(|j| (0..cases.len()).map(move |i| (j, i)))
+        .collect();
+    let out = std::sync::Mutex::new(vec![vec![0.0; cases.len()]; ks.len()]);
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| {
+                loop {
+                    let w = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&(j, i)) = work.get(w) else {
+                        break;
+                    };
+                    let v = crate::lobes::double(&cases[i], ks[j], true);
+                    out.lock().expect("no poisoned lock")[j][i] = v;
+                }
+            });
+        }
+    });
+    out.into_inner().expect("no poisoned lock")
+}
+
+/// The summary lines of [`lobe_values`] against the exact values.
+pub fn lobe_summary(rows: &[Row], ks: &[usize], values: &[Vec<f64>]) -> String {
+    let mut out = format!(
+        "\nThe table-free K-arc model (`baker::lobes`, f64, image source with each arc's own Fresnel angle; K = 1 is the kernel's model without its table):\n\n{TABLE_HEAD}"
+    );
+    for (k, v) in ks.iter().zip(values) {
+        class_lines(
+            &mut out,
+            &format!("{k} arc(s), table-free"),
+            "exact",
+            rows,
+            |i, r| v[i] / r.exact.total(),
+        );
     }
     out
 }

@@ -13,6 +13,7 @@ pub mod dipole;
 pub mod double_accuracy;
 pub mod energy;
 pub mod exact;
+pub mod lobes;
 pub mod optics64;
 pub mod plot;
 pub mod profiles;

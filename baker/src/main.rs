@@ -212,38 +212,7 @@ struct BakeProfilesArgs {
 }
 
 #[derive(Args)]
-struct ProfileArgs {
-    /// Single-scattering albedo σs/σt, in [0, 1].
-    #[arg(long)]
-    albedo: f32,
-    /// Henyey–Greenstein mean cosine.
-    #[arg(long, allow_negative_numbers = true)]
-    g: f32,
-    /// n_inside / n_outside.
-    #[arg(long)]
-    eta: f32,
-    /// Incidence angle, degrees from the normal.
-    #[arg(long)]
-    theta_i: f64,
-    /// Output CSV: r_lo,r_hi,double,multiple (48 bins, edges 10^(k/8 - 3) mfp, bin 0 from 0).
-    #[arg(long)]
-    out: PathBuf,
-    /// Also write the azimuthal split: radius bands 0, 0.3, 1, 3, 10, inf × six 30° sectors.
-    #[arg(long)]
-    azimuth: Option<PathBuf>,
-    /// Multiple-scattering model: profile (default) or paper.
-    #[arg(long, default_value = "profile")]
-    model: String,
-    /// Samples along the refracted ray.
-    #[arg(long, default_value_t = 8)]
-    samples: u32,
-    /// Worker threads.
-    #[arg(long)]
-    threads: Option<usize>,
-}
-
-#[derive(Args)]
-struct EvalArgs {
+struct PointMaterial {
     /// Single-scattering albedo σs/σt, in [0, 1].
     #[arg(long)]
     albedo: f32,
@@ -257,6 +226,64 @@ struct EvalArgs {
     /// runs along +x.
     #[arg(long)]
     theta_i: f64,
+}
+
+impl PointMaterial {
+    /// The checks both `profile` and `eval` need.
+    fn validate(&self) -> Result<(), String> {
+        let valid =
+            (0.0..=1.0).contains(&self.albedo) && self.g > -1.0 && self.g < 1.0 && self.eta > 0.0;
+        if !valid {
+            return Err("--albedo must be in [0, 1], --g in (-1, 1), --eta positive".into());
+        }
+        if !(0.0..90.0).contains(&self.theta_i) {
+            return Err("--theta-i must be in [0, 90)".into());
+        }
+        Ok(())
+    }
+
+    /// The kernel prepared on the default tables, σt = 1.
+    fn prepared(&self) -> translucent::Prepared<'static> {
+        translucent::Prepared::new(
+            &translucent::Material {
+                sigma_t: [1.0; 3],
+                albedo: [self.albedo; 3],
+                g: self.g,
+                eta: self.eta,
+            },
+            &translucent::default_density(),
+            &translucent::extrapolate::default_coefficients(),
+            &translucent::default_profiles(),
+        )
+    }
+}
+
+#[derive(Args)]
+struct ProfileArgs {
+    #[command(flatten)]
+    material: PointMaterial,
+    /// Output CSV: r_lo,r_hi,double,multiple (48 bins, edges 10^(k/8 - 3) mfp, bin 0 from 0).
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write the azimuthal split: radius bands 0, 0.3, 1, 3, 10, inf × six 30° sectors.
+    #[arg(long)]
+    azimuth: Option<PathBuf>,
+    /// Model: profile (the default model) or paper (the paper's extrapolation and no
+    /// internally reflected flights).
+    #[arg(long, default_value = "profile")]
+    model: String,
+    /// Samples along the refracted ray.
+    #[arg(long, default_value_t = 8)]
+    samples: u32,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
+struct EvalArgs {
+    #[command(flatten)]
+    material: PointMaterial,
     /// Distance of the exit point from the entry point, mean free paths.
     #[arg(long)]
     r: f64,
@@ -272,7 +299,8 @@ struct EvalArgs {
     /// Samples along the refracted ray.
     #[arg(long, default_value_t = 8)]
     samples: u32,
-    /// Multiple-scattering model: profile (default) or paper.
+    /// Model: profile (the default model) or paper (the paper's extrapolation and no
+    /// internally reflected flights).
     #[arg(long, default_value = "profile")]
     model: String,
     /// Print the exact double scattering (baker::exact, internal reflection included) in the
@@ -292,6 +320,10 @@ struct DoubleAccuracyArgs {
     /// Output folder.
     #[arg(long, default_value = "results/double-accuracy")]
     out: PathBuf,
+    /// Also measure the table-free K-arc model (baker::lobes) for these K (e.g. 1,2,4; about a
+    /// minute per K).
+    #[arg(long, value_delimiter = ',')]
+    lobes: Vec<usize>,
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
@@ -1062,6 +1094,18 @@ fn bake_profiles(a: BakeProfilesArgs) -> Result<(), String> {
 }
 
 /// `--model` of `profile`, `report` and the renders.
+/// Options for `--model`: `profile` is the default model, `paper` the paper's whole model
+/// (its extrapolation, and no internally reflected flights).
+fn model_options(model: &str, samples: u32) -> Result<translucent::Options, String> {
+    let multiple_model = parse_model(model)?;
+    Ok(translucent::Options {
+        samples,
+        multiple_model,
+        image_source: multiple_model == translucent::MultipleModel::Profile,
+        ..Default::default()
+    })
+}
+
 fn parse_model(s: &str) -> Result<translucent::MultipleModel, String> {
     match s {
         "profile" => Ok(translucent::MultipleModel::Profile),
@@ -1073,35 +1117,14 @@ fn parse_model(s: &str) -> Result<translucent::MultipleModel, String> {
 fn profile(a: ProfileArgs) -> Result<(), String> {
     use baker::{energy, radial};
     use std::fmt::Write as _;
-    let valid = (0.0..=1.0).contains(&a.albedo) && a.g > -1.0 && a.g < 1.0 && a.eta > 0.0;
-    if !valid {
-        return Err("--albedo must be in [0, 1], --g in (-1, 1), --eta positive".into());
-    }
-    if !(0.0..90.0).contains(&a.theta_i) {
-        return Err("--theta-i must be in [0, 90)".into());
-    }
-    let opts = translucent::Options {
-        samples: a.samples,
-        multiple_model: parse_model(&a.model)?,
-        ..Default::default()
-    };
-    let m = translucent::Material {
-        sigma_t: [1.0; 3],
-        albedo: [a.albedo; 3],
-        g: a.g,
-        eta: a.eta,
-    };
-    let p = translucent::Prepared::new(
-        &m,
-        &translucent::default_density(),
-        &translucent::extrapolate::default_coefficients(),
-        &translucent::default_profiles(),
-    );
+    a.material.validate()?;
+    let opts = model_options(&a.model, a.samples)?;
+    let p = a.material.prepared();
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let start = std::time::Instant::now();
     let base = energy::kernel_profile(
         &p,
-        a.theta_i,
+        a.material.theta_i,
         &opts,
         energy::Resolution::BASE,
         a.azimuth.is_some(),
@@ -1109,7 +1132,7 @@ fn profile(a: ProfileArgs) -> Result<(), String> {
     );
     let fine = energy::kernel_profile(
         &p,
-        a.theta_i,
+        a.material.theta_i,
         &opts,
         energy::Resolution::BASE.doubled(),
         false,
@@ -1174,65 +1197,32 @@ fn profile(a: ProfileArgs) -> Result<(), String> {
 }
 
 fn eval(a: EvalArgs) -> Result<(), String> {
+    use baker::double_accuracy::{Case, kernel_geometry};
     use baker::exact;
-    use baker::reference64::{Channel64, Geometry64};
-    let valid = (0.0..=1.0).contains(&a.albedo) && a.g > -1.0 && a.g < 1.0 && a.eta > 0.0;
-    if !valid {
-        return Err("--albedo must be in [0, 1], --g in (-1, 1), --eta positive".into());
-    }
-    if !(0.0..90.0).contains(&a.theta_i) || !(0.0..90.0).contains(&a.theta_o) {
-        return Err("--theta-i and --theta-o must be in [0, 90)".into());
+    a.material.validate()?;
+    if !(0.0..90.0).contains(&a.theta_o) {
+        return Err("--theta-o must be in [0, 90)".into());
     }
     if !(a.r.is_finite() && a.r >= 0.0 && a.theta_s.is_finite() && a.phi_o.is_finite()) {
         return Err("--r must be finite and non-negative, --theta-s and --phi-o finite".into());
     }
-    let (ts, to, po) = (
-        a.theta_s.to_radians(),
-        a.theta_o.to_radians(),
-        a.phi_o.to_radians(),
-    );
-    let ti = a.theta_i.to_radians();
-    let geo = Geometry64 {
-        xi: glam::DVec3::ZERO,
-        wi: glam::DVec3::new(ti.sin(), 0.0, -ti.cos()),
-        xo: glam::DVec3::new(a.r * ts.cos(), a.r * ts.sin(), 0.0),
-        wo: glam::DVec3::new(to.sin() * po.cos(), to.sin() * po.sin(), to.cos()),
-        n: glam::DVec3::Z,
+    let m = &a.material;
+    let case = Case {
+        albedo: m.albedo.into(),
+        g: m.g.into(),
+        eta: m.eta.into(),
+        theta_i: m.theta_i,
+        r: a.r,
+        theta_s: a.theta_s,
+        theta_o: a.theta_o,
+        phi_o: a.phi_o,
     };
-    let f = |v: glam::DVec3| translucent::Vec3::new(v.x as f32, v.y as f32, v.z as f32);
-    let m = translucent::Material {
-        sigma_t: [1.0; 3],
-        albedo: [a.albedo; 3],
-        g: a.g,
-        eta: a.eta,
-    };
-    let p = translucent::Prepared::new(
-        &m,
-        &translucent::default_density(),
-        &translucent::extrapolate::default_coefficients(),
-        &translucent::default_profiles(),
-    );
-    let opts = translucent::Options {
-        samples: a.samples,
-        multiple_model: parse_model(&a.model)?,
-        ..Default::default()
-    };
-    let kernel_geo = translucent::Geometry {
-        xi: f(geo.xi),
-        wi: f(geo.wi),
-        xo: f(geo.xo),
-        wo: f(geo.wo),
-        n: translucent::Vec3::Z,
-    };
-    let (d, mult) = p.evaluate_channel(&kernel_geo, &opts, 0);
+    let opts = model_options(&a.model, a.samples)?;
+    let (d, mult) = m
+        .prepared()
+        .evaluate_channel(&kernel_geometry(&case), &opts, 0);
     let double = if a.exact {
-        let c = Channel64 {
-            sigma_t: 1.0,
-            albedo: a.albedo.into(),
-            g: a.g.into(),
-            eta: a.eta.into(),
-        };
-        exact::double(&c, &geo, exact::Tolerance::FINE).total()
+        exact::double(&case.channel(), &case.geometry(), exact::Tolerance::FINE).total()
     } else {
         d.into()
     };
@@ -1244,6 +1234,9 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
     use baker::double_accuracy as da;
     use baker::plot;
     use std::fmt::Write as _;
+    if a.lobes.contains(&0) {
+        return Err("--lobes: each K must be at least 1".into());
+    }
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
     let cases = da::cases(a.cases, a.seed);
@@ -1272,11 +1265,30 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
     std::hint::black_box(sink);
     let mut md = format!(
         "# Double scattering: kernel against the exact reference\n\n\
-         `cargo run --release -p baker -- double-accuracy --cases {} --seed {}` \
+         `cargo run --release -p baker -- double-accuracy --cases {} --seed {}{}` \
          ({threads} threads, {exact_secs:.0} s for the exact values).\n\n",
-        a.cases, a.seed
+        a.cases,
+        a.seed,
+        if a.lobes.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " --lobes {}",
+                a.lobes
+                    .iter()
+                    .map(|k| k.to_string())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            )
+        }
     );
     md += &da::summary(&rows);
+    if !a.lobes.is_empty() {
+        let t = std::time::Instant::now();
+        let values = da::lobe_values(&cases, &a.lobes, threads);
+        md += &da::lobe_summary(&rows, &a.lobes, &values);
+        let _ = writeln!(md, "\n(K-arc model: {:.0} s.)", t.elapsed().as_secs_f64());
+    }
     md += "\n| model | ns per RGB evaluation (one thread, mean of 20 rounds) |\n|---|---|\n";
     for (k, (label, _)) in variants.iter().enumerate() {
         let ns = nanos[k] as f64 / (20 * cases.len()) as f64;

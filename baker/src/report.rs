@@ -133,6 +133,9 @@ pub struct Row {
     /// Kernel at 8 samples without the image-source term, the paper's double scattering (η ≠ 1
     /// only): double, ≥ 2.
     pub image: Option<(Err3, Err3)>,
+    /// Double scattering against the exact reference ([`exact_double_errors`], noise-free):
+    /// the default kernel (image source on) and the paper's model (off).
+    pub exact_double: (Err3, Err3),
     /// Classical dipole: ≥ 2, total.
     pub classical: (Err3, Err3),
     /// Better dipole: ≥ 2, total.
@@ -213,6 +216,80 @@ pub(crate) fn measures(grid: &Grid, a: &sim::AngleResult) -> Vec<f64> {
         .iter()
         .map(|b| b.measure)
         .collect()
+}
+
+/// Double scattering of the kernel (8 samples; image source on, and off: the paper's model)
+/// against the exact reference ([`crate::exact`]) on the report's grid, noise-free: both at one
+/// point per bin — the detector centre, the bucket's centre in `θo` and a quarter bucket off its
+/// centre in `φo` (bucket centres include the plane of incidence, where in-plane detectors meet
+/// the singular set) — weighted by the bins' measures `m`.
+pub fn exact_double_errors(
+    p: &Prepared<'_>,
+    mat: sim::Material,
+    grid: &Grid,
+    theta_i_deg: f64,
+    m: &[f64],
+    threads: usize,
+) -> (Err3, Err3) {
+    use crate::double_accuracy::{Case, kernel_geometry};
+    use crate::exact::{Tolerance, double};
+    let dt = 90.0 / grid.theta_o_bins as f64;
+    let dp = 360.0 / grid.phi_o_bins as f64;
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let values = std::sync::Mutex::new(vec![[0.0f64; 3]; grid.bins()]);
+    let (with, without) = (
+        KOptions {
+            multiple: false,
+            ..Default::default()
+        },
+        KOptions {
+            multiple: false,
+            image_source: false,
+            ..Default::default()
+        },
+    );
+    let detectors = grid.r.len() * grid.theta_s_deg.len();
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| {
+                loop {
+                    let d = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if d >= detectors {
+                        break;
+                    }
+                    let (ir, is) = (d / grid.theta_s_deg.len(), d % grid.theta_s_deg.len());
+                    let mut local = Vec::new();
+                    for it in 0..grid.theta_o_bins {
+                        for ip in 0..grid.phi_o_bins {
+                            let case = Case {
+                                albedo: mat.albedo,
+                                g: mat.g,
+                                eta: mat.eta,
+                                theta_i: theta_i_deg,
+                                r: grid.r[ir],
+                                theta_s: grid.theta_s_deg[is],
+                                theta_o: (it as f64 + 0.5) * dt,
+                                phi_o: (ip as f64 + 0.25) * dp,
+                            };
+                            let e = double(&case.channel(), &case.geometry(), Tolerance::ENERGY);
+                            let geo = kernel_geometry(&case);
+                            let k1 = p.evaluate_channel(&geo, &with, 0).0 as f64;
+                            let k0 = p.evaluate_channel(&geo, &without, 0).0 as f64;
+                            local.push((grid.index(ir, is, it, ip), [e.total(), k1, k0]));
+                        }
+                    }
+                    let mut v = values.lock().expect("no poisoned lock");
+                    for (i, x) in local {
+                        v[i] = x;
+                    }
+                }
+            });
+        }
+    });
+    let v = values.into_inner().expect("no poisoned lock");
+    let col = |c: usize| -> Vec<f64> { v.iter().map(|x| x[c]).collect() };
+    let exact = col(0);
+    (err(m, &col(1), &exact), err(m, &col(2), &exact))
 }
 
 /// Runs the error study.
@@ -380,6 +457,14 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                 ],
                 kernel,
                 image,
+                exact_double: exact_double_errors(
+                    &prepared,
+                    c.material,
+                    &grid,
+                    a.theta_i_deg,
+                    &m,
+                    o_threads,
+                ),
                 classical: (err(&m, &cl, &ge2), err(&m, &with_single(&cl), &total)),
                 better: (err(&m, &be, &ge2), err(&m, &with_single(&be), &total)),
                 mc,
@@ -682,7 +767,9 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
          embedded default tables. Reference: `baker simulate`, {} photons per angle, on 12 r × 7 θs × 9 θo × 24 φo bins. \
          Metric: energy-weighted relative error over every bin, `Σ m |model − ref| / Σ m ref` (m = detector area × projected \
          solid angle); noise = the same figure for the reference's own Monte Carlo error; ∫ = relative error of the \
-         integrated reflectance over the grid. Kernel at 8 samples unless stated.\n",
+         integrated reflectance over the grid. Kernel at 8 samples unless stated. \
+         *kernel double vs exact*: the same metric against the exact double scattering \
+         (`baker::exact`, internal reflection included) at one point per bin, noise-free.\n",
         if o.quick { " --quick" } else { "" },
         start.elapsed().as_secs_f64(),
         o.threads,
@@ -690,7 +777,7 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
     );
     let _ = writeln!(
         md,
-        "| case | θi | noise ≥2 | kernel double (noise) | kernel ≥2 | classical dipole ≥2 | better dipole ≥2 | kernel total | classical total | better total | ∫ kernel ≥2 | ∫ classical ≥2 | ∫ better ≥2 |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "| case | θi | noise ≥2 | kernel double (noise) | kernel double vs exact | kernel ≥2 | classical dipole ≥2 | better dipole ≥2 | kernel total | classical total | better total | ∫ kernel ≥2 | ∫ classical ≥2 | ∫ better ≥2 |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     let mut csv = String::from(
         "case,class,theta_i,noise_double,noise_ge2,noise_total,model,samples,double,ge2,total,integrated_ge2\n",
@@ -699,12 +786,13 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
         let k8 = r.kernel.iter().find(|k| k.0 == 8).unwrap_or(&r.kernel[0]);
         let _ = writeln!(
             md,
-            "| {} | {} | {:.3} | {:.3} ({:.3}) | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {} | {:.3} | {:.3} ({:.3}) | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
             r.case,
             r.theta_i,
             r.noise[1],
             k8.1.e,
             r.noise[0],
+            r.exact_double.0.e,
             k8.2.e,
             r.classical.0.e,
             r.better.0.e,
@@ -752,15 +840,29 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
     let _ = writeln!(
         md,
         "\n## The image-source term (η > 1; kernel, 8 samples; on by default, off is the paper's model)\n\n\
-         | case | θi | double without | double with | ≥2 without | ≥2 with | noise double |\n|---|---|---|---|---|---|---|"
+         Against the simulator's bins (noisy: its own noise floor in the last column) and, noise-free, \
+         against the exact double scattering of `baker::exact` at one point per bin \
+         (`report::exact_double_errors`); ∫ = error of the integral over the grid.\n\n\
+         | case | θi | double without | double with | ≥2 without | ≥2 with | noise double | exact: double without | exact: double with | exact: ∫ without | exact: ∫ with |\n|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in rows.iter().filter(|r| r.image.is_some()) {
         let k8 = r.kernel.iter().find(|k| k.0 == 8).unwrap_or(&r.kernel[0]);
         let (d, g2) = r.image.unwrap_or_default();
+        let (ew, eo) = r.exact_double;
         let _ = writeln!(
             md,
-            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
-            r.case, r.theta_i, d.e, k8.1.e, g2.e, k8.2.e, r.noise[0]
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            r.case,
+            r.theta_i,
+            d.e,
+            k8.1.e,
+            g2.e,
+            k8.2.e,
+            r.noise[0],
+            eo.e,
+            ew.e,
+            eo.integrated,
+            ew.integrated
         );
     }
     md.push_str(&energy_section(&rows, out)?);

@@ -3,24 +3,23 @@
 //! function is the phase function itself), for convergence, and against the simulator's bins
 //! where internal reflection matters (η = 1.5).
 
+use baker::double_accuracy::Case;
 use baker::exact::{self, Tolerance};
 use baker::reference64::{self, Channel64, Geometry64, Resolution};
 use glam::DVec3;
 
 fn geometry(theta_i: f64, r: f64, theta_s: f64, theta_o: f64, phi_o: f64) -> Geometry64 {
-    let (ti, ts, to, po) = (
-        theta_i.to_radians(),
-        theta_s.to_radians(),
-        theta_o.to_radians(),
-        phi_o.to_radians(),
-    );
-    Geometry64 {
-        xi: DVec3::ZERO,
-        wi: DVec3::new(ti.sin(), 0.0, -ti.cos()),
-        xo: DVec3::new(r * ts.cos(), r * ts.sin(), 0.0),
-        wo: DVec3::new(to.sin() * po.cos(), to.sin() * po.sin(), to.cos()),
-        n: DVec3::Z,
+    Case {
+        albedo: 0.0,
+        g: 0.0,
+        eta: 1.0,
+        theta_i,
+        r,
+        theta_s,
+        theta_o,
+        phi_o,
     }
+    .geometry()
 }
 
 /// Off-singular geometries: `(θi, r, θs, θo, φo)`.
