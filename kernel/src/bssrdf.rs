@@ -154,7 +154,9 @@ impl Evaluation {
     }
 }
 
-/// Where the input lies relative to what the tables and fits validate.
+/// Where the input lies relative to what the tables and fits validate. Each flag judges the
+/// values as given, before sanitising: a NaN or out-of-range parameter makes the flags that
+/// depend on it `false`, even though evaluation runs on its replacement.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Validity {
     /// `g` within the density table's range.
@@ -262,7 +264,13 @@ impl<'a> Prepared<'a> {
         let g = clamp_g(finite_or(m.g, 0.0));
         let eta = clamp_eta(finite_or(m.eta, 1.0));
         let (glo, ghi) = density.g_range();
-        let profiles_valid = profiles.iter().all(|p| p.is_some_and(|(_, c)| c.validated));
+        // The range flags judge what the caller gave, not its sanitised replacement: a NaN `g`
+        // runs as 0, but it is not "in the table".
+        let given = m.g.is_finite()
+            && m.albedo.iter().all(|a| (0.0..=1.0).contains(a))
+            && m.eta.is_finite()
+            && m.eta > 0.0;
+        let profiles_valid = given && profiles.iter().all(|p| p.is_some_and(|(_, c)| c.validated));
         Self {
             slice: density.slice(g),
             extrapolation,
@@ -277,8 +285,8 @@ impl<'a> Prepared<'a> {
             }),
             eta,
             validity: Validity {
-                g_in_table: g >= glo && g <= ghi,
-                coefficients: validated,
+                g_in_table: m.g >= glo && m.g <= ghi,
+                coefficients: validated && given,
                 profiles: profiles_valid,
                 physical,
             },

@@ -127,6 +127,8 @@ pub use bssrdf::{
 pub use density::default_density;
 #[cfg(feature = "double")]
 pub use density::{DensitySlice, DensityTable, SecondScatter};
+#[cfg(feature = "default-tables")]
+pub use extrapolate::default_coefficients;
 pub use extrapolate::{CoefficientTable, Coefficients, Extrapolation, extrapolate};
 pub use frame::Frame;
 pub use fresnel::fresnel_dielectric;

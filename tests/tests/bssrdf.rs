@@ -238,6 +238,49 @@ fn edges_give_zero_or_finite_non_negative_values() {
     );
     let vd = bad.validity();
     assert!(!vd.physical && !vd.coefficients);
+    // A NaN parameter runs on its sanitised value but never reads as validated: NaN g runs as
+    // g = 0 (in every table), NaN α as 0, NaN η as 1.
+    let good = Material {
+        sigma_t: [1.0; 3],
+        albedo: [0.9; 3],
+        g: 0.3,
+        eta: 1.3,
+    };
+    let nan_g = Material {
+        g: f32::NAN,
+        ..good
+    };
+    let nan_albedo = Material {
+        albedo: [0.9, f32::NAN, 0.9],
+        ..good
+    };
+    let nan_eta = Material {
+        eta: f32::NAN,
+        ..good
+    };
+    let v = |m: &Material| {
+        Prepared::new(
+            m,
+            &default_density(),
+            &default_coefficients(),
+            &default_profiles(),
+        )
+        .validity()
+    };
+    let vg = v(&good);
+    assert!(
+        vg.physical && vg.g_in_table && vg.coefficients && vg.profiles,
+        "{vg:?}"
+    );
+    for (name, m) in [("g", nan_g), ("albedo", nan_albedo), ("eta", nan_eta)] {
+        let vn = v(&m);
+        println!("NaN {name}: {vn:?}");
+        assert!(
+            !vn.physical && !vn.coefficients && !vn.profiles,
+            "NaN {name}: {vn:?}"
+        );
+    }
+    assert!(!v(&nan_g).g_in_table);
     let e = bad.evaluate(&ok, &opts);
     assert!(
         e.double
