@@ -98,6 +98,52 @@ impl Double {
 /// the reference returns the value of a ray missing the axis by about this much.
 pub const MISS_FLOOR: f64 = 1e-9;
 
+/// The sinh map of the outgoing refracted ray `P(s) = d + s·down` (reduced units, relative to the
+/// entry point) around its closest approach to the incident axis `t·a`:
+/// `s = centre + h sinh u`, `h` the miss distance over the sine of the rays' angle (clamped to
+/// `[MISS_FLOOR, 1]`), `u ∈ [u_lo, u_hi]` covering `s ∈ [0, centre + 60]` (beyond, `e^{−s}`
+/// leaves less than 1e−26). It flattens the `1/ρ` peak of the integrand at the closest approach.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct RayMap {
+    pub(crate) centre: f64,
+    pub(crate) h: f64,
+    pub(crate) u_lo: f64,
+    pub(crate) u_hi: f64,
+}
+
+impl RayMap {
+    pub(crate) fn new(d: DVec3, a: DVec3, down: DVec3) -> Self {
+        let b = down.dot(a);
+        let sin2 = (1.0 - b * b).max(0.0);
+        let centre = if sin2 > 1e-12 {
+            ((b * d.dot(a) - d.dot(down)) / sin2).max(0.0)
+        } else {
+            0.0
+        };
+        let miss = {
+            let p = d + down * centre;
+            (p - a * p.dot(a)).length()
+        };
+        let h = (miss / sin2.sqrt().max(1e-9)).clamp(MISS_FLOOR, 1.0);
+        Self {
+            centre,
+            h,
+            u_lo: (-centre / h).asinh(),
+            u_hi: (60.0 / h).asinh(),
+        }
+    }
+
+    /// The ray parameter at `u` (may be slightly below 0 at `u_lo` by rounding).
+    pub(crate) fn s(&self, u: f64) -> f64 {
+        self.centre + self.h * u.sinh()
+    }
+
+    /// `ds/du`.
+    pub(crate) fn jacobian(&self, u: f64) -> f64 {
+        self.h * u.cosh()
+    }
+}
+
 fn mirror(v: DVec3, n: DVec3) -> DVec3 {
     v - n * (2.0 * v.dot(n))
 }
@@ -178,20 +224,7 @@ pub fn double(m: &Channel64, geo: &Geometry64, tol: Tolerance) -> Double {
         * (1.0 - o::fresnel_dielectric(cos_o, m.eta))
         / (m.eta * m.eta);
     let d = (geo.xo - geo.xi) * m.sigma_t;
-    // The sinh map around the closest approach of the ray to the incident axis.
-    let b = down.dot(a);
-    let sin2 = (1.0 - b * b).max(0.0);
-    let centre = if sin2 > 1e-12 {
-        ((b * d.dot(a) - d.dot(down)) / sin2).max(0.0)
-    } else {
-        0.0
-    };
-    let miss = {
-        let p = d + down * centre;
-        (p - a * p.dot(a)).length()
-    };
-    let h = (miss / sin2.sqrt().max(1e-9)).clamp(MISS_FLOOR, 1.0);
-    let (u_lo, u_hi) = ((-centre / h).asinh(), (60.0 / h).asinh());
+    let map = RayMap::new(d, a, down);
     let reflect = m.eta != 1.0;
     let (mut parts, mut error) = ([0.0f64; 2], 0.0);
     for (k, part) in parts.iter_mut().enumerate() {
@@ -200,14 +233,14 @@ pub fn double(m: &Channel64, geo: &Geometry64, tol: Tolerance) -> Double {
         }
         let axis = if k == 0 { a } else { a_star };
         let f = |u: f64| {
-            let s = (centre + h * u.sinh()).max(0.0);
+            let s = map.s(u).max(0.0);
             let p = d + down * s;
-            (-s).exp() * inner(p, axis, up, n, m, k == 1, tol) * h * u.cosh()
+            (-s).exp() * inner(p, axis, up, n, m, k == 1, tol) * map.jacobian(u)
         };
         let r = adaptive(
             f,
-            u_lo,
-            u_hi,
+            map.u_lo,
+            map.u_hi,
             tol.initial[0],
             tol.outer,
             0.0,

@@ -8,8 +8,9 @@
 //! channels instead of 3) before any table is baked.
 //!
 //! Quadrature: the arcs from 256 midpoint nodes of the map of [`crate::density`] in `ψ`, the ray
-//! by 1500 midpoint nodes of the sinh map of [`crate::reference64`]: about 1e−3 relative, far
-//! below the differences it is used to show.
+//! by 1500 midpoint nodes of the sinh map of [`crate::exact`]: where the 1-arc model is exact
+//! (g = 0, direct flights) it agrees with [`crate::exact`] within 5.4e−4 on the 23 such cases
+//! of `double-accuracy` (`tests/tests/exact_double.rs`), far below the differences it shows.
 
 use crate::double_accuracy::Case;
 use crate::optics64 as o;
@@ -65,19 +66,7 @@ pub fn double(c: &Case, k: usize, image: bool) -> f64 {
     let (a, down) = (a.normalize(), down.normalize());
     let up = -down;
     let d = geo.xo;
-    let b = down.dot(a);
-    let sin2 = (1.0 - b * b).max(0.0);
-    let centre = if sin2 > 1e-12 {
-        ((b * d.dot(a) - d.dot(down)) / sin2).max(0.0)
-    } else {
-        0.0
-    };
-    let miss = {
-        let p = d + down * centre;
-        (p - a * p.dot(a)).length()
-    };
-    let h = (miss / sin2.sqrt().max(1e-9)).clamp(1e-9, 1.0);
-    let (u_lo, u_hi) = ((-centre / h).asinh(), (60.0 / h).asinh());
+    let map = crate::exact::RayMap::new(d, a, down);
     let at = |p: DVec3, mirrored: bool| -> f64 {
         let z = p.dot(a);
         let radial = p - a * z;
@@ -108,11 +97,11 @@ pub fn double(c: &Case, k: usize, image: bool) -> f64 {
         d2d / (2.0 * PI * rho) * v
     };
     const NODES: usize = 1500;
-    let du = (u_hi - u_lo) / NODES as f64;
+    let du = (map.u_hi - map.u_lo) / NODES as f64;
     let mut total = 0.0;
     for i in 0..NODES {
-        let u = u_lo + du * (i as f64 + 0.5);
-        let s = centre + h * u.sinh();
+        let u = map.u_lo + du * (i as f64 + 0.5);
+        let s = map.s(u);
         if s < 0.0 {
             continue;
         }
@@ -121,7 +110,7 @@ pub fn double(c: &Case, k: usize, image: bool) -> f64 {
         if image && c.eta != 1.0 {
             v += at(p - n * (2.0 * p.dot(n)), true);
         }
-        total += v * (-s).exp() * h * u.cosh() * du;
+        total += v * (-s).exp() * map.jacobian(u) * du;
     }
     let fresnel = (1.0 - o::fresnel_dielectric(-geo.wi.dot(n), c.eta))
         * (1.0 - o::fresnel_dielectric(geo.wo.dot(n), c.eta))

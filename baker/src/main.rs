@@ -320,8 +320,8 @@ struct DoubleAccuracyArgs {
     /// Output folder.
     #[arg(long, default_value = "results/double-accuracy")]
     out: PathBuf,
-    /// Also measure the table-free K-arc model (baker::lobes) for these K (e.g. 1,2,4; about a
-    /// minute per K).
+    /// Also measure the table-free K-arc model (baker::lobes) for these K (e.g. 1,2,4; a few
+    /// seconds per K).
     #[arg(long, value_delimiter = ',')]
     lobes: Vec<usize>,
     /// Worker threads.

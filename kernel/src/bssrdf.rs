@@ -34,12 +34,11 @@
 //! weighted by the internal Fresnel reflectance at the angle of the mean arrival direction at
 //! `P'` (the table's lobe over `g`, interpolated between `g` slices; where a slice at `g = 0`
 //! has no direction, the segment from the point one mean free path along the incident ray to
-//! `P'`). One direction
-//! stands for a spread of flights, so this is an approximation: against the exact reference
-//! (`baker double-accuracy`, 145 geometries with `η ∈ (1, 1.5]`) the median error of `S₂` is
-//! 4.6 % with the term and 22 % (always low: the paper's model misses 10–60 % of `S₂`) without.
-//! It costs a second table lookup per sample. [`Options::image_source`] `= false` gives the
-//! paper's model.
+//! `P'`). One direction stands for a spread of flights, so this is an approximation: against
+//! the exact reference (`baker double-accuracy`, 145 geometries with `η ∈ (1, 1.5]`) the median
+//! error of `S₂` is 4.5 % with the term and 22 % without (always low: the paper's model misses
+//! 10–60 % of `S₂` there). It costs a second table lookup per sample.
+//! [`Options::image_source`] `= false` gives the paper's model.
 //!
 //! ## Multiple scattering
 //! Orders ≥ 3, two models ([`MultipleModel`]):

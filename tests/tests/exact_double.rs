@@ -178,3 +178,26 @@ fn internal_reflection_matches_the_simulator() {
         direct / sim
     );
 }
+
+#[test]
+fn the_one_arc_model_is_exact_for_isotropic_direct_flights() {
+    // baker::lobes with one arc is the paper's lobe model without its table; for g = 0 the
+    // lobe is the phase function itself, so on the direct flights it must equal the exact
+    // reference up to its own quadrature (256 × 1500 midpoint nodes; measured ≤ 5.4e−4).
+    let cases: Vec<_> = baker::double_accuracy::cases(200, 2026)
+        .into_iter()
+        .filter(|c| c.g == 0.0)
+        .collect();
+    assert!(cases.len() >= 20);
+    let mut worst = 0.0f64;
+    for c in &cases {
+        let e = exact::double(&c.channel(), &c.geometry(), Tolerance::FINE);
+        let one = baker::lobes::double(c, 1, false);
+        worst = worst.max((one / e.direct - 1.0).abs());
+    }
+    println!(
+        "{} cases at g = 0: worst |1-arc / exact − 1| = {worst:.2e}",
+        cases.len()
+    );
+    assert!(worst < 1e-3, "{worst}");
+}
