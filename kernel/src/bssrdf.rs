@@ -92,6 +92,38 @@ pub struct Material {
     pub eta: f32,
 }
 
+impl Material {
+    /// From the absorption and scattering coefficients `σa`, `σs` (1/scene-unit, per channel),
+    /// the HG mean cosine `g` and `η`: `σt = σa + σs`, `α = σs/σt`. Domain: `σa, σs ≥ 0`
+    /// finite; a channel with `σt = 0` gets `α = 0` (and `σt = 0`, which
+    /// [`Prepared`] flags as not physical). Non-finite or negative inputs pass through the
+    /// arithmetic unchanged, so [`Prepared::validity`] reports them. Never panics.
+    pub fn from_coefficients(sigma_a: [f32; 3], sigma_s: [f32; 3], g: f32, eta: f32) -> Self {
+        let sigma_t = [0, 1, 2].map(|c| sigma_a[c] + sigma_s[c]);
+        Self {
+            sigma_t,
+            albedo: [0, 1, 2].map(|c| {
+                if sigma_t[c] == 0.0 {
+                    0.0
+                } else {
+                    sigma_s[c] / sigma_t[c]
+                }
+            }),
+            g,
+            eta,
+        }
+    }
+
+    /// From `σa` and the *reduced* scattering coefficient `σs′ = σs (1 − g)` (what diffusion
+    /// models and many measured tables give) with the `g` to use: `σs = σs′/(1 − g)`, then
+    /// [`Material::from_coefficients`]. `g` must be below 1 (`g ≥ 1` gives an infinite `σs`,
+    /// which [`Prepared::validity`] reports as not physical). Never panics.
+    pub fn from_reduced(sigma_a: [f32; 3], sigma_s_reduced: [f32; 3], g: f32, eta: f32) -> Self {
+        let k = 1.0 / (1.0 - g);
+        Self::from_coefficients(sigma_a, sigma_s_reduced.map(|s| s * k), g, eta)
+    }
+}
+
 /// Which model gives multiple scattering (orders ≥ 3); see the module docs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum MultipleModel {
@@ -199,6 +231,29 @@ pub struct Geometry {
     pub wo: Vec3,
     /// Unit outward normal.
     pub n: Vec3,
+}
+
+impl Geometry {
+    /// A geometry from the convention of pbrt, Mitsuba and Cycles, where both directions point
+    /// *away* from the surface: `to_light` from `xi` towards the light, `to_viewer` from `xo`
+    /// towards the viewer. This crate takes propagation directions (`wi = −to_light`,
+    /// `wo = to_viewer`); passing `to_light` as `wi` gives exact zeros (light leaving the
+    /// surface does not enter it). Never panics.
+    pub fn from_away_directions(
+        xi: Vec3,
+        to_light: Vec3,
+        xo: Vec3,
+        to_viewer: Vec3,
+        n: Vec3,
+    ) -> Self {
+        Self {
+            xi,
+            wi: -to_light,
+            xo,
+            wo: to_viewer,
+            n,
+        }
+    }
 }
 
 fn finite_or(x: f32, fallback: f32) -> f32 {

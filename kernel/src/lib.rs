@@ -13,7 +13,10 @@
 //! ## Conventions
 //! - Local frame: the medium is the half-space `z < 0`, the surface is `z = 0`, the normal
 //!   `n = +z` points out of the medium.
-//! - Directions are *propagation* directions (where light goes), unit vectors.
+//! - Directions are *propagation* directions (where light goes), unit vectors. From the
+//!   convention of pbrt, Mitsuba and Cycles (both directions pointing away from the surface) use
+//!   [`Geometry::from_away_directions`]; materials given as `(σa, σs, g)` or `(σa, σs′, g)`:
+//!   [`Material::from_coefficients`], [`Material::from_reduced`].
 //! - `η = n_inside / n_outside` for a material; each optical primitive takes the relative index
 //!   `η = n_beyond / n_before` of the crossing it models. Inside, `sin θ' = sin θ / η`.
 //! - Henyey–Greenstein `cos θ` is between the propagation directions before and after the event.

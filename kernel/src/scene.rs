@@ -444,6 +444,12 @@ impl<'a> Scene<'a> {
         ProfileTable::try_from_trusted_bytes(self.table_bytes(t)?).ok()
     }
 
+    /// The material names in blob order (index `i` is [`Scene::material`]`(i)`'s name): what a
+    /// caller can ask [`Scene::find`] and [`Scene::prepare_named`] for. No allocation.
+    pub fn names(&self) -> impl Iterator<Item = &'a str> + '_ {
+        (0..self.len()).map(|i| name_of(self.bytes, record_at(self.tables, i)).unwrap_or(""))
+    }
+
     /// The index of the material called `name`, or [`SceneError::UnknownMaterial`].
     pub fn find(&self, name: &str) -> Result<usize, SceneError> {
         (0..self.len())

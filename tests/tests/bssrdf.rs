@@ -4,7 +4,9 @@
 
 use baker::{compare, correlation, sim};
 use translucent::extrapolate::default_coefficients;
-use translucent::{Geometry, Material, Options, Prepared, Vec3, default_density, default_profiles};
+use translucent::{
+    Evaluation, Geometry, Material, Options, Prepared, Vec3, default_density, default_profiles,
+};
 
 fn prepared(albedo: f32, g: f32, eta: f32, sigma_t: [f32; 3]) -> Prepared<'static> {
     let m = Material {
@@ -288,4 +290,56 @@ fn edges_give_zero_or_finite_non_negative_values() {
             .chain(&e.multiple)
             .all(|x| x.is_finite() && *x >= 0.0)
     );
+}
+
+#[test]
+fn materials_from_coefficients_and_the_away_convention() {
+    // σa, σs → σt = σa + σs, α = σs/σt; the reduced form divides σs′ by 1 − g first.
+    let m = Material::from_coefficients([0.1, 0.0, 2.0], [0.9, 0.0, 2.0], 0.3, 1.3);
+    assert_eq!(m.sigma_t, [1.0, 0.0, 4.0]);
+    assert_eq!(m.albedo, [0.9, 0.0, 0.5]);
+    assert_eq!((m.g, m.eta), (0.3, 1.3));
+    let r = Material::from_reduced([0.1, 0.1, 0.1], [0.63, 0.63, 0.63], 0.3, 1.3);
+    let direct = Material::from_coefficients([0.1; 3], [0.63 / 0.7; 3], 0.3, 1.3);
+    for c in 0..3 {
+        assert!((r.sigma_t[c] - direct.sigma_t[c]).abs() < 1e-6);
+        assert!((r.albedo[c] - direct.albedo[c]).abs() < 1e-6);
+    }
+    // A channel with σt = 0 is flagged, not silently accepted.
+    let p = Prepared::new(
+        &m,
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    );
+    assert!(!p.validity().physical);
+    // Both directions pointing away from the surface (pbrt, Mitsuba, Cycles): the helper gives
+    // the same geometry, so the same bits; passing the away direction as wi gives zeros.
+    let good = Material::from_coefficients([0.05; 3], [0.95; 3], 0.3, 1.3);
+    let p = Prepared::new(
+        &good,
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    );
+    let to_light = Vec3::new(-0.5, 0.1, 0.86).normalize();
+    let to_viewer = Vec3::new(0.3, -0.2, 0.93).normalize();
+    let (xi, xo) = (Vec3::ZERO, Vec3::new(0.7, 0.2, 0.0));
+    let away = Geometry::from_away_directions(xi, to_light, xo, to_viewer, Vec3::Z);
+    let propagation = Geometry {
+        xi,
+        wi: -to_light,
+        xo,
+        wo: to_viewer,
+        n: Vec3::Z,
+    };
+    let opts = Options::default();
+    let (a, b) = (p.evaluate(&away, &opts), p.evaluate(&propagation, &opts));
+    assert_eq!(a, b);
+    assert!(a.double[0] > 0.0 && a.multiple[0] > 0.0);
+    let wrong = Geometry {
+        wi: to_light,
+        ..propagation
+    };
+    assert_eq!(p.evaluate(&wrong, &opts), Evaluation::default());
 }

@@ -244,6 +244,14 @@ fn unknown_materials_fail_at_preparation() {
         Some(SceneError::IndexOutOfRange(u32::MAX))
     );
     assert!(s.prepare_named("milk").is_ok());
+    // The names a caller can ask for, in blob order, each found at its own index.
+    let names: Vec<&str> = s.names().collect();
+    assert_eq!(names.len(), s.len());
+    for (i, name) in names.iter().enumerate() {
+        assert_eq!(s.material(i).unwrap().name, *name);
+        assert_eq!(s.find(name), Ok(i));
+    }
+    assert!(names.contains(&"milk") && !names.contains(&"marble"));
     assert!(s.density(2).is_none() && s.profile(2).is_some());
     assert!(s.density(7).is_none() && s.profile(7).is_none() && s.profile(0).is_none());
 }
