@@ -108,25 +108,12 @@ pub fn multiple(m: &Channel64, s2: f64, abp: (f64, f64, f64)) -> f64 {
 /// `∫₀^∞ c₃(P(s)) p_P(−down) e^{−s} ds`, `P(s) = d + s·down` relative to the entry point.
 fn line_integral(g: f64, d: DVec3, ri: DVec3, down: DVec3, res: Resolution) -> f64 {
     let up = -down;
-    let b = down.dot(ri);
-    let sin2 = (1.0 - b * b).max(0.0);
-    let center = if sin2 > 1e-12 {
-        ((b * d.dot(ri) - d.dot(down)) / sin2).max(0.0)
-    } else {
-        0.0
-    };
-    let rho_at = |s: f64| {
-        let p = d + down * s;
-        (p - ri * p.dot(ri)).length()
-    };
-    let h = (rho_at(center) / sin2.sqrt().max(1e-9)).clamp(1e-9, 1.0);
-    // e^{−s} and the density's own e^{−distance} make s > centre + 60 negligible (< 1e−26).
-    let (u_lo, u_hi) = ((-center / h).asinh(), (60.0 / h).asinh());
-    let du = (u_hi - u_lo) / res.nodes as f64;
+    let map = crate::exact::RayMap::new(d, ri, down);
+    let du = (map.u_hi - map.u_lo) / res.nodes as f64;
     let mut total = 0.0;
     for k in 0..res.nodes {
-        let u = u_lo + du * (k as f64 + 0.5);
-        let s = center + h * u.sinh();
+        let u = map.u_lo + du * (k as f64 + 0.5);
+        let s = map.s(u);
         if s < 0.0 {
             continue;
         }
@@ -144,8 +131,7 @@ fn line_integral(g: f64, d: DVec3, ri: DVec3, down: DVec3, res: Resolution) -> f
         let m2 = mvec.length_squared();
         let den = 1.0 + m2 - 2.0 * mvec.dot(up);
         let phase = (1.0 - m2) / (4.0 * PI * den * den.sqrt());
-        let jacobian = h * u.cosh();
-        total += c3 * phase * (-s).exp() * jacobian * du;
+        total += c3 * phase * (-s).exp() * map.jacobian(u) * du;
     }
     total
 }
