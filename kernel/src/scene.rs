@@ -97,6 +97,8 @@ pub enum SceneError {
     UnknownMaterial,
     /// A material index at or beyond the material count.
     IndexOutOfRange(u32),
+    /// A caller's unit ([`Scene::prepare_in_unit`]) that is not a finite positive length.
+    BadUnit,
 }
 
 impl core::fmt::Display for SceneError {
@@ -121,6 +123,7 @@ impl core::fmt::Display for SceneError {
             Self::Table { index, error } => write!(f, "table {index}: {error}"),
             Self::UnknownMaterial => write!(f, "no material of that name in the scene"),
             Self::IndexOutOfRange(i) => write!(f, "material index {i} out of range"),
+            Self::BadUnit => f.write_str("the caller's unit must be a finite positive length"),
         }
     }
 }
@@ -488,10 +491,34 @@ impl<'a> Scene<'a> {
         })
     }
 
-    /// Material `i` prepared with its own tables and coefficients. Errors only for an index
-    /// out of range; evaluation of the result cannot fail.
+    /// Material `i` prepared with its own tables and coefficients, `σt` per the blob's own scene
+    /// unit ([`SceneMaterial::metres_per_unit`]: positions passed to evaluation must be in that
+    /// unit; see [`Scene::prepare_in_unit`] for any other). Errors only for an index out of
+    /// range; evaluation of the result cannot fail.
     pub fn prepare(&self, i: usize) -> Result<Prepared<'a>, SceneError> {
-        let m = self.material(i)?;
+        self.prepare_scaled(i, 1.0)
+    }
+
+    /// [`Scene::prepare`] for a caller whose positions are in units of `metres_per_unit`
+    /// metres (1 for metres, 0.001 for millimetres), whatever unit the blob was baked in: `σt`
+    /// is converted, so evaluation returns 1/(caller-unit²·sr). A `metres_per_unit` that is not
+    /// finite and positive gives [`SceneError::BadUnit`]. Never panics.
+    pub fn prepare_in_unit(
+        &self,
+        i: usize,
+        metres_per_unit: f32,
+    ) -> Result<Prepared<'a>, SceneError> {
+        if !(metres_per_unit.is_finite() && metres_per_unit > 0.0) {
+            return Err(SceneError::BadUnit);
+        }
+        let blob = self.material(i)?.metres_per_unit;
+        self.prepare_scaled(i, metres_per_unit / blob)
+    }
+
+    /// `σt` (per blob unit) multiplied by `k` blob units per caller unit.
+    fn prepare_scaled(&self, i: usize, k: f32) -> Result<Prepared<'a>, SceneError> {
+        let mut m = self.material(i)?;
+        m.material.sigma_t = m.material.sigma_t.map(|s| s * k);
         let density = self
             .density(m.table as usize)
             .ok_or(SceneError::BadTableIndex(i as u32))?;

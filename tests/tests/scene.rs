@@ -397,3 +397,48 @@ fn every_corruption_is_a_typed_error() {
         Err(SceneError::Table { index: 6, .. })
     ));
 }
+
+#[test]
+fn the_callers_unit_is_honoured() {
+    // The blob is in millimetres (σt = 2/mm for jade). A caller in metres asks for it in
+    // metres: σt becomes 2000/m, so positions in metres give the same reduced geometry and the
+    // value per m² is 1e6 times the value per mm².
+    let (_, bytes) = small_blob();
+    let s = Scene::try_from_bytes(&bytes).unwrap();
+    let i = s.find("jade").unwrap();
+    assert!((s.material(i).unwrap().metres_per_unit - 1e-3).abs() < 1e-9);
+    let mm = s.prepare(i).unwrap();
+    let same = s.prepare_in_unit(i, 1e-3).unwrap();
+    let metres = s.prepare_in_unit(i, 1.0).unwrap();
+    let geo_mm = Geometry {
+        xi: Vec3::ZERO,
+        wi: Vec3::new(0.5, 0.0, -0.866).normalize(),
+        xo: Vec3::new(0.4, 0.1, 0.0),
+        wo: Vec3::new(-0.2, 0.3, 0.93).normalize(),
+        n: Vec3::Z,
+    };
+    let geo_m = Geometry {
+        xo: geo_mm.xo * 1e-3,
+        ..geo_mm
+    };
+    let opts = Options::default();
+    let a = mm.evaluate(&geo_mm, &opts);
+    assert_eq!(a, same.evaluate(&geo_mm, &opts));
+    let b = metres.evaluate(&geo_m, &opts);
+    for c in 0..3 {
+        for (x, y) in [(a.double[c], b.double[c]), (a.multiple[c], b.multiple[c])] {
+            assert!(x > 0.0);
+            assert!(
+                (y / (x * 1e6) - 1.0).abs() < 1e-4,
+                "{x} per mm² against {y} per m²"
+            );
+        }
+    }
+    for bad in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+        assert_eq!(s.prepare_in_unit(i, bad).err(), Some(SceneError::BadUnit));
+    }
+    assert_eq!(
+        s.prepare_in_unit(99, 1.0).err(),
+        Some(SceneError::IndexOutOfRange(99))
+    );
+}
