@@ -60,6 +60,22 @@ pub fn bin_average(grid: &Grid, mut f: impl FnMut(Vec3, Vec3) -> [f64; 2]) -> Ve
     out
 }
 
+/// The kernel on the default tables for a grey material in mean free paths (`σt = 1`, the same
+/// albedo in every channel): how the baker's comparisons prepare it.
+pub fn grey_unit(albedo: f64, g: f64, eta: f64) -> Prepared<'static> {
+    Prepared::new(
+        &translucent::Material {
+            sigma_t: [1.0; 3],
+            albedo: [albedo as f32; 3],
+            g: g as f32,
+            eta: eta as f32,
+        },
+        &translucent::default_density(),
+        &translucent::extrapolate::default_coefficients(),
+        &translucent::default_profiles(),
+    )
+}
+
 /// The incident propagation direction of the simulator's beam at `theta_i_deg`.
 pub fn incident(theta_i_deg: f64) -> Vec3 {
     let ti = theta_i_deg.to_radians();

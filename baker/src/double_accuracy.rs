@@ -12,7 +12,7 @@ use crate::reference64::{Channel64, Geometry64};
 use glam::DVec3;
 use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use translucent::{Geometry, Material, Options, Prepared, Vec3};
+use translucent::{Geometry, Options, Prepared, Vec3};
 
 /// Smallest distance (mean free paths) between the refracted incident and outgoing rays.
 pub const MIN_MISS: f64 = 0.02;
@@ -181,62 +181,32 @@ pub struct Row {
 
 /// Measures every case (exact at [`Tolerance::FINE`], the kernel on the default tables) on
 /// `threads` threads; rows in the order of `cases`.
-pub fn measure(cases: &[Case], threads: usize, mut progress: impl FnMut(usize, usize)) -> Vec<Row> {
+pub fn measure(cases: &[Case], threads: usize, progress: impl FnMut(usize, usize)) -> Vec<Row> {
     let variants = variants();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let rows = std::sync::Mutex::new(vec![None; cases.len()]);
-    let (tx, rx) = std::sync::mpsc::channel::<()>();
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            let tx = tx.clone();
-            let (next, rows, variants) = (&next, &rows, &variants);
-            s.spawn(move || {
-                loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(c) = cases.get(i) else {
-                        break;
-                    };
-                    let exact = exact::double(&c.channel(), &c.geometry(), Tolerance::FINE);
-                    let mut kernel = [0.0; 4];
-                    let p = prepared(c);
-                    let geo = kernel_geometry(c);
-                    for (k, (_, opts)) in variants.iter().enumerate() {
-                        kernel[k] = p.evaluate_channel(&geo, opts, 0).0.into();
-                    }
-                    rows.lock().expect("no poisoned lock")[i] = Some(Row {
-                        case: *c,
-                        exact,
-                        kernel,
-                    });
-                    let _ = tx.send(());
-                }
-            });
-        }
-        drop(tx);
-        for (k, ()) in rx.iter().enumerate() {
-            progress(k + 1, cases.len());
-        }
-    });
-    rows.into_inner()
-        .expect("no poisoned lock")
-        .into_iter()
-        .flatten()
-        .collect()
+    crate::parallel::map(
+        cases.len(),
+        threads,
+        |i| {
+            let c = &cases[i];
+            let p = prepared(c);
+            let geo = kernel_geometry(c);
+            let mut kernel = [0.0; 4];
+            for (k, (_, opts)) in variants.iter().enumerate() {
+                kernel[k] = p.evaluate_channel(&geo, opts, 0).0.into();
+            }
+            Row {
+                case: *c,
+                exact: exact::double(&c.channel(), &c.geometry(), Tolerance::FINE),
+                kernel,
+            }
+        },
+        progress,
+    )
 }
 
 /// The kernel prepared for a case on the default tables.
 pub fn prepared(c: &Case) -> Prepared<'static> {
-    Prepared::new(
-        &Material {
-            sigma_t: [1.0; 3],
-            albedo: [c.albedo as f32; 3],
-            g: c.g as f32,
-            eta: c.eta as f32,
-        },
-        &translucent::default_density(),
-        &translucent::extrapolate::default_coefficients(),
-        &translucent::default_profiles(),
-    )
+    crate::compare::grey_unit(c.albedo, c.g, c.eta)
 }
 
 /// The kernel's geometry for a case.
@@ -336,26 +306,17 @@ pub fn summary(rows: &[Row]) -> String {
 /// The table-free `K`-arc model ([`crate::lobes`], image source on) at every case, per `K` of
 /// `ks`, on `threads` threads.
 pub fn lobe_values(cases: &[Case], ks: &[usize], threads: usize) -> Vec<Vec<f64>> {
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let work: Vec<(usize, usize)> = (0..ks.len())
-        .flat_map(|j| (0..cases.len()).map(move |i| (j, i)))
-        .collect();
-    let out = std::sync::Mutex::new(vec![vec![0.0; cases.len()]; ks.len()]);
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| {
-                loop {
-                    let w = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(&(j, i)) = work.get(w) else {
-                        break;
-                    };
-                    let v = crate::lobes::double(&cases[i], ks[j], true);
-                    out.lock().expect("no poisoned lock")[j][i] = v;
-                }
-            });
-        }
-    });
-    out.into_inner().expect("no poisoned lock")
+    let n = cases.len();
+    let flat = crate::parallel::map(
+        ks.len() * n,
+        threads,
+        |w| crate::lobes::double(&cases[w % n], ks[w / n], true),
+        |_, _| {},
+    );
+    if n == 0 {
+        return vec![Vec::new(); ks.len()];
+    }
+    flat.chunks(n).map(<[f64]>::to_vec).collect()
 }
 
 /// The summary lines of [`lobe_values`] against the exact values.

@@ -208,32 +208,24 @@ pub fn kernel_profile(
             (lo, hi, s, s + sector, 4 * res.r)
         }))
         .collect();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results = std::sync::Mutex::new(vec![[0.0; 2]; items.len()]);
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(&(lo, hi, t0, t1, nr)) = items.get(i) else {
-                        break;
-                    };
-                    let v = region(
-                        p,
-                        theta_i_deg,
-                        opts,
-                        lo,
-                        hi,
-                        t0,
-                        t1,
-                        Resolution { r: nr, ..res },
-                    );
-                    results.lock().expect("no poisoned lock")[i] = v;
-                }
-            });
-        }
-    });
-    let mut all = results.into_inner().expect("no poisoned lock");
+    let mut all = crate::parallel::map(
+        items.len(),
+        threads,
+        |i| {
+            let (lo, hi, t0, t1, nr) = items[i];
+            region(
+                p,
+                theta_i_deg,
+                opts,
+                lo,
+                hi,
+                t0,
+                t1,
+                Resolution { r: nr, ..res },
+            )
+        },
+        |_, _| {},
+    );
     let azimuth = all.split_off(radial::RADIAL_BINS + 1);
     KernelProfile {
         radial: all,

@@ -15,6 +15,7 @@ pub mod energy;
 pub mod exact;
 pub mod lobes;
 pub mod optics64;
+pub mod parallel;
 pub mod plot;
 pub mod profiles;
 pub mod quadrature;

@@ -244,17 +244,7 @@ impl PointMaterial {
 
     /// The kernel prepared on the default tables, σt = 1.
     fn prepared(&self) -> translucent::Prepared<'static> {
-        translucent::Prepared::new(
-            &translucent::Material {
-                sigma_t: [1.0; 3],
-                albedo: [self.albedo; 3],
-                g: self.g,
-                eta: self.eta,
-            },
-            &translucent::default_density(),
-            &translucent::extrapolate::default_coefficients(),
-            &translucent::default_profiles(),
-        )
+        baker::compare::grey_unit(self.albedo.into(), self.g.into(), self.eta.into())
     }
 }
 
@@ -1398,18 +1388,7 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
         let out = sim::run(&cfg, |_, _, _| {})?;
         let s = &out.angles[0];
         let (r2, r3) = (s.analog[1], s.ge3[0]);
-        let m = translucent::Material {
-            sigma_t: [1.0; 3],
-            albedo: [albedo as f32; 3],
-            g: g as f32,
-            eta: eta as f32,
-        };
-        let p = translucent::Prepared::new(
-            &m,
-            &translucent::default_density(),
-            &translucent::extrapolate::default_coefficients(),
-            &translucent::default_profiles(),
-        );
+        let p = baker::compare::grey_unit(albedo, g, eta);
         let total = |model| {
             // The paper mode is the paper's whole model: no internally reflected flights.
             let o = translucent::Options {

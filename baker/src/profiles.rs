@@ -33,8 +33,6 @@ use crate::sim::walk::{free_path, scatter, uniform};
 use glam::DVec3;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 use translucent::table::{Axis, Channel, Encoding, Header, Kind, Mapping};
 
@@ -621,64 +619,42 @@ pub fn bake(
     let jobs: Vec<(u32, u32, u32)> = (0..ng)
         .flat_map(|i| (0..ne).flat_map(move |k| (0..nt).map(move |t| (i, k, t))))
         .collect();
-    let results: Mutex<Vec<Option<Vec<NodeProfile>>>> = Mutex::new(vec![None; jobs.len()]);
-    let next = AtomicUsize::new(0);
-    let (tx, rx) = std::sync::mpsc::channel::<()>();
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1).min(jobs.len()) {
-            let tx = tx.clone();
-            let (jobs, results, next, albedos) = (&jobs, &results, &next, &albedos);
-            s.spawn(move || {
-                loop {
-                    let j = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&(ig, ie, it)) = jobs.get(j) else {
-                        break;
-                    };
-                    let mut rng = Xoshiro256PlusPlus::seed_from_u64(grid.seed);
-                    for _ in 0..j {
-                        rng.jump();
-                    }
-                    let theta = grid.theta_i.node(it) as f64;
-                    let w = walk(
-                        grid.g.node(ig) as f64,
-                        grid.eta.node(ie) as f64,
-                        theta,
-                        albedos,
-                        &grid.r,
-                        grid.photons,
-                        grid.max_order,
-                        &mut rng,
-                    );
-                    let nodes = (0..albedos.len())
-                        .map(|k| {
-                            node_profile(
-                                &w.cells[k],
-                                w.beyond[k],
-                                w.truncated[k],
-                                w.photons,
-                                &grid.r,
-                                albedos[k],
-                                theta == 0.0,
-                            )
-                        })
-                        .collect();
-                    results.lock().expect("no poisoned lock")[j] = Some(nodes);
-                    if tx.send(()).is_err() {
-                        break;
-                    }
-                }
-            });
-        }
-        drop(tx);
-        for (done, ()) in rx.iter().enumerate() {
-            progress(
-                done as u64 + 1,
-                jobs.len() as u64,
-                start.elapsed().as_secs_f64(),
+    let results: Vec<Vec<NodeProfile>> = crate::parallel::map(
+        jobs.len(),
+        threads,
+        |j| {
+            let (ig, ie, it) = jobs[j];
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(grid.seed);
+            for _ in 0..j {
+                rng.jump();
+            }
+            let theta = grid.theta_i.node(it) as f64;
+            let w = walk(
+                grid.g.node(ig) as f64,
+                grid.eta.node(ie) as f64,
+                theta,
+                &albedos,
+                &grid.r,
+                grid.photons,
+                grid.max_order,
+                &mut rng,
             );
-        }
-    });
-    let results = results.into_inner().map_err(|e| e.to_string())?;
+            (0..albedos.len())
+                .map(|k| {
+                    node_profile(
+                        &w.cells[k],
+                        w.beyond[k],
+                        w.truncated[k],
+                        w.photons,
+                        &grid.r,
+                        albedos[k],
+                        theta == 0.0,
+                    )
+                })
+                .collect()
+        },
+        |done, n| progress(done as u64, n as u64, start.elapsed().as_secs_f64()),
+    );
     // Table order (g, s, η, θi, r): job (g, η, θi) holds every s.
     let ns = grid.s.count as usize;
     let mut nodes = Vec::with_capacity(results.len() * ns);
@@ -686,9 +662,8 @@ pub fn bake(
         for is in 0..ns {
             for ie in 0..ne as usize {
                 for it in 0..nt as usize {
-                    let j = (ig * ne as usize + ie) * nt as usize + it;
-                    let r = results[j].as_ref().ok_or("a job did not finish")?;
-                    nodes.push(r[is].clone());
+                    let job: &[NodeProfile] = &results[(ig * ne as usize + ie) * nt as usize + it];
+                    nodes.push(job[is].clone());
                 }
             }
         }

@@ -235,8 +235,6 @@ pub fn exact_double_errors(
     use crate::exact::{Tolerance, double};
     let dt = 90.0 / grid.theta_o_bins as f64;
     let dp = 360.0 / grid.phi_o_bins as f64;
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let values = std::sync::Mutex::new(vec![[0.0f64; 3]; grid.bins()]);
     let (with, without) = (
         KOptions {
             multiple: false,
@@ -248,45 +246,38 @@ pub fn exact_double_errors(
             ..Default::default()
         },
     );
-    let detectors = grid.r.len() * grid.theta_s_deg.len();
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| {
-                loop {
-                    let d = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    if d >= detectors {
-                        break;
-                    }
-                    let (ir, is) = (d / grid.theta_s_deg.len(), d % grid.theta_s_deg.len());
-                    let mut local = Vec::new();
-                    for it in 0..grid.theta_o_bins {
-                        for ip in 0..grid.phi_o_bins {
-                            let case = Case {
-                                albedo: mat.albedo,
-                                g: mat.g,
-                                eta: mat.eta,
-                                theta_i: theta_i_deg,
-                                r: grid.r[ir],
-                                theta_s: grid.theta_s_deg[is],
-                                theta_o: (it as f64 + 0.5) * dt,
-                                phi_o: (ip as f64 + 0.25) * dp,
-                            };
-                            let e = double(&case.channel(), &case.geometry(), Tolerance::ENERGY);
-                            let geo = kernel_geometry(&case);
-                            let k1 = p.evaluate_channel(&geo, &with, 0).0 as f64;
-                            let k0 = p.evaluate_channel(&geo, &without, 0).0 as f64;
-                            local.push((grid.index(ir, is, it, ip), [e.total(), k1, k0]));
-                        }
-                    }
-                    let mut v = values.lock().expect("no poisoned lock");
-                    for (i, x) in local {
-                        v[i] = x;
-                    }
+    // One job per detector; its values in bin order (direction buckets are the fastest index
+    // of `Grid::index`, so the detectors' runs concatenate to the grid's order).
+    let per_detector = crate::parallel::map(
+        grid.r.len() * grid.theta_s_deg.len(),
+        threads,
+        |d| {
+            let (ir, is) = (d / grid.theta_s_deg.len(), d % grid.theta_s_deg.len());
+            let mut local = Vec::with_capacity(grid.directions());
+            for it in 0..grid.theta_o_bins {
+                for ip in 0..grid.phi_o_bins {
+                    let case = Case {
+                        albedo: mat.albedo,
+                        g: mat.g,
+                        eta: mat.eta,
+                        theta_i: theta_i_deg,
+                        r: grid.r[ir],
+                        theta_s: grid.theta_s_deg[is],
+                        theta_o: (it as f64 + 0.5) * dt,
+                        phi_o: (ip as f64 + 0.25) * dp,
+                    };
+                    let e = double(&case.channel(), &case.geometry(), Tolerance::ENERGY);
+                    let geo = kernel_geometry(&case);
+                    let k1 = p.evaluate_channel(&geo, &with, 0).0 as f64;
+                    let k0 = p.evaluate_channel(&geo, &without, 0).0 as f64;
+                    local.push([e.total(), k1, k0]);
                 }
-            });
-        }
-    });
-    let v = values.into_inner().expect("no poisoned lock");
+            }
+            local
+        },
+        |_, _| {},
+    );
+    let v: Vec<[f64; 3]> = per_detector.concat();
     let col = |c: usize| -> Vec<f64> { v.iter().map(|x| x[c]).collect() };
     let exact = col(0);
     (err(m, &col(1), &exact), err(m, &col(2), &exact))
@@ -294,8 +285,6 @@ pub fn exact_double_errors(
 
 /// Runs the error study.
 pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String> {
-    let density = translucent::default_density();
-    let coeffs = translucent::extrapolate::default_coefficients();
     let start = Instant::now();
     let cases = cases(o.quick);
     let o_threads = o.threads;
@@ -303,13 +292,7 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
     for (ci, c) in cases.iter().enumerate() {
         let (out, grid) = simulate(c.material, &c.theta_i, o.photons, 11 + ci as u64, o.threads)?;
         let n = grid.bins();
-        let mat = translucent::Material {
-            sigma_t: [1.0; 3],
-            albedo: [c.material.albedo as f32; 3],
-            g: c.material.g as f32,
-            eta: c.material.eta as f32,
-        };
-        let prepared = Prepared::new(&mat, &density, &coeffs, &translucent::default_profiles());
+        let prepared = compare::grey_unit(c.material.albedo, c.material.g, c.material.eta);
         let medium = Medium {
             sigma_t: 1.0,
             albedo: c.material.albedo,

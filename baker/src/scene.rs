@@ -525,8 +525,6 @@ pub fn report(
     use crate::report::{err, measures, noise, simulate};
     use translucent::{Material, Options, Prepared};
     let scene = translucent::Scene::try_from_bytes(blob).map_err(|e| format!("blob: {e}"))?;
-    let density = translucent::default_density();
-    let coeffs = translucent::extrapolate::default_coefficients();
     let opts = Options::default();
     // Distinct channels, labelled by every material channel that has them.
     let mut keys: BTreeMap<[u32; 3], (SimMaterial, Vec<String>, usize, usize)> = BTreeMap::new();
@@ -559,7 +557,7 @@ pub fn report(
             g: mat.g as f32,
             eta: mat.eta as f32,
         };
-        let general = Prepared::new(&grey, &density, &coeffs, &translucent::default_profiles());
+        let general = crate::compare::grey_unit(mat.albedo, mat.g, mat.eta);
         let table = scene
             .density(sm.table as usize)
             .ok_or("blob: missing table")?;
