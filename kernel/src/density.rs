@@ -90,35 +90,13 @@ const fn check_shape(table: &Table<'_>) -> Result<(), TableError> {
     Ok(())
 }
 
+crate::table::typed_table!(
+    DensityTable,
+    check_shape,
+    "axes `(g, ρ, z)` with `−1 < g < 1`, `ρ ≥ 0`, at least two `ρ` and `z` nodes; channels `(d₂, m_ρ, m_z)` with linear lobe channels."
+);
+
 impl<'a> DensityTable<'a> {
-    /// Validates `bytes` completely (see [`Table::try_from_bytes`]) and checks the density shape:
-    /// axes `(g, ρ, z)` with `−1 < g < 1`, `ρ ≥ 0`, at least two `ρ` and `z` nodes; channels
-    /// `(d₂, m_ρ, m_z)` with linear lobe channels. Never panics.
-    #[cfg(feature = "runtime-loading")]
-    pub fn try_from_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
-        let table = Table::try_from_bytes(bytes)?;
-        check_shape(&table)?;
-        Ok(Self { table })
-    }
-
-    /// As [`DensityTable::try_from_bytes`] but without reading the payload or checksum; `const`
-    /// for embedded tables (header and shape checked at compile time).
-    pub const fn try_from_trusted_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
-        let table = match Table::try_from_trusted_bytes(bytes) {
-            Ok(t) => t,
-            Err(e) => return Err(e),
-        };
-        match check_shape(&table) {
-            Ok(()) => Ok(Self { table }),
-            Err(e) => Err(e),
-        }
-    }
-
-    /// The underlying table.
-    pub const fn table(&self) -> &Table<'a> {
-        &self.table
-    }
-
     /// `(lowest, highest)` `g` of the slices.
     pub fn g_range(&self) -> (f32, f32) {
         let a = &self.table.header().axes[0];

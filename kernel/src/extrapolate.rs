@@ -176,33 +176,13 @@ const fn check_shape(t: &Table<'_>) -> Result<(), TableError> {
     Ok(())
 }
 
+crate::table::typed_table!(
+    CoefficientTable,
+    check_shape,
+    "axes `(g ∈ (−1, 1), s ∈ [0, 1], η > 0)`, three channels."
+);
+
 impl<'a> CoefficientTable<'a> {
-    /// Validates `bytes` completely and checks the shape: axes `(g ∈ (−1, 1), s ∈ [0, 1],
-    /// η > 0)`, three channels. Never panics.
-    #[cfg(feature = "runtime-loading")]
-    pub fn try_from_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
-        let table = Table::try_from_bytes(bytes)?;
-        check_shape(&table)?;
-        Ok(Self { table })
-    }
-
-    /// Header-only validation, `const`, for embedded tables.
-    pub const fn try_from_trusted_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
-        let table = match Table::try_from_trusted_bytes(bytes) {
-            Ok(t) => t,
-            Err(e) => return Err(e),
-        };
-        match check_shape(&table) {
-            Ok(()) => Ok(Self { table }),
-            Err(e) => Err(e),
-        }
-    }
-
-    /// The underlying table.
-    pub const fn table(&self) -> &Table<'a> {
-        &self.table
-    }
-
     /// Coefficients for a material, trilinear in `(g, √(1 − α), η)`. Outside the axes the
     /// nearest edge is used and `validated` is `false`; NaN inputs use the first node and are
     /// not validated. Never panics.

@@ -143,34 +143,13 @@ fn locate_linear(a: &Axis, x: f32) -> (usize, f32) {
     (i, f)
 }
 
+crate::table::typed_table!(
+    ProfileTable,
+    check_shape,
+    "five axes `(g ∈ (−1, 1), s ∈ [0, 1), η > 0, θi ∈ [0°, 90°), r from 0)`, eight channels."
+);
+
 impl<'a> ProfileTable<'a> {
-    /// Validates `bytes` completely (see [`Table::try_from_bytes`]) and checks the shape: five
-    /// axes `(g ∈ (−1, 1), s ∈ [0, 1), η > 0, θi ∈ [0°, 90°), r from 0)`, eight channels.
-    /// Never panics.
-    #[cfg(feature = "runtime-loading")]
-    pub fn try_from_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
-        let table = Table::try_from_bytes(bytes)?;
-        check_shape(&table)?;
-        Ok(Self { table })
-    }
-
-    /// Header-only validation, `const`, for embedded tables.
-    pub const fn try_from_trusted_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
-        let table = match Table::try_from_trusted_bytes(bytes) {
-            Ok(t) => t,
-            Err(e) => return Err(e),
-        };
-        match check_shape(&table) {
-            Ok(()) => Ok(Self { table }),
-            Err(e) => Err(e),
-        }
-    }
-
-    /// The underlying table.
-    pub const fn table(&self) -> &Table<'a> {
-        &self.table
-    }
-
     /// Locates one material channel: `g`, `α` (as `s = √(1 − α)`), `η`. Outside the axes the
     /// edge is used and `validated` is `false`; NaN inputs use the first node, not validated;
     /// `α = 0` gives zero flux. Never panics.

@@ -10,6 +10,49 @@
 
 use crate::math;
 
+/// The constructors every typed view of a [`Table`] shares (`density`, `extrapolate`,
+/// `profile`): full validation, `const` header-only validation for embedded bytes, each followed
+/// by the kind's own shape check, and the underlying table. `$ty` has one field,
+/// `table: Table<'a>`; `$check` is its `const fn(&Table) -> Result<(), TableError>`.
+macro_rules! typed_table {
+    ($ty:ident, $check:ident, $shape:literal) => {
+        impl<'a> $ty<'a> {
+            #[doc = concat!(
+                "Validates `bytes` completely (see [`Table::try_from_bytes`]) and checks the shape: ",
+                $shape,
+                " Never panics."
+            )]
+            #[cfg(feature = "runtime-loading")]
+            pub fn try_from_bytes(bytes: &'a [u8]) -> Result<Self, $crate::table::TableError> {
+                let table = $crate::table::Table::try_from_bytes(bytes)?;
+                $check(&table)?;
+                Ok(Self { table })
+            }
+
+            /// As `try_from_bytes` but without reading the payload or checksum; `const` for
+            /// embedded tables (header and shape checked at compile time).
+            pub const fn try_from_trusted_bytes(
+                bytes: &'a [u8],
+            ) -> Result<Self, $crate::table::TableError> {
+                let table = match $crate::table::Table::try_from_trusted_bytes(bytes) {
+                    Ok(t) => t,
+                    Err(e) => return Err(e),
+                };
+                match $check(&table) {
+                    Ok(()) => Ok(Self { table }),
+                    Err(e) => Err(e),
+                }
+            }
+
+            /// The underlying table.
+            pub const fn table(&self) -> &$crate::table::Table<'a> {
+                &self.table
+            }
+        }
+    };
+}
+pub(crate) use typed_table;
+
 /// The first eight bytes of every table.
 pub const MAGIC: [u8; 8] = *b"TRNSLCNT";
 /// The format version of tables with at most four axes (every table before the profile tables).
