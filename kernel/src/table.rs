@@ -61,18 +61,26 @@ pub const VERSION: u16 = 1;
 /// (`tables/FORMAT.md`). [`Header::new`] picks the version from the axis count, so tables of
 /// up to four axes keep their version-1 bytes.
 pub const VERSION_6_AXES: u16 = 2;
-/// Most axes a table may have (version 2; version 1 has [`V1_AXES`] slots).
+/// The format version of tables with more than [`V1_CHANNELS`] channels: version 2 with
+/// sixteen channel slots (`tables/FORMAT.md`). [`Header::new`] picks it only when eight
+/// channels do not suffice, so every table of versions 1 and 2 keeps its bytes.
+pub const VERSION_16_CHANNELS: u16 = 3;
+/// Most axes a table may have (versions 2 and 3; version 1 has [`V1_AXES`] slots).
 pub const MAX_AXES: usize = 6;
 /// Axis slots of a version-1 header.
 pub const V1_AXES: usize = 4;
-/// Most channels (values per node) a table may have.
-pub const MAX_CHANNELS: usize = 8;
+/// Most channels (values per node) a table may have (version 3; versions 1 and 2 have
+/// [`V1_CHANNELS`] slots).
+pub const MAX_CHANNELS: usize = 16;
+/// Channel slots of a version-1 or version-2 header.
+pub const V1_CHANNELS: usize = 8;
 /// Length of the fixed part of a version-1 header (the shortest there is); the provenance text
-/// follows it. Version 2's is [`Layout::fixed_len`] of its six slots, 244.
+/// follows it. Version 2's is [`Layout::fixed_len`] of its six axis slots, 244; version 3's, with sixteen
+/// channel slots, 308.
 pub const FIXED_HEADER_LEN: usize = 196;
 /// Longest provenance text, bytes.
 pub const MAX_PROVENANCE: usize = 4096;
-/// Most nodes in one table (bounds the payload at `2^24 × 8 × 2` bytes = 256 MiB).
+/// Most nodes in one table (bounds the payload at `2^24 × 16 × 2` bytes = 512 MiB).
 pub const MAX_NODES: usize = 1 << 24;
 
 const CHECKSUM_AT: usize = 24;
@@ -80,11 +88,14 @@ const AXES_AT: usize = 32;
 const AXIS_LEN: usize = 24;
 const CHANNEL_LEN: usize = 8;
 
-/// Where the fields after the axes sit, which depends on the version's number of axis slots.
+/// Where the fields after the axes sit, which depends on the version's numbers of axis and
+/// channel slots.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Layout {
-    /// Axis slots (4 for version 1, 6 for version 2).
+    /// Axis slots (4 for version 1, 6 for versions 2 and 3).
     pub axis_slots: usize,
+    /// Channel slots (8 for versions 1 and 2, 16 for version 3).
+    pub channel_slots: usize,
 }
 
 impl Layout {
@@ -93,9 +104,15 @@ impl Layout {
         match version {
             VERSION => Some(Self {
                 axis_slots: V1_AXES,
+                channel_slots: V1_CHANNELS,
             }),
             VERSION_6_AXES => Some(Self {
                 axis_slots: MAX_AXES,
+                channel_slots: V1_CHANNELS,
+            }),
+            VERSION_16_CHANNELS => Some(Self {
+                axis_slots: MAX_AXES,
+                channel_slots: MAX_CHANNELS,
             }),
             _ => None,
         }
@@ -104,7 +121,7 @@ impl Layout {
         AXES_AT + self.axis_slots * AXIS_LEN
     }
     const fn provenance_len_at(&self) -> usize {
-        self.channels_at() + MAX_CHANNELS * CHANNEL_LEN
+        self.channels_at() + self.channel_slots * CHANNEL_LEN
     }
     /// Length of the fixed header: everything before the provenance text.
     pub const fn fixed_len(&self) -> usize {
@@ -400,7 +417,8 @@ impl Channel {
 /// A table header, validated by [`Header::parse`] or written by [`Header::write`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Header {
-    /// Format version: [`VERSION`] for up to four axes, [`VERSION_6_AXES`] for more.
+    /// Format version: [`VERSION`] for up to four axes, [`VERSION_6_AXES`] for more,
+    /// [`VERSION_16_CHANNELS`] for more than eight channels.
     pub version: u16,
     /// What the table holds.
     pub kind: Kind,
@@ -463,7 +481,9 @@ impl Header {
             return Err(TableError::BadDimensions);
         }
         let mut h = Self {
-            version: if axes.len() > V1_AXES {
+            version: if channels.len() > V1_CHANNELS {
+                VERSION_16_CHANNELS
+            } else if axes.len() > V1_AXES {
                 VERSION_6_AXES
             } else {
                 VERSION
@@ -489,6 +509,7 @@ impl Header {
             Some(l) => l,
             None => Layout {
                 axis_slots: V1_AXES,
+                channel_slots: V1_CHANNELS,
             },
         }
     }
@@ -547,7 +568,7 @@ impl Header {
         if axis_count == 0
             || axis_count as usize > layout.axis_slots
             || channel_count == 0
-            || channel_count as usize > MAX_CHANNELS
+            || channel_count as usize > layout.channel_slots
         {
             return Err(TableError::BadDimensions);
         }
@@ -606,7 +627,7 @@ impl Header {
         }
         let mut channels = [Channel::UNUSED; MAX_CHANNELS];
         let mut c = 0;
-        while c < MAX_CHANNELS {
+        while c < layout.channel_slots {
             let at = layout.channels_at() + c * CHANNEL_LEN;
             let (encoding, scale) = (u32_at(b, at), f32_at(b, at + 4));
             if c >= channel_count as usize {
@@ -625,7 +646,7 @@ impl Header {
             channels[c] = Channel { encoding, scale };
             c += 1;
         }
-        // nodes ≤ 2^24 and channels ≤ 8, so this fits in u32 without overflow.
+        // nodes ≤ 2^24 and channels ≤ 16, so this fits in u32 without overflow.
         let expected = nodes * channel_count as usize * 2;
         if payload_len as usize != expected {
             return Err(TableError::BadPayloadLength);
@@ -700,7 +721,10 @@ impl Header {
             out[at + 12..at + 16].copy_from_slice(&a.hi.to_le_bytes());
             out[at + 16..at + 20].copy_from_slice(&a.param.to_le_bytes());
         }
-        for (i, c) in self.channels[..(self.channel_count as usize).min(MAX_CHANNELS)]
+        if self.channel_count as usize > layout.channel_slots {
+            return Err(TableError::BadDimensions);
+        }
+        for (i, c) in self.channels[..(self.channel_count as usize).min(layout.channel_slots)]
             .iter()
             .enumerate()
         {

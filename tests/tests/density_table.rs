@@ -142,12 +142,14 @@ fn each_header_check_has_its_typed_error() {
         (0, b"TRNSLCNX".to_vec(), TableError::BadMagic),
         (
             8,
-            3u16.to_le_bytes().to_vec(),
-            TableError::UnsupportedVersion(3),
+            4u16.to_le_bytes().to_vec(),
+            TableError::UnsupportedVersion(4),
         ),
         // Version 2 has six axis slots: version-1 bytes read that way have the wrong header
-        // length for their provenance.
+        // length for their provenance. Version 3 also has sixteen channel slots: its
+        // provenance length falls inside this table's provenance text (more than 4096).
         (8, 2u16.to_le_bytes().to_vec(), TableError::BadHeaderLength),
+        (8, 3u16.to_le_bytes().to_vec(), TableError::BadProvenance),
         (10, 9u16.to_le_bytes().to_vec(), TableError::UnknownKind(9)),
         (12, 8u32.to_le_bytes().to_vec(), TableError::BadHeaderLength),
         (
@@ -452,4 +454,41 @@ fn f16_decode_matches_half_for_every_bit_pattern() {
             "{bits:#06x}: {ours} vs {reference}"
         );
     }
+}
+
+/// Version 3 (sixteen channel slots) is written only for more than eight channels, round-trips
+/// through the writer and the parser, and still bounds the channel count.
+#[test]
+fn version_3_holds_up_to_sixteen_channels() {
+    use translucent::table::{Channel, Encoding, Header};
+    let lin = Channel {
+        encoding: Encoding::Linear,
+        scale: 1.0,
+    };
+    let axes = [axis(3, Mapping::Linear, 0.0, 1.0, 0.0)];
+    for (channels, version) in [
+        (8, table::VERSION),
+        (9, table::VERSION_16_CHANNELS),
+        (16, table::VERSION_16_CHANNELS),
+    ] {
+        let h = Header::new(Kind::Profile, &axes, &vec![lin; channels]).unwrap();
+        assert_eq!(h.version, version, "{channels} channels");
+        let bytes = bake::table_bytes(&h, "v3 test", (0..3 * channels).map(|i| i as f64)).unwrap();
+        let t = Table::try_from_bytes(&bytes).unwrap();
+        assert_eq!(t.header().channel_count as usize, channels);
+        assert_eq!(t.header().version, version);
+        let fixed = if channels > 8 { 308 } else { 196 };
+        assert_eq!(t.header().layout().fixed_len(), fixed);
+    }
+    assert_eq!(
+        Header::new(Kind::Profile, &axes, &[lin; 17]).unwrap_err(),
+        TableError::BadDimensions
+    );
+    // A version-3 table declaring 17 channels.
+    let h = Header::new(Kind::Profile, &axes, &[lin; 10]).unwrap();
+    let bytes = bake::table_bytes(&h, "v3 test", (0..30).map(|i| i as f64)).unwrap();
+    assert_eq!(
+        Table::try_from_bytes(&resealed(bytes, 21, &[17])).unwrap_err(),
+        TableError::BadDimensions
+    );
 }
