@@ -145,6 +145,89 @@ pub fn region_of(
     acc
 }
 
+/// `[double, multiple]` energy leaving the band `r ∈ [r_lo, r_hi]` (all `θs`) in the exit
+/// directions `μo ∈ [mu_lo, mu_hi]`, `|ψ| ∈ [psi_lo, psi_hi]` (radians; `ψ` the azimuth of the
+/// exit direction from the direction away from the entry point, both signs), per unit incident
+/// power, for a material prepared with `σt = 1` (channel 0). Gauss–Legendre panels as in
+/// [`region_of`]: `2 res.r` in `r`, `3 res.theta_s` over `θs ∈ [0, π]`, `res.mu` in `μo`, one
+/// per sign of `ψ`.
+#[allow(clippy::too_many_arguments)]
+pub fn direction_region(
+    p: &Prepared<'_>,
+    theta_i_deg: f64,
+    opts: &Options,
+    (r_lo, r_hi): (f64, f64),
+    (mu_lo, mu_hi): (f64, f64),
+    (psi_lo, psi_hi): (f64, f64),
+    res: Resolution,
+) -> [f64; 2] {
+    let wi = crate::compare::incident(theta_i_deg);
+    let rs = radial_nodes(r_lo, r_hi, 2 * res.r);
+    let ths = panels(0.0, std::f64::consts::PI, 3 * res.theta_s);
+    let mus = panels(mu_lo, mu_hi, res.mu);
+    let psis = panels(psi_lo, psi_hi, 1);
+    let mut acc = [0.0f64; 2];
+    for &(r, wr) in &rs {
+        for &(th, wt) in &ths {
+            let xo = Vec3::new((r * th.cos()) as f32, (r * th.sin()) as f32, 0.0);
+            for &(mu, wm) in &mus {
+                let sin = (1.0 - mu * mu).max(0.0).sqrt();
+                for &(psi, wp) in &psis {
+                    for phi in [th + psi, th - psi] {
+                        let wo = Vec3::new(
+                            (sin * phi.cos()) as f32,
+                            (sin * phi.sin()) as f32,
+                            mu as f32,
+                        );
+                        let geo = Geometry {
+                            xi: Vec3::ZERO,
+                            wi,
+                            xo,
+                            wo,
+                            n: Vec3::Z,
+                        };
+                        let (d, m) = p.evaluate_channel(&geo, opts, 0);
+                        let w = 2.0 * wr * wt * wm * wp * mu;
+                        acc[0] += w * d as f64;
+                        acc[1] += w * m as f64;
+                    }
+                }
+            }
+        }
+    }
+    acc
+}
+
+/// The kernel's exit energy per exit-direction cell of `crate::radial` (60: radius band × `θo`
+/// band × `ψ` sector), `[double, multiple]`, on `threads` threads.
+pub fn kernel_directions(
+    p: &Prepared<'_>,
+    theta_i_deg: f64,
+    opts: &Options,
+    res: Resolution,
+    threads: usize,
+) -> Vec<[f64; 2]> {
+    crate::parallel::map(
+        radial::DIRECTION_CELLS,
+        threads,
+        |c| {
+            let band = radial::band_edges(c / radial::DIRECTIONS);
+            let (t0, t1, p0, p1) = radial::direction_edges(c % radial::DIRECTIONS);
+            let mu = (t1.to_radians().cos().max(0.0), t0.to_radians().cos());
+            direction_region(
+                p,
+                theta_i_deg,
+                opts,
+                band,
+                mu,
+                (p0.to_radians(), p1.to_radians()),
+                res,
+            )
+        },
+        |_, _| {},
+    )
+}
+
 /// Per radial bin of `crate::radial` (49, the last to [`R_OUTER`]): `∫∫ f(r, μo) μo dωo dA`
 /// for a radially symmetric model (the dipoles: `f` is `S(r, cos θo)` with the incidence fixed),
 /// energy per unit incident power.
@@ -231,4 +314,38 @@ pub fn kernel_profile(
         radial: all,
         azimuth,
     }
+}
+
+/// How far a model's exit-direction distribution of one order class is from the simulator's:
+/// per radius band, half the sum over its 12 direction cells of `|model share − simulator
+/// share|` (the total-variation distance of the two distributions of exit directions in the
+/// band: 0 when they agree, 1 when they do not overlap), averaged over the bands with the
+/// simulator's energy as weight. `model` and `sim` are per cell of `crate::radial`'s
+/// exit-direction split (60, one class). Returns `(distance, noise)`, the noise the same
+/// figure for the simulator's own standard errors (`Σ 0.8 σ / 2` per band: the mean absolute
+/// deviation of a normal error), below which a distance measures the reference.
+pub fn direction_distance(model: &[f64], sim: &[crate::sim::Estimate]) -> (f64, f64) {
+    let d = radial::DIRECTIONS;
+    let total: f64 = sim.iter().map(|e| e.value).sum();
+    if total <= 0.0 {
+        return (f64::NAN, f64::NAN);
+    }
+    let (mut dist, mut noise) = (0.0, 0.0);
+    for b in 0..radial::BAND_EDGES.len() {
+        let cells = b * d..(b + 1) * d;
+        let s_band: f64 = sim[cells.clone()].iter().map(|e| e.value).sum();
+        let k_band: f64 = model[cells.clone()].iter().sum();
+        if s_band <= 0.0 || k_band <= 0.0 {
+            continue;
+        }
+        let tv: f64 = cells
+            .clone()
+            .map(|c| (model[c] / k_band - sim[c].value / s_band).abs())
+            .sum::<f64>()
+            / 2.0;
+        let nv: f64 = cells.map(|c| 0.8 * sim[c].stderr / s_band).sum::<f64>() / 2.0;
+        dist += s_band / total * tv;
+        noise += s_band / total * nv;
+    }
+    (dist, noise)
 }

@@ -258,6 +258,11 @@ struct ProfileArgs {
     /// Also write the azimuthal split: radius bands 0, 0.3, 1, 3, 10, inf × six 30° sectors.
     #[arg(long)]
     azimuth: Option<PathBuf>,
+    /// Also write the exit-direction split (as `simulate`'s direction.csv): radius bands ×
+    /// θo 0–30, 30–60, 60–90° × ψ (exit azimuth from the direction away from the entry point)
+    /// in four 45° sectors, both mirror halves.
+    #[arg(long)]
+    direction: Option<PathBuf>,
     /// Model: profile (the default model) or paper (the paper's extrapolation and no
     /// internally reflected flights).
     #[arg(long, default_value = "profile")]
@@ -1153,6 +1158,31 @@ fn profile(a: ProfileArgs) -> Result<(), String> {
         sim::file::write_atomic(path, csv.as_bytes())
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
+    if let Some(path) = &a.direction {
+        let k = energy::kernel_directions(
+            &p,
+            a.material.theta_i,
+            &opts,
+            energy::Resolution::BASE,
+            threads,
+        );
+        let mut csv =
+            String::from("r_lo,r_hi,theta_o_lo,theta_o_hi,psi_lo,psi_hi,double,multiple\n");
+        for (c, v) in k.iter().enumerate() {
+            let (lo, hi) = radial::band_edges(c / radial::DIRECTIONS);
+            let (t0, t1, p0, p1) = radial::direction_edges(c % radial::DIRECTIONS);
+            let _ = writeln!(
+                csv,
+                "{},{},{t0},{t1},{p0},{p1},{:e},{:e}",
+                radial::edge_text(lo),
+                radial::edge_text(hi),
+                v[0],
+                v[1]
+            );
+        }
+        sim::file::write_atomic(path, csv.as_bytes())
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
     let (t, f) = (base.total(), fine.total());
     let rel = |a: f64, b: f64| {
         if b != 0.0 {
@@ -1347,7 +1377,7 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
 
 fn energy_closure(a: EnergyArgs) -> Result<(), String> {
     use baker::dipole::{BetterDipole, ClassicalDipole, Medium};
-    use baker::energy;
+    use baker::{energy, radial};
     let list: Vec<[f64; 4]> = if a.material.is_empty() {
         vec![
             [0.9, 0.0, 1.0, 0.0],
@@ -1370,9 +1400,9 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
     };
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     println!(
-        "| α, g, η, θi | R₂ true | R≥3 true | R₂ kernel / true | R≥3 profile / true | R≥3 paper / true | R≥2 profile / true | R≥2 paper / true | classical dipole / R≥2 | better dipole / R≥2 |"
+        "| α, g, η, θi | R₂ true | R≥3 true | R₂ kernel / true | R≥3 profile / true | R≥3 paper / true | R≥2 profile / true | R≥2 paper / true | classical dipole / R≥2 | better dipole / R≥2 | exit directions ≥3: profile | without tilt | noise |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for [albedo, g, eta, theta] in list {
         let cfg = sim::Config {
             material: sim::Material { albedo, g, eta },
@@ -1400,6 +1430,20 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
         };
         let kp = total(translucent::MultipleModel::Profile);
         let kq = total(translucent::MultipleModel::Paper);
+        // Exit directions of orders ≥ 3 (one sample: the double term is not used here).
+        let class3 = 2 * radial::DIRECTION_CELLS..3 * radial::DIRECTION_CELLS;
+        let directions = |exit_tilt| {
+            let o = translucent::Options {
+                samples: 1,
+                exit_tilt,
+                ..Default::default()
+            };
+            let k = energy::kernel_directions(&p, theta, &o, energy::Resolution::BASE, threads);
+            let m: Vec<f64> = k.iter().map(|v| v[1]).collect();
+            energy::direction_distance(&m, &s.direction[class3.clone()])
+        };
+        let (dt, noise) = directions(true);
+        let (dn, _) = directions(false);
         let medium = Medium {
             sigma_t: 1.0,
             albedo,
@@ -1416,7 +1460,7 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
             .sum();
         let r23 = r2.value + r3.value;
         println!(
-            "| {albedo}, {g}, {eta}, {theta}° | {:.5} ± {:.5} | {:.5} ± {:.5} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            "| {albedo}, {g}, {eta}, {theta}° | {:.5} ± {:.5} | {:.5} ± {:.5} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {dt:.4} | {dn:.4} | {noise:.4} |",
             r2.value,
             r2.stderr,
             r3.value,

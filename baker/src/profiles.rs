@@ -15,7 +15,12 @@
 //!    (three harmonics left sector shares 8 % off at 60° incidence; five bring them within the
 //!    noise);
 //! 6–7. `⟨μo⟩`, `⟨μo²⟩`: moments of the cosine of the exit direction outside, over the same
-//!    energy.
+//!    energy;
+//! 8–9. `⟨u_r⟩`, `⟨u_x⟩`: moments of the exit direction's horizontal part `h` (outside,
+//!    `|h| = sin θo`): `u_r = h · r̂`, its component away from the entry point, and `u_x = h · x̂`,
+//!    along the beam's horizontal direction. Light leaving orders ≥ 3 is tilted away from
+//!    the entry point (`⟨u_r⟩` 0.1–0.35 from 0.3 to 10 mfp for α ≥ 0.8, whatever `g`; the flux
+//!    of a diffusing medium flows down its gradient), which a function of `μo` alone misses.
 //!
 //! Cells are centred on the `r` axis's nodes (sinh map from 0), their edges at the midpoints in
 //! the map's coordinate. Up to the last cell with a relative standard error below
@@ -23,7 +28,7 @@
 //! around it whose pooled error is below [`SMOOTH_LN_E`] (`ln E`, by a weighted straight-line
 //! fit against radius) or [`SMOOTH_MOMENTS`] (the moments); beyond the last reliable cell `ln E` continues along the slope of the
 //! reliable cells before it (the far field decays exponentially), and the moments hold the
-//! energy-weighted values of those cells. At `θi = 0` the `b_k` are 0 by symmetry.
+//! energy-weighted values of those cells. At `θi = 0` the `b_k` and `⟨u_x⟩` are 0 by symmetry.
 //!
 //! Deterministic: job `j` (the `(g, η, θi)` triples in table order) draws from
 //! `seed_from_u64(seed)` jumped `j` times, whatever thread runs it.
@@ -37,7 +42,9 @@ use std::time::Instant;
 use translucent::table::{Axis, Channel, Encoding, Header, Kind, Mapping};
 
 /// Channels per node (see the module docs).
-pub const CHANNELS: usize = 8;
+pub const CHANNELS: usize = 10;
+/// Moment channels per node (all but `ln E`).
+pub const MOMENTS: usize = CHANNELS - 1;
 /// Azimuthal harmonics stored (`b_1 … b_5`).
 pub const HARMONICS: usize = 5;
 /// Relative standard error above which an end cell is replaced (module docs).
@@ -49,7 +56,22 @@ pub const SMOOTH_MOMENTS: f64 = 0.012;
 /// Lowest `ln E` stored.
 pub const LN_E_FLOOR: f64 = -60.0;
 /// A cell without escapes.
-const EMPTY: [f64; CHANNELS] = [LN_E_FLOOR, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5, 1.0 / 3.0];
+const EMPTY: [f64; CHANNELS] = [
+    LN_E_FLOOR,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.5,
+    1.0 / 3.0,
+    0.0,
+    0.0,
+];
+/// Whether moment `k` (0-based, channel `k + 1`) vanishes at normal incidence by symmetry.
+fn zero_at_normal_incidence(k: usize) -> bool {
+    k < HARMONICS || k == MOMENTS - 1
+}
 
 /// The nodes of a profile table and the walks that fill them.
 #[derive(Clone, Debug, PartialEq)]
@@ -155,10 +177,9 @@ pub struct Cell {
     pub w: f64,
     /// Σ w².
     pub w2: f64,
-    /// Σ w cos kθs, k = 1 … 5.
-    pub cos: [f64; HARMONICS],
-    /// Σ w μo, Σ w μo².
-    pub mu: [f64; 2],
+    /// Σ w x for each moment x of channels 1 … 9 (module docs): cos kθs (k = 1 … 5), μo, μo²,
+    /// u_r, u_x.
+    pub m: [f64; MOMENTS],
 }
 
 /// The walks of one `(g, η, θi)`, tallied for every albedo.
@@ -249,6 +270,15 @@ pub fn walk(
                         let c5 = 2.0 * c1 * c4 - c3;
                         let mu_in = dir.z;
                         let mu_o = (1.0 - eta * eta * (1.0 - mu_in * mu_in)).max(0.0).sqrt();
+                        // The horizontal part of the exit direction outside is η times the
+                        // inside one (Snell); towards +x where r = 0.
+                        let (ux, uy) = (eta * dir.x, eta * dir.y);
+                        let u_r = if r > 0.0 {
+                            (ux * pos.x + uy * pos.y) / r
+                        } else {
+                            ux
+                        };
+                        let x = [c1, c2, c3, c4, c5, mu_o, mu_o * mu_o, u_r, ux];
                         let cell = cell_of(r, r_axis);
                         for (k, &la) in ln_a.iter().enumerate() {
                             let v = e * (order as f64 * la).exp();
@@ -258,13 +288,9 @@ pub fn walk(
                             };
                             let c = &mut out.cells[k][j];
                             c.w += v;
-                            c.cos[0] += v * c1;
-                            c.cos[1] += v * c2;
-                            c.cos[2] += v * c3;
-                            c.cos[3] += v * c4;
-                            c.cos[4] += v * c5;
-                            c.mu[0] += v * mu_o;
-                            c.mu[1] += v * mu_o * mu_o;
+                            for (s, x) in c.m.iter_mut().zip(&x) {
+                                *s += v * x;
+                            }
                             let idx = k * nr + j;
                             if mine[idx] == 0.0 {
                                 touched.push(idx);
@@ -309,7 +335,7 @@ pub fn walk(
 /// One node's stored profile (see the module docs), before f16 encoding.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NodeProfile {
-    /// Per node: `[ln E − 3 ln α, b1 … b5, ⟨μo⟩, ⟨μo²⟩]`.
+    /// Per node: `[ln E − 3 ln α, b1 … b5, ⟨μo⟩, ⟨μo²⟩, ⟨u_r⟩, ⟨u_x⟩]`.
     pub values: Vec<[f64; CHANNELS]>,
     /// Orders ≥ 3 per unit power entering (all escapes, also beyond the last cell).
     pub total: f64,
@@ -380,38 +406,30 @@ pub fn node_profile(
     };
     let total = (cells.iter().map(|c| c.w).sum::<f64>() + beyond) / n;
     let ln_a3 = 3.0 * albedo.ln();
-    // Per cell: [ln E, b1 … b5, μ, μ²] from the sums over cells lo..=hi.
+    // Per cell: [ln E, moments] from the sums over cells lo..=hi.
     let estimate = |lo: usize, hi: usize| -> ([f64; CHANNELS], f64) {
         let (mut w, mut w2, mut a) = (0.0, 0.0, 0.0);
-        let (mut cs, mut mu) = ([0.0; HARMONICS], [0.0; 2]);
+        let mut m = [0.0; MOMENTS];
         for (j, c) in cells.iter().enumerate().take(hi + 1).skip(lo) {
             w += c.w;
             w2 += c.w2;
             a += area(j);
-            for (x, y) in cs.iter_mut().zip(&c.cos) {
-                *x += y;
-            }
-            for (x, y) in mu.iter_mut().zip(&c.mu) {
+            for (x, y) in m.iter_mut().zip(&c.m) {
                 *x += y;
             }
         }
         if w <= 0.0 {
             return (EMPTY, f64::INFINITY);
         }
-        let b = |k: usize| if symmetric { 0.0 } else { cs[k] / w };
-        (
-            [
-                (w / (n * a)).ln(),
-                b(0),
-                b(1),
-                b(2),
-                b(3),
-                b(4),
-                mu[0] / w,
-                mu[1] / w,
-            ],
-            rel_of(w, w2),
-        )
+        let mut v = [(w / (n * a)).ln(); CHANNELS];
+        for (k, (out, x)) in v[1..].iter_mut().zip(&m).enumerate() {
+            *out = if symmetric && zero_at_normal_incidence(k) {
+                0.0
+            } else {
+                x / w
+            };
+        }
+        (v, rel_of(w, w2))
     };
     let ok: Vec<bool> = cells.iter().map(|c| rel_of(c.w, c.w2) < RELIABLE).collect();
     let Some(j1) = ok.iter().rposition(|&x| x) else {
@@ -481,17 +499,11 @@ pub fn node_profile(
         }
         let (lo, hi, m) = window(j, SMOOTH_MOMENTS);
         v[1..].copy_from_slice(&m[1..]);
-        for (k, out) in v.iter_mut().enumerate().skip(1) {
-            if k <= HARMONICS && symmetric {
+        for (k, out) in v[1..].iter_mut().enumerate() {
+            if symmetric && zero_at_normal_incidence(k) {
                 continue;
             }
-            let moment = |c: &Cell, _: usize| {
-                if k <= HARMONICS {
-                    c.cos[k - 1] / c.w
-                } else {
-                    c.mu[k - 1 - HARMONICS] / c.w
-                }
-            };
+            let moment = |c: &Cell, _: usize| c.m[k] / c.w;
             if let Some(y) = line(j, lo, hi, &moment) {
                 *out = y;
             }

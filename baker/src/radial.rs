@@ -6,7 +6,11 @@
 //! that bin 0 starts at 0; one more bin (index 48) holds everything beyond 1000 mfp. Azimuth:
 //! radius bands with edges 0, 0.3, 1, 3, 10, ∞ × six sectors of `θs` of 30° from 0°
 //! (downstream: the beam's horizontal direction, `+x`) to 180°, each sector holding both mirror
-//! halves `±θs`. Values are energy per unit incident power.
+//! halves `±θs`. Exit directions: per radius band, the exit direction outside in three bands
+//! of `θo` (0–30°, 30–60°, 60–90°) × four sectors of 45° of `ψ`, the angle between the
+//! direction's horizontal part and the direction away from the entry point (`ψ = 0`: leaving
+//! outwards; `+x` at the entry point itself), each holding both mirror halves. Values are
+//! energy per unit incident power.
 
 /// Radial bins up to 1000 mfp.
 pub const RADIAL_BINS: usize = 48;
@@ -16,6 +20,15 @@ pub const BAND_EDGES: [f64; 5] = [0.0, 0.3, 1.0, 3.0, 10.0];
 pub const SECTORS: usize = 6;
 /// Cells of the azimuthal split.
 pub const AZIMUTH_CELLS: usize = BAND_EDGES.len() * SECTORS;
+
+/// `θo` bands of the exit-direction split, degrees (the last ends at 90°).
+pub const THETA_O_EDGES: [f64; 3] = [0.0, 30.0, 60.0];
+/// `ψ` sectors of the exit-direction split (45° each, 0° to 180°).
+pub const PSI_SECTORS: usize = 4;
+/// Exit-direction cells per radius band.
+pub const DIRECTIONS: usize = THETA_O_EDGES.len() * PSI_SECTORS;
+/// Cells of the exit-direction split: bands × directions.
+pub const DIRECTION_CELLS: usize = BAND_EDGES.len() * DIRECTIONS;
 
 /// Edges `(r_lo, r_hi)` of radial bin `k < 48` (bin 48 is `(1000, ∞)`).
 pub fn radial_edges(k: usize) -> (f64, f64) {
@@ -49,6 +62,37 @@ pub fn azimuth_cell(x: f64, y: f64) -> usize {
     let band = BAND_EDGES.iter().rposition(|&e| r >= e).unwrap_or(0);
     let theta = y.abs().atan2(x).to_degrees();
     band * SECTORS + ((theta / 30.0).floor() as usize).min(SECTORS - 1)
+}
+
+/// Edges in degrees `(θo_lo, θo_hi, ψ_lo, ψ_hi)` of exit direction `d < DIRECTIONS` of a band.
+pub fn direction_edges(d: usize) -> (f64, f64, f64, f64) {
+    let t = d / PSI_SECTORS;
+    let psi = (d % PSI_SECTORS) as f64 * 45.0;
+    (
+        THETA_O_EDGES[t],
+        THETA_O_EDGES.get(t + 1).copied().unwrap_or(90.0),
+        psi,
+        psi + 45.0,
+    )
+}
+
+/// The exit-direction cell `band × 12 + direction` of light leaving the surface at `(x, y)`
+/// (relative to the entry point) in the direction `(ux, uy, μo)` outside.
+pub fn direction_cell(x: f64, y: f64, ux: f64, uy: f64, mu_o: f64) -> usize {
+    let r = x.hypot(y);
+    let band = BAND_EDGES.iter().rposition(|&e| r >= e).unwrap_or(0);
+    let (rx, ry) = if r > 0.0 { (x / r, y / r) } else { (1.0, 0.0) };
+    let psi = (ux * ry - uy * rx)
+        .abs()
+        .atan2(ux * rx + uy * ry)
+        .to_degrees();
+    let theta_o = mu_o.clamp(-1.0, 1.0).acos().to_degrees();
+    let t = THETA_O_EDGES
+        .iter()
+        .rposition(|&e| theta_o >= e)
+        .unwrap_or(0);
+    let s = ((psi / 45.0).floor() as usize).min(PSI_SECTORS - 1);
+    band * DIRECTIONS + t * PSI_SECTORS + s
 }
 
 /// `r_lo,r_hi` as written in the CSVs (`inf` for the open end).

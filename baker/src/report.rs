@@ -144,6 +144,11 @@ pub struct Row {
     pub mc: Vec<(f64, u64, f64)>,
     /// Kernel ≥ 2 at 8 samples with the paper's extrapolation for orders ≥ 3.
     pub paper: Err3,
+    /// Kernel ≥ 2 at 8 samples, profile model without the exit tilt.
+    pub no_tilt: Err3,
+    /// Exit directions of orders ≥ 3 against the simulator's (`energy::direction_distance`):
+    /// profile model, without the tilt, the reference's noise.
+    pub directions: [f64; 3],
     /// Integrated energy and radial profiles.
     pub energy: Energy,
 }
@@ -380,6 +385,40 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                 let k2: Vec<f64> = kb.iter().map(|v| v[0] + v[1]).collect();
                 err(&m, &k2, &ge2)
             };
+            let no_tilt = {
+                let kb = compare::kernel_bins(
+                    &prepared,
+                    &grid,
+                    a.theta_i_deg,
+                    &KOptions {
+                        exit_tilt: false,
+                        ..Default::default()
+                    },
+                );
+                let k2: Vec<f64> = kb.iter().map(|v| v[0] + v[1]).collect();
+                err(&m, &k2, &ge2)
+            };
+            let directions = {
+                let class3 = 2 * radial::DIRECTION_CELLS..3 * radial::DIRECTION_CELLS;
+                let run = |exit_tilt| {
+                    let o = KOptions {
+                        samples: 1,
+                        exit_tilt,
+                        ..Default::default()
+                    };
+                    let k = energy::kernel_directions(
+                        &prepared,
+                        a.theta_i_deg,
+                        &o,
+                        energy::Resolution::BASE,
+                        o_threads,
+                    );
+                    let v: Vec<f64> = k.iter().map(|x| x[1]).collect();
+                    energy::direction_distance(&v, &a.direction[class3.clone()])
+                };
+                let ((dt, noise), (dn, _)) = (run(true), run(false));
+                [dt, dn, noise]
+            };
             let cos_i = a.theta_i_deg.to_radians().cos();
             let radial = |model| {
                 // The paper mode is the paper's whole model: no internally reflected flights.
@@ -452,6 +491,8 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                 better: (err(&m, &be, &ge2), err(&m, &with_single(&be), &total)),
                 mc,
                 paper,
+                no_tilt,
+                directions,
                 energy,
             });
         }
@@ -639,7 +680,7 @@ fn energy_section(rows: &[Row], out: &Path) -> Result<String, String> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "\n## Energy closure (integrated over the surface and the hemisphere)\n\n         Kernel (8 samples, default tables) and dipoles integrated over each radial bin and the outgoing hemisphere          (`baker::energy`, base resolution: its own error is printed by `baker profile`, below 1e−3), against the          simulator's analog escapes of the same run. Profile = the default multiple-scattering model, paper = the          paper's extrapolation `f(L₂)`; the dipoles model orders ≥ 2 (they do not separate orders). Beside it the          per-bin directional error of orders ≥ 2 on the sample grid with either model.\n\n         | case | θi | R₂ true | R≥3 true | R₂ kernel / true | R≥3 profile / true | R≥3 paper / true | R≥2 profile / true | R≥2 paper / true | classical / R≥2 | better / R≥2 | per-bin error ≥2: profile | paper | noise |\n         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "\n## Energy closure (integrated over the surface and the hemisphere)\n\nKernel (8 samples, default tables) and dipoles integrated over each radial bin and the outgoing hemisphere (`baker::energy`, base resolution: its own error is printed by `baker profile`, below 1e−3), against the simulator's analog escapes of the same run. Profile = the default multiple-scattering model, paper = the paper's extrapolation `f(L₂)`; the dipoles model orders ≥ 2 (they do not separate orders). Beside it the per-bin directional error of orders ≥ 2 on the sample grid with either model (and the profile model without its exit tilt), and the exit directions of orders ≥ 3 against the simulator's analog escapes (`energy::direction_distance`: per radius band the total-variation distance between the two distributions over 3 θo bands × 4 sectors of the exit azimuth from the outward direction, weighted by the band's energy; noise = the same figure for the reference's standard errors).\n\n| case | θi | R₂ true | R≥3 true | R₂ kernel / true | R≥3 profile / true | R≥3 paper / true | R≥2 profile / true | R≥2 paper / true | classical / R≥2 | better / R≥2 | per-bin error ≥2: profile | no tilt | paper | noise | exit directions ≥3: profile | no tilt | noise |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in rows {
         let e = &r.energy;
@@ -649,7 +690,7 @@ fn energy_section(rows: &[Row], out: &Path) -> Result<String, String> {
         let qm = Energy::sum(&e.paper, 1);
         let _ = writeln!(
             md,
-            "| {} | {} | {:.4} ± {:.4} | {:.4} ± {:.4} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {} | {:.4} ± {:.4} | {:.4} ± {:.4} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.4} | {:.4} |",
             r.case,
             r.theta_i,
             e.r2.value,
@@ -664,8 +705,12 @@ fn energy_section(rows: &[Row], out: &Path) -> Result<String, String> {
             e.classical.iter().sum::<f64>() / r23,
             e.better.iter().sum::<f64>() / r23,
             k8.2.e,
+            r.no_tilt.e,
             r.paper.e,
-            r.noise[1]
+            r.noise[1],
+            r.directions[0],
+            r.directions[1],
+            r.directions[2]
         );
     }
     let mut classes: Vec<&'static str> = rows.iter().map(|r| r.class).collect();
@@ -888,6 +933,16 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
             md,
             "| {class} | kernel 8 samples, paper's extrapolation | {:.0} | {ep:.3} | – | {noise:.3} |",
             timing.kernel_paper.1
+        );
+        let en = mean(rs.iter().map(|r| r.no_tilt.e));
+        let _ = writeln!(
+            md,
+            "| {class} | kernel 8 samples, profile without the exit tilt | {:.0} | {en:.3} | – | {noise:.3} |",
+            timing
+                .kernel
+                .iter()
+                .find(|k| k.0 == 8)
+                .map_or(f64::NAN, |k| k.2)
         );
         let ec = mean(rs.iter().map(|r| r.classical.0.e));
         let ect = mean(rs.iter().map(|r| r.classical.1.e));

@@ -109,6 +109,7 @@ fn a_run_writes_complete_files_and_no_temporaries() {
         [
             "azimuth.csv",
             "bssrdf.bin",
+            "direction.csv",
             "orders.csv",
             "profile.csv",
             "summary.csv"
@@ -124,6 +125,12 @@ fn a_run_writes_complete_files_and_no_temporaries() {
     assert_eq!(profile.lines().count(), 1 + 2 * 49);
     let azimuth = std::fs::read_to_string(dir.join("azimuth.csv")).unwrap();
     assert_eq!(azimuth.lines().count(), 1 + 2 * 30);
+    let direction = std::fs::read_to_string(dir.join("direction.csv")).unwrap();
+    assert!(direction.starts_with(
+        "theta_i,r_lo,r_hi,theta_o_lo,theta_o_hi,psi_lo,psi_hi,single,double,multiple,"
+    ));
+    // 2 angles × 5 radius bands × 3 θo bands × 4 ψ sectors.
+    assert_eq!(direction.lines().count(), 1 + 2 * 60);
     let csv = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
     assert!(csv.starts_with("theta_i_deg,order,estimator,reflectance,stderr\n"));
     // 2 angles × (2 estimators × 4 rows + truncated).

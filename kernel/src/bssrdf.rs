@@ -48,9 +48,16 @@
 //!   entering, `A = 1 + 2 Σ b_k cos kθs` its azimuthal variation (`θs` between `xo − xi` and the
 //!   incident beam's horizontal direction), and `D(μo) = T(θo) · (β₀ + β₁ μo + β₂ μo²)` the
 //!   exit-direction distribution: Fresnel-diffuse, corrected by the quadratic whose moments
-//!   `∫ D μo dω = 1`, `∫ D μo² dω = ⟨μo⟩`, `∫ D μo³ dω = ⟨μo²⟩` match the table's. The term
-//!   integrates over the outgoing hemisphere to `E·A` exactly, so its energy is the simulator's
-//!   (up to the table's interpolation and noise).
+//!   `∫ D μo dω = 1`, `∫ D μo² dω = ⟨μo⟩`, `∫ D μo³ dω = ⟨μo²⟩` match the table's, times
+//!   the tilt `W = (1 − |q|² |h|²) / (1 + |q|² |h|² − 2 q · h)` of the exit direction's
+//!   horizontal part `h` (`|h| = sin θo`): a wrapped Cauchy density in the azimuth of `h` whose
+//!   concentration grows like `sin θo`, around the mean horizontal exit vector the table gives
+//!   (`q = m / (1 − ⟨μo²⟩)`, `m = a r̂ + c x̂`, [`crate::ExitProfile::tilt`]). Light of orders
+//!   ≥ 3 leaves tilted away from the entry point (`|q|` 0.3–0.7 from 0.3 to 10 mfp at
+//!   `α ≥ 0.8`, whatever `g`), which a factor of `μo` alone misses; the simulator's first and
+//!   second azimuthal harmonics at each `sin θo` follow this family. `W` averages to 1 over the
+//!   azimuth at every `θo`, so the term integrates over the outgoing hemisphere to `E·A`
+//!   exactly and its energy is the simulator's (up to the table's interpolation and noise).
 //! - **Paper**: the paper's extrapolation, `σt² · f(S₂/σt²; a, b, p)` with the coefficients of
 //!   the material's `(g, α, η)` per channel; kept for comparison. It follows double scattering,
 //!   which decays like `e^{−r}` where multiple scattering decays like `e^{−σtr r}`, so it loses
@@ -152,6 +159,11 @@ pub struct Options {
     /// default, `false` is the paper's model); doubles the lookups where `η ≠ 1`. Ignored
     /// without the `image-source` feature.
     pub image_source: bool,
+    /// The tilt of the exit direction away from the entry point in the profile model
+    /// ([`MultipleModel::Profile`], module docs; on by default). `false` leaves the exit
+    /// direction a function of `θo` alone, as before the tilt was tabulated; the energy is the
+    /// same either way.
+    pub exit_tilt: bool,
 }
 
 impl Default for Options {
@@ -161,6 +173,7 @@ impl Default for Options {
             multiple: true,
             multiple_model: MultipleModel::Profile,
             image_source: true,
+            exit_tilt: true,
         }
     }
 }
@@ -253,6 +266,57 @@ impl Geometry {
             wo: to_viewer,
             n,
         }
+    }
+}
+
+/// The exit direction's horizontal part `h = ωo − n (ωo · n)` against the unit vectors of the
+/// profile model: `r̂` away from the entry point and `x̂` along the beam's horizontal direction
+/// (`r̂ = x̂` at `r = 0`; both zero at normal incidence and `r = 0`).
+#[derive(Clone, Copy, Debug, Default)]
+struct ExitFrame {
+    /// `h · r̂`.
+    h_r: f32,
+    /// `h · x̂`.
+    h_x: f32,
+    /// `|h|² = sin² θo`.
+    h2: f32,
+    /// `r̂ · x̂ = cos θs`.
+    cos_s: f32,
+}
+
+/// Largest `|q|` of the exit tilt (module docs): the density at `|q| |h| → 1` tends to a
+/// spike; the moments measured reach `|q| ≈ 0.7`.
+const TILT_MAX: f32 = 0.9;
+
+impl ExitFrame {
+    /// The azimuthal factor of the exit direction (module docs, "Multiple scattering"): the
+    /// wrapped Cauchy density `(1 − |q|² |h|²) / (1 + |q|² |h|² − 2 q · h)` around the mean
+    /// horizontal exit vector `m = a r̂ + c x̂` of `p` ([`crate::ExitProfile::tilt`]), with
+    /// `q = m / (1 − ⟨μo²⟩)` (`|q|` at most [`TILT_MAX`]). Its mean over the azimuth of `h`
+    /// is 1 at every `θo`, so it leaves the energy and the `μo` moments as they are, and its
+    /// mean of `h` is `m`. 1 where there is no tilt. Never negative.
+    #[inline]
+    fn tilt(&self, p: &crate::ExitProfile) -> f32 {
+        // ⟨sin² θo⟩; NaN or nearly 0 (every exit along the normal): no tilt.
+        let spread = 1.0 - p.mu[1];
+        if spread.is_nan() || spread <= 1e-3 {
+            return 1.0;
+        }
+        let (a, c) = p.tilt();
+        let (a, c) = (a / spread, c / spread);
+        let q2 = a * a + c * c + 2.0 * a * c * self.cos_s;
+        if q2.is_nan() || q2 <= 0.0 || q2.is_infinite() {
+            return 1.0;
+        }
+        let scale = if q2 > TILT_MAX * TILT_MAX {
+            TILT_MAX / math::sqrt(q2)
+        } else {
+            1.0
+        };
+        let qh = scale * (a * self.h_r + c * self.h_x);
+        let qq = scale * scale * q2 * self.h2;
+        let w = (1.0 - qq) / (1.0 + qq - 2.0 * qh);
+        if w.is_finite() { w.max(0.0) } else { 1.0 }
     }
 }
 
@@ -412,14 +476,31 @@ impl<'a> Prepared<'a> {
         let multiple = cfg!(feature = "multiple") && opts.multiple;
         let profile_model = opts.multiple_model == MultipleModel::Profile;
         // Profile model: the distance projected on the surface, the azimuth from the beam's
-        // horizontal direction and the incidence angle.
+        // horizontal direction, the incidence angle, and the exit direction's horizontal part.
+        let mut exit = ExitFrame::default();
         let (r_plane, cos_theta_s, theta_i_deg) = if multiple && profile_model {
+            let tilt = opts.exit_tilt;
             let (dh, wh) = (delta - n * delta.dot(n), wi - n * wi.dot(n));
             let (ld, lw) = (dh.length(), wh.length());
+            let x_hat = if lw > 1e-6 { wh / lw } else { Vec3::ZERO };
+            let r_hat = if ld > 0.0 { dh / ld } else { x_hat };
             let cos_s = if ld > 0.0 && lw > 1e-6 {
-                dh.dot(wh) / (ld * lw)
+                r_hat.dot(x_hat)
             } else {
                 1.0
+            };
+            let h = wo - n * cos_o;
+            // At r = 0 under normal incidence there is no horizontal axis: no tilt.
+            let h = if r_hat == Vec3::ZERO || !tilt {
+                Vec3::ZERO
+            } else {
+                h
+            };
+            exit = ExitFrame {
+                h_r: h.dot(r_hat),
+                h_x: h.dot(x_hat),
+                h2: h.length_squared(),
+                cos_s,
             };
             (ld, cos_s, math::acos(cos_i).to_degrees())
         } else {
@@ -454,7 +535,7 @@ impl<'a> Prepared<'a> {
                         let m = [1.0, p.mu[0], p.mu[1]];
                         let beta = h.map(|row| row[0] * m[0] + row[1] * m[1] + row[2] * m[2]);
                         let d = t_out * (beta[0] + cos_o * (beta[1] + cos_o * beta[2])).max(0.0);
-                        s2 * t_in * p.flux * p.azimuth(cos_theta_s) * d
+                        s2 * t_in * p.flux * p.azimuth(cos_theta_s) * d * exit.tilt(&p)
                     }
                     // No profile for this channel (`Prepared::from_parts` without one): the
                     // paper's extrapolation, flagged by `Validity::profiles`.

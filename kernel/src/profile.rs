@@ -2,14 +2,17 @@
 //! (`tables/profiles.tbl`, kind 3 of `tables/FORMAT.md`, baked by `baker bake-profiles` from the
 //! simulator's physics), and its lookup.
 //!
-//! Axes `(g, s = √(1 − α), η, θi in degrees, r in mean free paths)`; per node eight channels:
+//! Axes `(g, s = √(1 − α), η, θi in degrees, r in mean free paths)`; per node ten channels:
 //! `ln E − 3 ln α` — `E` the exit flux per unit area of orders ≥ 3 at distance `r` from the
 //! entry point, per unit power *entering* the medium (the entry Fresnel transmission is divided
 //! out), 1/mfp², the node values chosen so that the interpolant carries each radial cell's
 //! energy (`α³` divided out: orders ≥ 3 scale like it at low albedo); `b₁ … b₅` — `⟨cos kθs⟩` of that energy over
 //! the azimuth `θs` from the beam's horizontal direction, so the azimuthal density is
 //! `(1 + 2 Σ b_k cos kθs)/2π`; `⟨μo⟩, ⟨μo²⟩` — moments of the cosine of the exit direction
-//! outside. Eight channels in all.
+//! outside; `⟨u_r⟩, ⟨u_x⟩` — moments of its horizontal part `h` (`|h| = sin θo`) along the
+//! direction away from the entry point and along the beam's horizontal direction (the light
+//! leaving orders ≥ 3 is tilted away from the entry point). Ten channels in all (table format
+//! version 3).
 //!
 //! Lookup, with fractions linear in each axis's own value (not in the node map's coordinate):
 //! `ln E` is interpolated linearly over `s` and `r` (it is close to linear in both in the far
@@ -26,7 +29,7 @@ use crate::math;
 use crate::table::{Axis, Kind, Table, TableError};
 
 /// Channels per node.
-pub const CHANNELS: usize = 8;
+pub const CHANNELS: usize = 10;
 /// Azimuthal harmonics per node.
 pub const HARMONICS: usize = 5;
 
@@ -74,6 +77,9 @@ pub struct ExitProfile {
     pub b: [f32; HARMONICS],
     /// `⟨μo⟩`, `⟨μo²⟩` of the exit direction outside.
     pub mu: [f32; 2],
+    /// `⟨u_r⟩`, `⟨u_x⟩`: the mean of the exit direction's horizontal part along `r̂` (away from
+    /// the entry point) and along `x̂` (the beam's horizontal direction), over the annulus.
+    pub horizontal: [f32; 2],
 }
 
 impl ExitProfile {
@@ -82,7 +88,24 @@ impl ExitProfile {
         flux: 0.0,
         b: [0.0; HARMONICS],
         mu: [0.0; 2],
+        horizontal: [0.0; 2],
     };
+
+    /// `(a, c)` of the mean horizontal exit vector `a r̂ + c x̂` at a point of the annulus,
+    /// assumed the same all round it and solved from the annulus means
+    /// `⟨u_r⟩ = a + c b₁`, `⟨u_x⟩ = a b₁ + c` (`r̂ · x̂ = cos θs`, whose mean is `b₁`). Where
+    /// `1 − b₁² < 0.1` (nearly every exit on one side) the system is ill-conditioned and the
+    /// tilt is taken as radial, `(⟨u_r⟩, 0)`. Finite for finite moments.
+    #[inline]
+    pub fn tilt(&self) -> (f32, f32) {
+        let [u_r, u_x] = self.horizontal;
+        let b1 = self.b[0];
+        let det = 1.0 - b1 * b1;
+        if det < 0.1 {
+            return (u_r, 0.0);
+        }
+        ((u_r - b1 * u_x) / det, (u_x - b1 * u_r) / det)
+    }
 
     /// The azimuthal factor `max(0, 1 + 2 Σ b_k cos kθs)` (mean 1 over the circle) at
     /// `cos θs` (clamped to `[−1, 1]`, NaN → 1).
@@ -146,7 +169,7 @@ fn locate_linear(a: &Axis, x: f32) -> (usize, f32) {
 crate::table::typed_table!(
     ProfileTable,
     check_shape,
-    "five axes `(g ∈ (−1, 1), s ∈ [0, 1), η > 0, θi ∈ [0°, 90°), r from 0)`, eight channels."
+    "five axes `(g ∈ (−1, 1), s ∈ [0, 1), η > 0, θi ∈ [0°, 90°), r from 0)`, ten channels."
 );
 
 impl<'a> ProfileTable<'a> {
@@ -198,7 +221,7 @@ impl<'a> ProfileTable<'a> {
         }
     }
 
-    /// The six stored channels at `(g, η)` pair `p` of `ch`, interpolated linearly over its two
+    /// The stored channels at `(g, η)` pair `p` of `ch`, interpolated linearly over its two
     /// `s` nodes, at `θi` node `it` and `r` node `ir`.
     #[inline]
     fn pair_at(&self, ch: &ChannelProfile, p: usize, it: usize, ir: usize) -> [f32; CHANNELS] {
@@ -219,7 +242,7 @@ impl<'a> ProfileTable<'a> {
         v
     }
 
-    /// The six stored channels of `ch` at `θi` node `it` and `r` node `ir`, interpolated over
+    /// The stored channels of `ch` at `θi` node `it` and `r` node `ir`, interpolated over
     /// its `(g, s, η)` corners as the lookup does (`ln E` over `s`, then the flux over `g`, `η`),
     /// with `ln E` returned as the logarithm of that flux (still without `α³`); zeros beyond the
     /// axes. What a single-node table cut from this one stores (`baker bake-scene`). Never
@@ -236,9 +259,11 @@ impl<'a> ProfileTable<'a> {
                 acc.add(ch.pair[p], math::exp(v[0]), &v);
             }
         }
-        let (flux, b, mu) = acc.finish();
+        let (flux, m) = acc.finish();
         let ln = if flux > 0.0 { math::ln(flux) } else { -60.0 };
-        [ln, b[0], b[1], b[2], b[3], b[4], mu[0], mu[1]]
+        let mut out = [ln; CHANNELS];
+        out[1..].copy_from_slice(&m);
+        out
     }
 
     /// The profile of `ch` at incidence `theta_i_deg` (degrees from the normal, clamped to the
@@ -290,11 +315,12 @@ impl<'a> ProfileTable<'a> {
                 acc.add(w, math::exp(v[0] + ch.ln_albedo3), &v);
             }
         }
-        let (flux, b, mu) = acc.finish();
+        let (flux, m) = acc.finish();
         ExitProfile {
             flux: if flux.is_finite() { flux } else { 0.0 },
-            b,
-            mu,
+            b: core::array::from_fn(|k| m[k]),
+            mu: [m[HARMONICS], m[HARMONICS + 1]],
+            horizontal: [m[HARMONICS + 2], m[HARMONICS + 3]],
         }
     }
 }
@@ -320,8 +346,9 @@ impl Mix {
         }
     }
 
-    /// `(flux, b, μ moments)`; where every flux is zero the moments are plain averages.
-    fn finish(&self) -> (f32, [f32; HARMONICS], [f32; 2]) {
+    /// `(flux, moments in channel order)`; where every flux is zero the moments are plain
+    /// averages.
+    fn finish(&self) -> (f32, [f32; CHANNELS - 1]) {
         let m: [f32; CHANNELS - 1] = if self.flux > 0.0 {
             core::array::from_fn(|k| self.moments[k] / self.flux)
         } else if self.weights > 0.0 {
@@ -329,11 +356,7 @@ impl Mix {
         } else {
             [0.0; CHANNELS - 1]
         };
-        (
-            self.flux,
-            core::array::from_fn(|k| m[k]),
-            [m[HARMONICS], m[HARMONICS + 1]],
-        )
+        (self.flux, m)
     }
 }
 

@@ -77,6 +77,7 @@ fn kernel(m: &Material, geo: &Geometry, samples: u32) -> (Evaluation, Validity) 
         // model's edges are tested in `tests/tests/profile.rs`.
         multiple_model: MultipleModel::Paper,
         image_source: false,
+        exit_tilt: false,
     };
     (p.evaluate(geo, &opts), p.validity())
 }

@@ -5,7 +5,8 @@
 //!
 //! The materials sit on nodes of the default table, so what is tested is the whole pipeline —
 //! the reweighted walks of the bake, the cell estimates and their node values, the f16 storage,
-//! the lookup, the azimuthal and exit-direction factors of the kernel — not the interpolation
+//! the lookup, the azimuthal and exit-direction factors of the kernel (the exit tilt against
+//! the simulator's distribution of exit directions per radius band) — not the interpolation
 //! between nodes, which is a measurement (`baker energy`, `baker report`: the closing numbers in
 //! the README). Tolerances are the energy issue's goals (2 % in energy, 5 % per radial bin
 //! holding ≥ 1 % of orders ≥ 3, 5 % per sector share in bands holding ≥ 5 %) widened by 3
@@ -69,19 +70,23 @@ fn reference(c: &Case, seed: u64) -> sim::AngleResult {
     sim::run(&cfg, |_, _, _| {}).unwrap().angles.remove(0)
 }
 
-fn kernel(c: &Case) -> energy::KernelProfile {
+fn prepared(c: &Case) -> Prepared<'static> {
     let m = Material {
         sigma_t: [1.0; 3],
         albedo: [c.albedo as f32; 3],
         g: c.g as f32,
         eta: c.eta as f32,
     };
-    let p = Prepared::new(
+    Prepared::new(
         &m,
         &default_density(),
         &default_coefficients(),
         &default_profiles(),
-    );
+    )
+}
+
+fn kernel(c: &Case) -> energy::KernelProfile {
+    let p = prepared(c);
     assert!(p.validity().profiles);
     // One sample: the double term is not measured here and the profile term does not use it.
     let opts = Options {
@@ -153,6 +158,32 @@ fn profile_term_closes_energy_and_follows_the_simulator() {
             }
         }
         println!("  worst sector share: {worst:.4}");
+        // Exit directions: the tilt must bring the kernel's distribution of exit directions
+        // closer to the simulator's than the same term without it.
+        let class3 = 2 * radial::DIRECTION_CELLS..3 * radial::DIRECTION_CELLS;
+        let distance = |exit_tilt| {
+            let o = Options {
+                samples: 1,
+                exit_tilt,
+                ..Options::default()
+            };
+            let p = prepared(c);
+            let k = energy::kernel_directions(&p, c.theta_i, &o, energy::Resolution::BASE, 2);
+            let m: Vec<f64> = k.iter().map(|v| v[1]).collect();
+            energy::direction_distance(&m, &s.direction[class3.clone()])
+        };
+        let ((with, noise), (without, _)) = (distance(true), distance(false));
+        println!(
+            "  exit directions (TV distance): with tilt {with:.4}, without {without:.4}, noise {noise:.4}"
+        );
+        // 5 % in the total-variation distance (the share of the band's energy leaving in the
+        // wrong directions), widened by three times the distance the reference's own noise
+        // gives; and at least halved by the tilt.
+        assert!(
+            with <= 0.05 + 3.0 * noise,
+            "exit directions: {with} (noise {noise})"
+        );
+        assert!(with < 0.5 * without, "tilt {with} vs none {without}");
     }
 }
 
@@ -226,16 +257,17 @@ fn profile_bake_is_reproducible_for_any_thread_count() {
     let t = translucent::ProfileTable::try_from_bytes(&one.bytes).unwrap();
     assert_eq!(
         t.table().header().version,
-        translucent::table::VERSION_6_AXES
+        translucent::table::VERSION_16_CHANNELS
     );
     assert_eq!(t.table().header().nodes(), 2 * 3 * 2 * 2 * 12);
-    // Normal incidence is symmetric: every b_k stored as 0.
+    // Normal incidence is symmetric: every b_k and ⟨u_x⟩ stored as 0, ⟨u_r⟩ not.
     for n in one.nodes.iter().step_by(2) {
         assert!(
             n.values
                 .iter()
-                .all(|v| v[1] == 0.0 && v[2] == 0.0 && v[3] == 0.0)
+                .all(|v| v[1..6].iter().all(|&b| b == 0.0) && v[9] == 0.0)
         );
+        assert!(n.values.iter().any(|v| v[8] > 0.0));
     }
     // Invalid grids are rejected before any work, naming the axis.
     let bad = ProfileGrid {
@@ -247,4 +279,121 @@ fn profile_bake_is_reproducible_for_any_thread_count() {
             .unwrap_err()
             .contains("--r")
     );
+}
+
+/// The exit tilt redistributes the profile term over the exit azimuth only: at every exit point
+/// the hemispherical integral is the same with and without it (the wrapped Cauchy factor
+/// averages to 1 over the azimuth at each `θo`), and it is finite and non-negative at the
+/// edges (the entry point itself, grazing exits straight outwards, normal incidence).
+#[test]
+fn exit_tilt_keeps_the_energy_at_every_point() {
+    use translucent::{Geometry, Vec3};
+    let c = on_node(3, 8, 1, 3, 0);
+    let p = prepared(&c);
+    let opts = |exit_tilt| Options {
+        samples: 1,
+        exit_tilt,
+        ..Options::default()
+    };
+    let wi = baker::compare::incident(c.theta_i);
+    let geo = |xo: Vec3, wo: Vec3| Geometry {
+        xi: Vec3::ZERO,
+        wi,
+        xo,
+        wo,
+        n: Vec3::Z,
+    };
+    // ∫ S μo dω: Gauss–Legendre in μo (4 panels), the periodic trapezoid rule in φo (256
+    // points: the factor is analytic and periodic, the rule's error ~ (|q| sin θo)^256).
+    let hemisphere = |xo: Vec3, exit_tilt: bool| -> f64 {
+        let mut acc = 0.0;
+        for panel in 0..4 {
+            let (a, b) = (panel as f64 / 4.0, (panel + 1) as f64 / 4.0);
+            for (mu, wm) in baker::quadrature::gauss_legendre_8(a, b) {
+                let sin = (1.0 - mu * mu).sqrt();
+                for k in 0..256 {
+                    let phi = k as f64 * std::f64::consts::TAU / 256.0;
+                    let wo = Vec3::new(
+                        (sin * phi.cos()) as f32,
+                        (sin * phi.sin()) as f32,
+                        mu as f32,
+                    );
+                    let m = p.evaluate_channel(&geo(xo, wo), &opts(exit_tilt), 0).1;
+                    acc += wm * mu * f64::from(m) * std::f64::consts::TAU / 256.0;
+                }
+            }
+        }
+        acc
+    };
+    let mut tilted = 0;
+    for (r, ts) in [
+        (0.05f32, 0.0f32),
+        (0.5, 1.0),
+        (2.0, 2.0),
+        (6.0, 3.0),
+        (20.0, 0.5),
+    ] {
+        let xo = Vec3::new(r * ts.cos(), r * ts.sin(), 0.0);
+        let (with, without) = (hemisphere(xo, true), hemisphere(xo, false));
+        assert!(without > 0.0);
+        assert!(
+            (with / without - 1.0).abs() < 1e-4,
+            "r {r} θs {ts}: {with} vs {without}"
+        );
+        // ... and the tilt is there: leaving outwards at 60° is brighter than inwards.
+        let out = Vec3::new(ts.cos() * 0.866, ts.sin() * 0.866, 0.5);
+        let inw = Vec3::new(-out.x, -out.y, 0.5);
+        let (mo, mi) = (
+            p.evaluate_channel(&geo(xo, out), &opts(true), 0).1,
+            p.evaluate_channel(&geo(xo, inw), &opts(true), 0).1,
+        );
+        tilted += usize::from(mo > 1.2 * mi);
+    }
+    assert!(
+        tilted >= 4,
+        "outward exits brighter at {tilted} of 5 points"
+    );
+    // Edges: at the entry point, grazing outwards, normal incidence, NaN.
+    let normal = Prepared::new(
+        &Material {
+            sigma_t: [1.0; 3],
+            albedo: [c.albedo as f32; 3],
+            g: c.g as f32,
+            eta: c.eta as f32,
+        },
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    );
+    let down = Vec3::new(0.0, 0.0, -1.0);
+    for (wi, xo, wo) in [
+        (down, Vec3::ZERO, Vec3::new(0.6, 0.0, 0.8)),
+        (wi, Vec3::ZERO, Vec3::new(0.6, 0.0, 0.8)),
+        (wi, Vec3::new(1.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 1e-4)),
+        (down, Vec3::new(0.0, 3.0, 0.0), Vec3::new(0.0, 1.0, 1e-6)),
+        (wi, Vec3::new(f32::NAN, 0.0, 0.0), Vec3::Z),
+        (wi, Vec3::new(1e30, 0.0, 0.0), Vec3::Z),
+    ] {
+        let g = Geometry {
+            xi: Vec3::ZERO,
+            wi,
+            xo,
+            wo,
+            n: Vec3::Z,
+        };
+        for t in [true, false] {
+            let (d, m) = normal.evaluate_channel(&g, &opts(t), 0);
+            assert!(
+                d.is_finite() && d >= 0.0 && m.is_finite() && m >= 0.0,
+                "{g:?}"
+            );
+        }
+        // At the entry point under normal incidence there is no outward direction: no tilt.
+        if wi == down && xo == Vec3::ZERO {
+            assert_eq!(
+                normal.evaluate_channel(&g, &opts(true), 0),
+                normal.evaluate_channel(&g, &opts(false), 0)
+            );
+        }
+    }
 }

@@ -166,6 +166,7 @@ pub fn write_all(out: &Output, dir: &Path) -> std::io::Result<()> {
     }
     write_atomic(&dir.join("profile.csv"), profile_csv(out).as_bytes())?;
     write_atomic(&dir.join("azimuth.csv"), azimuth_csv(out).as_bytes())?;
+    write_atomic(&dir.join("direction.csv"), direction_csv(out).as_bytes())?;
     write_atomic(&dir.join("summary.csv"), summary_csv(out).as_bytes())
 }
 
@@ -228,6 +229,34 @@ pub fn azimuth_csv(out: &Output) -> String {
                 radial::edge_text(hi),
                 sector,
                 sector + 30.0
+            );
+        }
+    }
+    s
+}
+
+/// `direction.csv`: the analog escapes per radius band × exit direction (`θo` band × `ψ`
+/// sector) of `crate::radial`, as `profile.csv`.
+pub fn direction_csv(out: &Output) -> String {
+    use crate::radial;
+    let mut s = String::from(
+        "theta_i,r_lo,r_hi,theta_o_lo,theta_o_hi,psi_lo,psi_hi,single,double,multiple,single_se,double_se,multiple_se\n",
+    );
+    for a in &out.angles {
+        for cell in 0..radial::DIRECTION_CELLS {
+            let (lo, hi) = radial::band_edges(cell / radial::DIRECTIONS);
+            let (t0, t1, p0, p1) = radial::direction_edges(cell % radial::DIRECTIONS);
+            let v = by_order(
+                &a.direction,
+                out.config.orders,
+                radial::DIRECTION_CELLS,
+                cell,
+            );
+            s += &format!(
+                "{},{},{},{t0},{t1},{p0},{p1},{v}\n",
+                a.theta_i_deg,
+                radial::edge_text(lo),
+                radial::edge_text(hi),
             );
         }
     }

@@ -185,6 +185,8 @@ pub struct AngleResult {
     pub profile: Vec<Estimate>,
     /// Analog escapes per class and azimuthal cell (`crate::radial`), `class × 30`.
     pub azimuth: Vec<Estimate>,
+    /// Analog escapes per class and exit-direction cell (`crate::radial`), `class × 60`.
+    pub direction: Vec<Estimate>,
     /// Collisions walked.
     pub collisions: u64,
     /// Detector connections evaluated.
@@ -207,7 +209,7 @@ struct Merge {
     pending: BTreeMap<u64, ChunkTally>,
     bins_sum: Vec<f64>,
     bins_sq: Vec<f64>,
-    /// Σ over chunks of each chunk's profile and azimuth sums, and of their squares.
+    /// Σ over chunks of each chunk's profile, azimuth and direction sums, and of their squares.
     escapes_sum: Vec<f64>,
     escapes_sq: Vec<f64>,
     acc: ChunkTally,
@@ -303,6 +305,7 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(u64, u64, f64)) -> Result<Outp
             let (bssrdf, bssrdf_stderr) = bin_estimates(cfg, &m, chunks, chunk);
             let escapes = escape_estimates(&m, chunks, chunk);
             let split = classes * (radial::RADIAL_BINS + 1);
+            let split2 = split + classes * radial::AZIMUTH_CELLS;
             AngleResult {
                 theta_i_deg: theta,
                 transmission: w.transmission(),
@@ -330,7 +333,8 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(u64, u64, f64)) -> Result<Outp
                 bssrdf,
                 bssrdf_stderr,
                 profile: escapes[..split].to_vec(),
-                azimuth: escapes[split..].to_vec(),
+                azimuth: escapes[split..split2].to_vec(),
+                direction: escapes[split2..].to_vec(),
                 collisions: m.acc.collisions,
                 connections: m.acc.connections,
             }
@@ -343,10 +347,12 @@ pub fn run(cfg: &Config, mut progress: impl FnMut(u64, u64, f64)) -> Result<Outp
     })
 }
 
-/// Escape cells per class: the radial bins and the azimuthal cells.
-const ESCAPE_CELLS: usize = radial::RADIAL_BINS + 1 + radial::AZIMUTH_CELLS;
+/// Escape cells per class: the radial bins, the azimuthal cells and the exit-direction cells.
+const ESCAPE_CELLS: usize =
+    radial::RADIAL_BINS + 1 + radial::AZIMUTH_CELLS + radial::DIRECTION_CELLS;
 
-/// Batch means over chunks of the escape tallies (profile then azimuth), per unit power.
+/// Batch means over chunks of the escape tallies (profile, azimuth, direction), per unit
+/// power.
 fn escape_estimates(m: &Merge, chunks: u64, chunk: u64) -> Vec<Estimate> {
     let (b, n) = (chunks as f64, chunk as f64);
     m.escapes_sum
@@ -368,7 +374,13 @@ fn escape_estimates(m: &Merge, chunks: u64, chunk: u64) -> Vec<Estimate> {
 }
 
 fn merge_chunk(m: &mut Merge, t: ChunkTally) {
-    for (i, &v) in t.profile.iter().chain(&t.azimuth).enumerate() {
+    for (i, &v) in t
+        .profile
+        .iter()
+        .chain(&t.azimuth)
+        .chain(&t.direction)
+        .enumerate()
+    {
         m.escapes_sum[i] += v;
         m.escapes_sq[i] += v * v;
     }

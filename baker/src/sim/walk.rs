@@ -77,6 +77,8 @@ pub struct ChunkTally {
     pub profile: Vec<f64>,
     /// Analog escapes per class and azimuthal cell (`crate::radial`), `class × 30`.
     pub azimuth: Vec<f64>,
+    /// Analog escapes per class and exit-direction cell (`crate::radial`), `class × 60`.
+    pub direction: Vec<f64>,
     /// Photons walked.
     pub photons: u64,
     /// Collisions.
@@ -97,6 +99,7 @@ impl ChunkTally {
             truncated: [0.0; 2],
             profile: vec![0.0; classes * (radial::RADIAL_BINS + 1)],
             azimuth: vec![0.0; classes * radial::AZIMUTH_CELLS],
+            direction: vec![0.0; classes * radial::DIRECTION_CELLS],
             photons: 0,
             collisions: 0,
             connections: 0,
@@ -307,6 +310,17 @@ impl<'a> Walker<'a> {
                             tally.profile[class * (radial::RADIAL_BINS + 1) + rb] += e;
                             let ab = radial::azimuth_cell(pos.x, pos.y);
                             tally.azimuth[class * radial::AZIMUTH_CELLS + ab] += e;
+                            // Outside: the horizontal part η times the inside one (Snell).
+                            let eta = self.m.eta;
+                            let mu_o = (1.0 - eta * eta * (1.0 - dir.z * dir.z)).max(0.0).sqrt();
+                            let dc = radial::direction_cell(
+                                pos.x,
+                                pos.y,
+                                eta * dir.x,
+                                eta * dir.y,
+                                mu_o,
+                            );
+                            tally.direction[class * radial::DIRECTION_CELLS + dc] += e;
                         }
                         w *= f;
                         if w <= 0.0 {

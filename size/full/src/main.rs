@@ -33,6 +33,7 @@ pub extern "C" fn _start() -> ! {
         multiple: true,
         multiple_model: MultipleModel::Profile,
         image_source: true,
+        exit_tilt: true,
     });
     size_common::run(|geo| p.evaluate(geo, &opts))
 }

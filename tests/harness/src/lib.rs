@@ -184,6 +184,7 @@ pub fn bssrdf(data: &[u8]) {
             MultipleModel::Profile
         },
         image_source: b(93) & 2 == 2,
+        exit_tilt: b(93) & 8 == 0,
     };
     let e = p.evaluate(&geo, &opts);
     for x in e.double.iter().chain(&e.multiple) {
