@@ -239,10 +239,8 @@ impl DensitySlice<'_> {
 }
 
 #[cfg(feature = "default-tables")]
-static DEFAULT_BYTES: &[u8] = include_bytes!(concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../tables/density.tbl"
-));
+static DEFAULT_BYTES: &[u8] =
+    include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/tables/density.tbl"));
 
 /// The embedded default set, `tables/density.tbl`; its header and shape are checked when the
 /// kernel compiles (a bad header is a compile error), its checksum and payload by the test suite.

@@ -232,7 +232,7 @@ impl<'a> CoefficientTable<'a> {
 #[cfg(feature = "default-tables")]
 static DEFAULT_BYTES: &[u8] = include_bytes!(concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../tables/coefficients.tbl"
+    "/tables/coefficients.tbl"
 ));
 
 /// The embedded default coefficients, `tables/coefficients.tbl`; header and shape checked when

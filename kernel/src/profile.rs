@@ -361,10 +361,8 @@ impl Mix {
 }
 
 #[cfg(feature = "default-tables")]
-static DEFAULT_BYTES: &[u8] = include_bytes!(concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../tables/profiles.tbl"
-));
+static DEFAULT_BYTES: &[u8] =
+    include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/tables/profiles.tbl"));
 
 /// The embedded default profiles, `tables/profiles.tbl`; header and shape checked when the
 /// kernel compiles, checksum and payload by the test suite.
