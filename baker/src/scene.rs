@@ -571,7 +571,7 @@ pub fn report(
             &grey,
             &table,
             [sm.extrapolation[*c]; 3],
-            true,
+            [true; 3],
             [Some((profile, ch)); 3],
         );
         let (out, grid) = simulate(*mat, theta_i, photons, fit_seed(*key) ^ 0x5eed, threads)?;

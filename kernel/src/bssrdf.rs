@@ -129,7 +129,79 @@ impl Material {
         let k = 1.0 / (1.0 - g);
         Self::from_coefficients(sigma_a, sigma_s_reduced.map(|s| s * k), g, eta)
     }
+
+    /// The first parameter outside its physical domain, as a typed error: `σt` finite and
+    /// `> 0`, `α ∈ [0, 1]` (per channel, in channel order), `g ∈ (−1, 1)`, `η` finite and
+    /// `> 0`; NaN is outside every domain. [`Prepared::try_new`] runs it; [`Prepared::new`]
+    /// sanitises instead. Never panics.
+    pub fn check(&self) -> Result<(), MaterialError> {
+        for (c, &s) in self.sigma_t.iter().enumerate() {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(MaterialError::SigmaT {
+                    channel: c as u8,
+                    value: s,
+                });
+            }
+        }
+        for (c, &a) in self.albedo.iter().enumerate() {
+            if !(0.0..=1.0).contains(&a) {
+                return Err(MaterialError::Albedo {
+                    channel: c as u8,
+                    value: a,
+                });
+            }
+        }
+        if !(self.g > -1.0 && self.g < 1.0) {
+            return Err(MaterialError::G(self.g));
+        }
+        if !(self.eta.is_finite() && self.eta > 0.0) {
+            return Err(MaterialError::Eta(self.eta));
+        }
+        Ok(())
+    }
 }
+
+/// A material parameter outside its physical domain ([`Material::check`]), with the value given.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MaterialError {
+    /// `σt` of `channel` not finite or not positive.
+    SigmaT {
+        /// Channel, 0–2.
+        channel: u8,
+        /// The value given.
+        value: f32,
+    },
+    /// `α` of `channel` outside `[0, 1]` or NaN.
+    Albedo {
+        /// Channel, 0–2.
+        channel: u8,
+        /// The value given.
+        value: f32,
+    },
+    /// `g` outside `(−1, 1)` or NaN.
+    G(f32),
+    /// `η` not finite or not positive.
+    Eta(f32),
+}
+
+impl core::fmt::Display for MaterialError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match *self {
+            Self::SigmaT { channel, value } => write!(
+                f,
+                "sigma_t of channel {channel} is {value}: it must be finite and positive"
+            ),
+            Self::Albedo { channel, value } => write!(
+                f,
+                "albedo of channel {channel} is {value}: it must lie in [0, 1]"
+            ),
+            Self::G(g) => write!(f, "g is {g}: it must lie in (-1, 1)"),
+            Self::Eta(e) => write!(f, "eta is {e}: it must be finite and positive"),
+        }
+    }
+}
+
+impl core::error::Error for MaterialError {}
 
 /// Which model gives multiple scattering (orders ≥ 3); see the module docs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -213,6 +285,12 @@ pub struct Validity {
     pub profiles: bool,
     /// All inputs finite and in their physical ranges (`σt > 0`, `α ∈ [0, 1]`, `η > 0`).
     pub physical: bool,
+    /// Per channel: its `(g, α, η)` within the coefficient table and `g ≥ −0.5`
+    /// ([`Validity::coefficients`] is all three).
+    pub channel_coefficients: [bool; 3],
+    /// Per channel: its `(g, α, η)` within the profile table's axes ([`Validity::profiles`] is
+    /// all three).
+    pub channel_profiles: [bool; 3],
 }
 
 /// A material prepared for evaluation: table slice for its `g`, coefficients and profile cell
@@ -333,6 +411,20 @@ fn sanitized_albedo(a: f32) -> f32 {
 }
 
 impl<'a> Prepared<'a> {
+    /// [`Prepared::new`] for a material that passes [`Material::check`]; the first parameter
+    /// outside its physical domain is the error, and nothing is sanitised silently. Whether the
+    /// values lie inside the tables is still [`Prepared::validity`] (per channel in
+    /// [`Validity::channel_coefficients`] and [`Validity::channel_profiles`]). Never panics.
+    pub fn try_new(
+        m: &Material,
+        density: &DensityTable<'a>,
+        coefficients: &CoefficientTable<'_>,
+        profiles: &ProfileTable<'a>,
+    ) -> Result<Self, MaterialError> {
+        m.check()?;
+        Ok(Self::new(m, density, coefficients, profiles))
+    }
+
     /// Prepares `m` with the given tables. Inputs are sanitised, never rejected: `σt` is
     /// clamped to `[1e−30, 1e30]` (non-finite → 1), `α` to `[0, 1]` (NaN → 0), `g` by
     /// [`clamp_g`] (NaN → 0), `η` by [`clamp_eta`] (NaN → 1); [`Prepared::validity`] tells the
@@ -345,10 +437,10 @@ impl<'a> Prepared<'a> {
     ) -> Self {
         let g = clamp_g(finite_or(m.g, 0.0));
         let eta = clamp_eta(finite_or(m.eta, 1.0));
-        let mut validated = true;
+        let mut validated = [true; 3];
         let extrapolation = [0, 1, 2].map(|c| {
             let k = coefficients.lookup(g, sanitized_albedo(m.albedo[c]), eta);
-            validated &= k.validated;
+            validated[c] = k.validated;
             k.extrapolation
         });
         let profile = [0, 1, 2].map(|c| {
@@ -361,15 +453,15 @@ impl<'a> Prepared<'a> {
     }
 
     /// [`Prepared::new`] with the extrapolation and the profiles given per channel instead of
-    /// looked up (a scene blob's own fits, [`crate::scene`]); `validated` becomes
-    /// [`Validity::coefficients`]; a channel without a profile falls back to the extrapolation
+    /// looked up (a scene blob's own fits, [`crate::scene`]); `validated` (per channel) becomes
+    /// [`Validity::channel_coefficients`]; a channel without a profile falls back to the extrapolation
     /// in [`MultipleModel::Profile`] too, and [`Validity::profiles`] is `false`. Same
     /// sanitising. Never panics.
     pub fn from_parts(
         m: &Material,
         density: &DensityTable<'a>,
         extrapolation: [Extrapolation; 3],
-        validated: bool,
+        validated: [bool; 3],
         profiles: [Option<(ProfileTable<'a>, ChannelProfile)>; 3],
     ) -> Self {
         let physical = m.sigma_t.iter().all(|s| s.is_finite() && *s > 0.0)
@@ -384,11 +476,11 @@ impl<'a> Prepared<'a> {
         let (glo, ghi) = density.g_range();
         // The range flags judge what the caller gave, not its sanitised replacement: a NaN `g`
         // runs as 0, but it is not "in the table".
-        let given = m.g.is_finite()
-            && m.albedo.iter().all(|a| (0.0..=1.0).contains(a))
-            && m.eta.is_finite()
-            && m.eta > 0.0;
-        let profiles_valid = given && profiles.iter().all(|p| p.is_some_and(|(_, c)| c.validated));
+        let albedo_given = |c: usize| (0.0..=1.0).contains(&m.albedo[c]);
+        let common = m.g.is_finite() && m.eta.is_finite() && m.eta > 0.0;
+        let channel_profiles = [0, 1, 2]
+            .map(|c| common && albedo_given(c) && profiles[c].is_some_and(|(_, p)| p.validated));
+        let channel_coefficients = [0, 1, 2].map(|c| common && albedo_given(c) && validated[c]);
         Self {
             slice: density.slice(g),
             extrapolation,
@@ -404,9 +496,11 @@ impl<'a> Prepared<'a> {
             eta,
             validity: Validity {
                 g_in_table: m.g >= glo && m.g <= ghi,
-                coefficients: validated && given,
-                profiles: profiles_valid,
+                coefficients: channel_coefficients.iter().all(|&v| v),
+                profiles: channel_profiles.iter().all(|&v| v),
                 physical,
+                channel_coefficients,
+                channel_profiles,
             },
         }
     }
@@ -418,7 +512,7 @@ impl<'a> Prepared<'a> {
             m,
             density,
             [Extrapolation::new(0.0, 0.0, 0.5); 3],
-            false,
+            [false; 3],
             [None; 3],
         )
     }

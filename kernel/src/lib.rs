@@ -124,7 +124,8 @@ pub mod table;
 
 #[cfg(feature = "double")]
 pub use bssrdf::{
-    Evaluation, Geometry, Material, MultipleModel, Options, Prepared, Validity, sample_distance,
+    Evaluation, Geometry, Material, MaterialError, MultipleModel, Options, Prepared, Validity,
+    sample_distance,
 };
 #[cfg(all(feature = "double", feature = "default-tables"))]
 pub use density::default_density;

@@ -537,7 +537,7 @@ impl<'a> Scene<'a> {
             &m.material,
             &density,
             m.extrapolation,
-            m.validated.iter().all(|v| *v),
+            m.validated,
             profiles,
         ))
     }

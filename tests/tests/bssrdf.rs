@@ -343,3 +343,111 @@ fn materials_from_coefficients_and_the_away_convention() {
     };
     assert_eq!(p.evaluate(&wrong, &opts), Evaluation::default());
 }
+
+/// `Material::check` and `Prepared::try_new`: the first parameter outside its physical domain
+/// is a typed error naming it (and its channel), and the per-channel validity flags say which
+/// channel lies outside the tables.
+#[test]
+fn checked_preparation_names_the_bad_parameter_and_the_channel() {
+    use translucent::MaterialError;
+    let good = Material {
+        sigma_t: [1.0, 2.0, 3.0],
+        albedo: [0.9, 0.8, 0.7],
+        g: 0.3,
+        eta: 1.3,
+    };
+    assert_eq!(good.check(), Ok(()));
+    let with = |f: &dyn Fn(&mut Material)| {
+        let mut m = good;
+        f(&mut m);
+        m
+    };
+    let cases: Vec<(Material, MaterialError)> = vec![
+        (
+            with(&|m| m.sigma_t[1] = f32::NAN),
+            MaterialError::SigmaT {
+                channel: 1,
+                value: f32::NAN,
+            },
+        ),
+        (
+            with(&|m| m.sigma_t[2] = 0.0),
+            MaterialError::SigmaT {
+                channel: 2,
+                value: 0.0,
+            },
+        ),
+        (
+            with(&|m| m.sigma_t[0] = f32::INFINITY),
+            MaterialError::SigmaT {
+                channel: 0,
+                value: f32::INFINITY,
+            },
+        ),
+        (
+            with(&|m| m.albedo[2] = 1.5),
+            MaterialError::Albedo {
+                channel: 2,
+                value: 1.5,
+            },
+        ),
+        (
+            with(&|m| m.albedo[0] = -0.1),
+            MaterialError::Albedo {
+                channel: 0,
+                value: -0.1,
+            },
+        ),
+        (with(&|m| m.g = f32::NAN), MaterialError::G(f32::NAN)),
+        (with(&|m| m.g = 1.0), MaterialError::G(1.0)),
+        (with(&|m| m.g = -1.0), MaterialError::G(-1.0)),
+        (with(&|m| m.eta = 0.0), MaterialError::Eta(0.0)),
+        (with(&|m| m.eta = f32::NAN), MaterialError::Eta(f32::NAN)),
+    ];
+    let tables = (
+        default_density(),
+        default_coefficients(),
+        translucent::default_profiles(),
+    );
+    for (m, want) in cases {
+        let got = m.check().unwrap_err();
+        // NaN values compare unequal: compare the variant and the printed message instead.
+        assert_eq!(format!("{got:?}"), format!("{want:?}"), "{m:?}");
+        assert!(!got.to_string().is_empty());
+        let err = Prepared::try_new(&m, &tables.0, &tables.1, &tables.2).unwrap_err();
+        assert_eq!(format!("{err:?}"), format!("{want:?}"));
+    }
+    // The first bad parameter in the documented order: σt before α before g before η.
+    let m = with(&|m| {
+        m.eta = -1.0;
+        m.albedo[1] = 2.0;
+    });
+    assert!(matches!(
+        m.check(),
+        Err(MaterialError::Albedo { channel: 1, .. })
+    ));
+    // Valid, and the same as `new`.
+    let p = Prepared::try_new(&good, &tables.0, &tables.1, &tables.2).unwrap();
+    let q = Prepared::new(&good, &tables.0, &tables.1, &tables.2);
+    let geo = Geometry {
+        xi: Vec3::ZERO,
+        wi: Vec3::new(0.5, 0.0, -0.866),
+        xo: Vec3::new(0.4, 0.3, 0.0),
+        wo: Vec3::new(0.2, 0.1, 0.97),
+        n: Vec3::Z,
+    };
+    assert_eq!(
+        p.evaluate(&geo, &Options::default()),
+        q.evaluate(&geo, &Options::default())
+    );
+    assert_eq!(p.validity().channel_profiles, [true; 3]);
+    assert_eq!(p.validity().channel_coefficients, [true; 3]);
+    // Physical but outside the tables in one channel (α = 0.02: below both tables' albedo
+    // axes): that channel's flags alone are false, and the summary flags with it.
+    let dark = with(&|m| m.albedo[1] = 0.02);
+    let p = Prepared::try_new(&dark, &tables.0, &tables.1, &tables.2).unwrap();
+    let v = p.validity();
+    assert_eq!(v.channel_profiles, [true, false, true]);
+    assert_eq!(v.channel_coefficients, [true, false, true]);
+    assert!(!v.profiles && !v.coefficients && v.physical);
+}

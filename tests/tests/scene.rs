@@ -217,7 +217,7 @@ fn a_blob_holds_one_table_per_g_and_each_materials_own_fit() {
             &sm.material,
             &s.density(sm.table as usize).unwrap(),
             sm.extrapolation,
-            sm.validated.iter().all(|v| *v),
+            sm.validated,
             profiles,
         );
         let p = s.prepare(i).unwrap();
