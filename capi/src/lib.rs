@@ -1,0 +1,531 @@
+//! The C interface of `translucent` (header `include/translucent.h`, generated from this file by
+//! cbindgen; `.ci/run` checks it is up to date and builds and runs `examples/example.c`).
+//!
+//! A thin layer: every function converts its arguments, calls the kernel and converts back.
+//! Conventions, units and domains are the kernel's (the crate docs of `translucent`): lengths in
+//! the caller's scene unit, `σt` per that unit, propagation directions, results in
+//! 1/(unit²·sr) per unit incident power.
+//!
+//! **Errors.** Every function that can fail returns a [`TlStatus`]; on failure nothing is
+//! written to its outputs. A null pointer is [`TlStatus::NullPointer`], never a crash; bad blob
+//! bytes are [`TlStatus::BadScene`]; a material outside its physical domain is
+//! [`TlStatus::BadMaterial`]. [`tl_status_message`] names each code.
+//!
+//! **Ownership.** [`tl_prepare_default`] and [`tl_scene_prepare`] return a `TlPrepared*` the
+//! caller frees with [`tl_prepared_free`]; [`tl_scene_load`] copies the bytes it is given (the
+//! caller may free them at once) into a `TlScene*` freed with [`tl_scene_free`]. A prepared
+//! material from a scene keeps its own reference to the scene's bytes, so the two may be freed
+//! in any order. Strings returned are static and NUL-terminated.
+//!
+//! **Threads.** `TlPrepared` and `TlScene` are immutable after creation: any number of threads
+//! may evaluate or prepare from the same object at once; freeing must not race with use.
+//! Evaluation allocates nothing.
+
+use std::ffi::{CStr, c_char};
+use std::sync::Arc;
+use translucent::{
+    Evaluation, Geometry, Material, MultipleModel, Options, Prepared, Scene, SceneError, Vec3,
+    default_coefficients, default_density, default_profiles,
+};
+
+/// What a call did.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TlStatus {
+    /// Success.
+    Ok = 0,
+    /// A required pointer argument was null.
+    NullPointer = 1,
+    /// A material parameter outside its physical domain (`σt` finite and > 0, `α` in [0, 1],
+    /// `g` in (−1, 1), `η` finite and > 0).
+    BadMaterial = 2,
+    /// The bytes are not a valid scene blob (any structural error, a bad checksum, a bad
+    /// table inside).
+    BadScene = 3,
+    /// No material of that name in the scene.
+    UnknownMaterial = 4,
+    /// A material index beyond the scene's materials.
+    IndexOutOfRange = 5,
+    /// A scene unit that is not finite and positive.
+    BadUnit = 6,
+    /// A name that is not valid UTF-8.
+    BadName = 7,
+}
+
+/// A vector (`x, y, z`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TlVec3 {
+    /// x.
+    pub x: f32,
+    /// y.
+    pub y: f32,
+    /// z.
+    pub z: f32,
+}
+
+/// A homogeneous material (the kernel's `Material`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TlMaterial {
+    /// Extinction coefficient per channel, 1/scene-unit.
+    pub sigma_t: [f32; 3],
+    /// Single-scattering albedo per channel, in [0, 1].
+    pub albedo: [f32; 3],
+    /// Henyey–Greenstein mean cosine, in (−1, 1).
+    pub g: f32,
+    /// `n_inside / n_outside`.
+    pub eta: f32,
+}
+
+/// A point pair and directions on a locally flat surface (the kernel's `Geometry`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TlGeometry {
+    /// Entry point.
+    pub xi: TlVec3,
+    /// Incident propagation direction (into the surface).
+    pub wi: TlVec3,
+    /// Exit point.
+    pub xo: TlVec3,
+    /// Outgoing propagation direction (out of the surface).
+    pub wo: TlVec3,
+    /// Unit outward normal.
+    pub n: TlVec3,
+}
+
+/// What to compute (the kernel's `Options`; flags are 0 or not 0). [`tl_options_default`]
+/// gives the kernel's defaults.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TlOptions {
+    /// Samples along the refracted outgoing ray per channel (0 gives zeros).
+    pub samples: u32,
+    /// Compute multiple scattering (orders ≥ 3).
+    pub multiple: u8,
+    /// Use the paper's extrapolation instead of the tabulated profiles.
+    pub paper_model: u8,
+    /// The internally reflected flights (η ≠ 1).
+    pub image_source: u8,
+    /// The exit tilt of the profile model.
+    pub exit_tilt: u8,
+}
+
+/// One evaluation per channel, 1/(scene-unit²·sr) per unit incident power.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TlEvaluation {
+    /// Exactly two scattering events.
+    pub double_scattering: [f32; 3],
+    /// Three or more.
+    pub multiple_scattering: [f32; 3],
+}
+
+/// Where the material lies relative to the tables (the kernel's `Validity`; flags 0 or 1).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TlValidity {
+    /// `g` within the density table.
+    pub g_in_table: u8,
+    /// Every channel within the coefficient table.
+    pub coefficients: u8,
+    /// Every channel within the profile table.
+    pub profiles: u8,
+    /// Every input finite and physical.
+    pub physical: u8,
+    /// Per channel: within the coefficient table.
+    pub channel_coefficients: [u8; 3],
+    /// Per channel: within the profile table.
+    pub channel_profiles: [u8; 3],
+}
+
+/// A prepared material (opaque): owns what it reads.
+pub struct TlPrepared {
+    prepared: Prepared<'static>,
+    /// The scene bytes `prepared` reads, kept alive for it (`None`: the embedded tables).
+    _bytes: Option<Arc<[u8]>>,
+}
+
+/// A scene blob loaded from bytes (opaque): owns a copy of them.
+pub struct TlScene {
+    scene: Scene<'static>,
+    bytes: Arc<[u8]>,
+}
+
+fn to_vec3(v: TlVec3) -> Vec3 {
+    Vec3::new(v.x, v.y, v.z)
+}
+
+fn to_geometry(g: &TlGeometry) -> Geometry {
+    Geometry {
+        xi: to_vec3(g.xi),
+        wi: to_vec3(g.wi),
+        xo: to_vec3(g.xo),
+        wo: to_vec3(g.wo),
+        n: to_vec3(g.n),
+    }
+}
+
+fn to_options(o: &TlOptions) -> Options {
+    Options {
+        samples: o.samples,
+        multiple: o.multiple != 0,
+        multiple_model: if o.paper_model != 0 {
+            MultipleModel::Paper
+        } else {
+            MultipleModel::Profile
+        },
+        image_source: o.image_source != 0,
+        exit_tilt: o.exit_tilt != 0,
+    }
+}
+
+fn to_evaluation(e: Evaluation) -> TlEvaluation {
+    TlEvaluation {
+        double_scattering: e.double,
+        multiple_scattering: e.multiple,
+    }
+}
+
+fn to_material(m: &TlMaterial) -> Material {
+    Material {
+        sigma_t: m.sigma_t,
+        albedo: m.albedo,
+        g: m.g,
+        eta: m.eta,
+    }
+}
+
+fn scene_status(e: SceneError) -> TlStatus {
+    match e {
+        SceneError::UnknownMaterial => TlStatus::UnknownMaterial,
+        SceneError::IndexOutOfRange(_) => TlStatus::IndexOutOfRange,
+        SceneError::BadUnit => TlStatus::BadUnit,
+        _ => TlStatus::BadScene,
+    }
+}
+
+fn boxed(prepared: Prepared<'static>, bytes: Option<Arc<[u8]>>) -> *mut TlPrepared {
+    Box::into_raw(Box::new(TlPrepared {
+        prepared,
+        _bytes: bytes,
+    }))
+}
+
+/// The library's version, e.g. `"0.1.0"` (static, NUL-terminated).
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_version() -> *const c_char {
+    concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr().cast()
+}
+
+/// A short English description of `status` (static, NUL-terminated).
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_status_message(status: TlStatus) -> *const c_char {
+    let s: &'static str = match status {
+        TlStatus::Ok => "ok\0",
+        TlStatus::NullPointer => "a required pointer argument is null\0",
+        TlStatus::BadMaterial => {
+            "a material parameter is outside its physical domain (sigma_t > 0, albedo in [0, 1], g in (-1, 1), eta > 0)\0"
+        }
+        TlStatus::BadScene => "the bytes are not a valid scene blob\0",
+        TlStatus::UnknownMaterial => "no material of that name in the scene\0",
+        TlStatus::IndexOutOfRange => "material index beyond the scene's materials\0",
+        TlStatus::BadUnit => "the scene unit must be finite and positive\0",
+        TlStatus::BadName => "the name is not valid UTF-8\0",
+    };
+    s.as_ptr().cast()
+}
+
+/// The provenance text of an embedded default table (`which`: 0 density, 1 coefficients,
+/// 2 profiles): the command that baked it. Returns a static pointer and writes its length in
+/// bytes to `len` (the text is UTF-8 and *not* NUL-terminated); null for another `which` or a
+/// null `len`.
+///
+/// # Safety
+/// `len` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_default_table_provenance(which: u32, len: *mut usize) -> *const u8 {
+    let text = match which {
+        0 => default_density().table().provenance(),
+        1 => default_coefficients().table().provenance(),
+        2 => default_profiles().table().provenance(),
+        _ => return std::ptr::null(),
+    };
+    // SAFETY: the caller guarantees `len` is null or valid for a write; `as_mut` checks null.
+    match unsafe { len.as_mut() } {
+        Some(l) => {
+            *l = text.len();
+            text.as_ptr()
+        }
+        None => std::ptr::null(),
+    }
+}
+
+/// The kernel's default options (8 samples, multiple scattering by the tabulated profiles,
+/// image source and exit tilt on).
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_options_default() -> TlOptions {
+    let o = Options::default();
+    TlOptions {
+        samples: o.samples,
+        multiple: u8::from(o.multiple),
+        paper_model: u8::from(o.multiple_model == MultipleModel::Paper),
+        image_source: u8::from(o.image_source),
+        exit_tilt: u8::from(o.exit_tilt),
+    }
+}
+
+/// Prepares `material` with the embedded default tables, refusing parameters outside their
+/// physical domain ([`TlStatus::BadMaterial`]); on success writes a new `TlPrepared*` to
+/// `out`, to be freed with [`tl_prepared_free`].
+///
+/// # Safety
+/// `material` is null or points to a `TlMaterial`; `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_prepare_default(
+    material: *const TlMaterial,
+    out: *mut *mut TlPrepared,
+) -> TlStatus {
+    // SAFETY: the caller guarantees each pointer is null or valid; `as_ref`/`as_mut` check null.
+    let (Some(m), Some(out)) = (unsafe { material.as_ref() }, unsafe { out.as_mut() }) else {
+        return TlStatus::NullPointer;
+    };
+    match Prepared::try_new(
+        &to_material(m),
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    ) {
+        Ok(p) => {
+            *out = boxed(p, None);
+            TlStatus::Ok
+        }
+        Err(_) => TlStatus::BadMaterial,
+    }
+}
+
+/// Frees a prepared material (null is ignored).
+///
+/// # Safety
+/// `prepared` is null or a pointer returned by this library and not yet freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_prepared_free(prepared: *mut TlPrepared) {
+    if !prepared.is_null() {
+        // SAFETY: the caller guarantees it came from `Box::into_raw` here and is freed once.
+        drop(unsafe { Box::from_raw(prepared) });
+    }
+}
+
+/// Writes the validity flags of `prepared` to `out`.
+///
+/// # Safety
+/// `prepared` is null or a live `TlPrepared*`; `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_prepared_validity(
+    prepared: *const TlPrepared,
+    out: *mut TlValidity,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(p), Some(out)) = (unsafe { prepared.as_ref() }, unsafe { out.as_mut() }) else {
+        return TlStatus::NullPointer;
+    };
+    let v = p.prepared.validity();
+    *out = TlValidity {
+        g_in_table: u8::from(v.g_in_table),
+        coefficients: u8::from(v.coefficients),
+        profiles: u8::from(v.profiles),
+        physical: u8::from(v.physical),
+        channel_coefficients: v.channel_coefficients.map(u8::from),
+        channel_profiles: v.channel_profiles.map(u8::from),
+    };
+    TlStatus::Ok
+}
+
+/// Evaluates `prepared` at one geometry (the kernel's `Prepared::evaluate`: finite,
+/// non-negative results for every input). Allocates nothing.
+///
+/// # Safety
+/// `prepared` is null or a live `TlPrepared*`; `geometry` and `options` are null or point to
+/// their types; `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_evaluate(
+    prepared: *const TlPrepared,
+    geometry: *const TlGeometry,
+    options: *const TlOptions,
+    out: *mut TlEvaluation,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(p), Some(g), Some(o), Some(out)) = (unsafe {
+        (
+            prepared.as_ref(),
+            geometry.as_ref(),
+            options.as_ref(),
+            out.as_mut(),
+        )
+    }) else {
+        return TlStatus::NullPointer;
+    };
+    *out = to_evaluation(p.prepared.evaluate(&to_geometry(g), &to_options(o)));
+    TlStatus::Ok
+}
+
+/// Evaluates `prepared` at `count` geometries, writing `count` results: the same values as
+/// `count` calls of [`tl_evaluate`], bit for bit. `count = 0` does nothing (the arrays may then
+/// be null). Allocates nothing.
+///
+/// # Safety
+/// `prepared` is null or a live `TlPrepared*`; `options` is null or points to a `TlOptions`;
+/// for `count > 0`, `geometries` points to `count` geometries and `out` to room for `count`
+/// results, not overlapping.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_evaluate_many(
+    prepared: *const TlPrepared,
+    geometries: *const TlGeometry,
+    count: usize,
+    options: *const TlOptions,
+    out: *mut TlEvaluation,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref` checks null.
+    let (Some(p), Some(o)) = (unsafe { prepared.as_ref() }, unsafe { options.as_ref() }) else {
+        return TlStatus::NullPointer;
+    };
+    if count == 0 {
+        return TlStatus::Ok;
+    }
+    if geometries.is_null() || out.is_null() {
+        return TlStatus::NullPointer;
+    }
+    // SAFETY: non-null, and the caller guarantees `count` valid, non-overlapping elements.
+    let (geos, outs) = unsafe {
+        (
+            std::slice::from_raw_parts(geometries, count),
+            std::slice::from_raw_parts_mut(out, count),
+        )
+    };
+    let opts = to_options(o);
+    for (g, e) in geos.iter().zip(outs.iter_mut()) {
+        *e = to_evaluation(p.prepared.evaluate(&to_geometry(g), &opts));
+    }
+    TlStatus::Ok
+}
+
+/// Loads a scene blob (`baker bake-scene`) from `len` bytes at `bytes`, which are copied and
+/// validated completely (structure, checksum, every table): bad bytes are
+/// [`TlStatus::BadScene`], never a crash. On success writes a new `TlScene*` to `out`, freed
+/// with [`tl_scene_free`].
+///
+/// # Safety
+/// `bytes` is null or points to `len` readable bytes; `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_scene_load(
+    bytes: *const u8,
+    len: usize,
+    out: *mut *mut TlScene,
+) -> TlStatus {
+    // SAFETY: as documented; `as_mut` checks null.
+    let Some(out) = (unsafe { out.as_mut() }) else {
+        return TlStatus::NullPointer;
+    };
+    if bytes.is_null() {
+        return TlStatus::NullPointer;
+    }
+    // SAFETY: non-null and, by the caller's guarantee, `len` readable bytes.
+    let copy: Arc<[u8]> = Arc::from(unsafe { std::slice::from_raw_parts(bytes, len) });
+    // SAFETY: the `'static` borrow of the copy is sound because every holder of this borrow
+    // (the `TlScene`, each `TlPrepared` made from it) also holds an `Arc` of the same bytes,
+    // which therefore live, unmoved and unchanged, at least as long as any borrow.
+    let view: &'static [u8] = unsafe { &*Arc::as_ptr(&copy) };
+    match Scene::try_from_bytes(view) {
+        Ok(scene) => {
+            *out = Box::into_raw(Box::new(TlScene { scene, bytes: copy }));
+            TlStatus::Ok
+        }
+        Err(e) => scene_status(e),
+    }
+}
+
+/// Frees a scene (null is ignored). Prepared materials made from it stay valid.
+///
+/// # Safety
+/// `scene` is null or a pointer returned by [`tl_scene_load`] and not yet freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_scene_free(scene: *mut TlScene) {
+    if !scene.is_null() {
+        // SAFETY: the caller guarantees it came from `Box::into_raw` here and is freed once.
+        drop(unsafe { Box::from_raw(scene) });
+    }
+}
+
+/// Materials in the scene (0 for a null scene).
+///
+/// # Safety
+/// `scene` is null or a live `TlScene*`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_scene_material_count(scene: *const TlScene) -> u32 {
+    // SAFETY: as documented; `as_ref` checks null.
+    unsafe { scene.as_ref() }.map_or(0, |s| s.scene.len() as u32)
+}
+
+/// Writes the index of the material named `name` (NUL-terminated UTF-8) to `index`.
+///
+/// # Safety
+/// `scene` is null or a live `TlScene*`; `name` is null or a NUL-terminated string; `index` is
+/// null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_scene_find(
+    scene: *const TlScene,
+    name: *const c_char,
+    index: *mut u32,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(s), Some(index)) = (unsafe { scene.as_ref() }, unsafe { index.as_mut() }) else {
+        return TlStatus::NullPointer;
+    };
+    if name.is_null() {
+        return TlStatus::NullPointer;
+    }
+    // SAFETY: non-null and NUL-terminated by the caller's guarantee.
+    let Ok(name) = unsafe { CStr::from_ptr(name) }.to_str() else {
+        return TlStatus::BadName;
+    };
+    match s.scene.find(name) {
+        Ok(i) => {
+            *index = i as u32;
+            TlStatus::Ok
+        }
+        Err(e) => scene_status(e),
+    }
+}
+
+/// Prepares material `index` of `scene` for positions in units of `metres_per_unit` metres
+/// (0 keeps the blob's own unit; otherwise finite and positive, else [`TlStatus::BadUnit`]).
+/// On success writes a new `TlPrepared*` to `out` (freed with [`tl_prepared_free`]; it keeps
+/// the scene's bytes alive itself).
+///
+/// # Safety
+/// `scene` is null or a live `TlScene*`; `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_scene_prepare(
+    scene: *const TlScene,
+    index: u32,
+    metres_per_unit: f32,
+    out: *mut *mut TlPrepared,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(s), Some(out)) = (unsafe { scene.as_ref() }, unsafe { out.as_mut() }) else {
+        return TlStatus::NullPointer;
+    };
+    let i = index as usize;
+    let prepared = if metres_per_unit == 0.0 {
+        s.scene.prepare(i)
+    } else {
+        s.scene.prepare_in_unit(i, metres_per_unit)
+    };
+    match prepared {
+        Ok(p) => {
+            *out = boxed(p, Some(Arc::clone(&s.bytes)));
+            TlStatus::Ok
+        }
+        Err(e) => scene_status(e),
+    }
+}

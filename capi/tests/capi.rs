@@ -1,0 +1,187 @@
+//! The C interface from Rust: the same values as the kernel bit for bit, every error code, no
+//! crash on null pointers or bad bytes, and prepared materials that outlive their scene.
+
+use std::ptr::{null, null_mut};
+use translucent::{
+    Geometry, Material, Options, Prepared, Vec3, default_coefficients, default_density,
+    default_profiles,
+};
+use translucent_c::*;
+
+const BLOB: &[u8] = include_bytes!("../../tables/scenes/one.blob");
+
+fn fig1() -> TlMaterial {
+    TlMaterial {
+        sigma_t: [0.164, 0.26, 1.192],
+        albedo: [0.95; 3],
+        g: 0.3,
+        eta: 1.3,
+    }
+}
+
+fn geometry(i: u32) -> (TlGeometry, Geometry) {
+    let t = i as f32 * 0.37;
+    let v = |x: f32, y: f32, z: f32| (TlVec3 { x, y, z }, Vec3::new(x, y, z));
+    let (wi, wi_) = v((0.2 * t).sin(), 0.0, -(0.2 * t).cos());
+    let (xo, xo_) = v(t.cos() * 0.3 * t, t.sin() * 0.3 * t, 0.0);
+    let (wo, wo_) = v(0.4 * (1.7 * t).cos(), 0.4 * (1.7 * t).sin(), 0.9165);
+    let (z, z_) = v(0.0, 0.0, 0.0);
+    let (n, n_) = v(0.0, 0.0, 1.0);
+    (
+        TlGeometry {
+            xi: z,
+            wi,
+            xo,
+            wo,
+            n,
+        },
+        Geometry {
+            xi: z_,
+            wi: wi_,
+            xo: xo_,
+            wo: wo_,
+            n: n_,
+        },
+    )
+}
+
+#[test]
+fn evaluation_is_the_kernels_bit_for_bit_singly_and_in_batches() {
+    let mut p = null_mut();
+    assert_eq!(unsafe { tl_prepare_default(&fig1(), &mut p) }, TlStatus::Ok);
+    let m = fig1();
+    let k = Prepared::try_new(
+        &Material {
+            sigma_t: m.sigma_t,
+            albedo: m.albedo,
+            g: m.g,
+            eta: m.eta,
+        },
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    )
+    .unwrap();
+    let opts = tl_options_default();
+    assert_eq!(opts.samples, Options::default().samples);
+    let (geos, want): (Vec<_>, Vec<_>) = (0..40).map(geometry).unzip();
+    let mut many = vec![TlEvaluation::default(); geos.len()];
+    assert_eq!(
+        unsafe { tl_evaluate_many(p, geos.as_ptr(), geos.len(), &opts, many.as_mut_ptr()) },
+        TlStatus::Ok
+    );
+    for (i, (g, w)) in geos.iter().zip(&want).enumerate() {
+        let mut e = TlEvaluation::default();
+        assert_eq!(unsafe { tl_evaluate(p, g, &opts, &mut e) }, TlStatus::Ok);
+        let r = k.evaluate(w, &Options::default());
+        assert_eq!(
+            e.double_scattering.map(f32::to_bits),
+            r.double.map(f32::to_bits),
+            "{i}"
+        );
+        assert_eq!(
+            e.multiple_scattering.map(f32::to_bits),
+            r.multiple.map(f32::to_bits)
+        );
+        assert_eq!(e, many[i]);
+    }
+    let mut v = TlValidity::default();
+    assert_eq!(unsafe { tl_prepared_validity(p, &mut v) }, TlStatus::Ok);
+    assert_eq!((v.physical, v.profiles, v.channel_profiles), (1, 1, [1; 3]));
+    unsafe { tl_prepared_free(p) };
+}
+
+#[test]
+fn every_error_code_and_no_crash_on_null_or_bad_bytes() {
+    let opts = tl_options_default();
+    let (g, _) = geometry(3);
+    let mut e = TlEvaluation::default();
+    let mut p = null_mut();
+    unsafe {
+        assert_eq!(
+            tl_evaluate(null(), &g, &opts, &mut e),
+            TlStatus::NullPointer
+        );
+        assert_eq!(tl_prepare_default(null(), &mut p), TlStatus::NullPointer);
+        assert_eq!(
+            tl_prepare_default(&fig1(), null_mut()),
+            TlStatus::NullPointer
+        );
+        let mut bad = fig1();
+        bad.albedo[2] = 1.5;
+        assert_eq!(tl_prepare_default(&bad, &mut p), TlStatus::BadMaterial);
+        assert!(p.is_null(), "nothing written on failure");
+        assert_eq!(
+            tl_scene_load(null(), 10, &mut null_mut()),
+            TlStatus::NullPointer
+        );
+        assert_eq!(tl_scene_material_count(null()), 0);
+        // Every truncation of a valid blob is a typed error.
+        for len in (0..BLOB.len()).step_by(97) {
+            let mut s = null_mut();
+            assert_eq!(
+                tl_scene_load(BLOB.as_ptr(), len, &mut s),
+                TlStatus::BadScene
+            );
+            assert!(s.is_null());
+        }
+        let mut s = null_mut();
+        assert_eq!(
+            tl_scene_load(BLOB.as_ptr(), BLOB.len(), &mut s),
+            TlStatus::Ok
+        );
+        let mut i = 7;
+        assert_eq!(tl_scene_find(s, c"fig1".as_ptr(), &mut i), TlStatus::Ok);
+        assert_eq!(i, 0);
+        assert_eq!(
+            tl_scene_find(s, c"nothing".as_ptr(), &mut i),
+            TlStatus::UnknownMaterial
+        );
+        assert_eq!(
+            tl_scene_find(s, c"\xff".as_ptr(), &mut i),
+            TlStatus::BadName
+        );
+        assert_eq!(
+            tl_scene_prepare(s, 5, 0.0, &mut p),
+            TlStatus::IndexOutOfRange
+        );
+        assert_eq!(tl_scene_prepare(s, 0, f32::NAN, &mut p), TlStatus::BadUnit);
+        assert_eq!(tl_scene_prepare(s, 0, 0.001, &mut p), TlStatus::Ok);
+        // The prepared material keeps the bytes alive after the scene is freed.
+        tl_scene_free(s);
+        assert_eq!(tl_evaluate(p, &g, &opts, &mut e), TlStatus::Ok);
+        assert!(
+            e.multiple_scattering
+                .iter()
+                .all(|x| x.is_finite() && *x >= 0.0)
+        );
+        tl_prepared_free(p);
+        for k in 0..8 {
+            let msg = std::ffi::CStr::from_ptr(tl_status_message(std::mem::transmute::<
+                i32,
+                TlStatus,
+            >(k)));
+            assert!(!msg.to_bytes().is_empty());
+        }
+        let mut n = 0;
+        assert!(!tl_default_table_provenance(2, &mut n).is_null() && n > 0);
+        assert!(tl_default_table_provenance(9, &mut n).is_null());
+        assert_eq!(
+            std::ffi::CStr::from_ptr(tl_version()).to_str().unwrap(),
+            env!("CARGO_PKG_VERSION")
+        );
+    }
+}
+
+#[test]
+fn handles_are_send_and_sync() {
+    fn both<T: Send + Sync>() {}
+    both::<TlPrepared>();
+    both::<TlScene>();
+    println!(
+        "size_of TlPrepared {} (Prepared {}), TlScene {}",
+        std::mem::size_of::<TlPrepared>(),
+        std::mem::size_of::<Prepared<'static>>(),
+        std::mem::size_of::<TlScene>()
+    );
+}
