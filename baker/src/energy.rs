@@ -90,16 +90,22 @@ pub fn region(
 ) -> [f64; 2] {
     let wi = crate::compare::incident(theta_i_deg);
     region_of(r_lo, r_hi, th_lo, th_hi, res, |xo, wo| {
-        let geo = Geometry {
-            xi: Vec3::ZERO,
-            wi,
-            xo,
-            wo,
-            n: Vec3::Z,
-        };
-        let (d, m) = p.evaluate_channel(&geo, opts, 0);
-        [d as f64, m as f64]
+        channel0(p, opts, wi, xo, wo)
     })
+}
+
+/// `[double, multiple]` of channel 0 for light entering at the origin along `wi` and leaving
+/// at `xo` along `wo` (normal `+z`).
+fn channel0(p: &Prepared<'_>, opts: &Options, wi: Vec3, xo: Vec3, wo: Vec3) -> [f64; 2] {
+    let geo = Geometry {
+        xi: Vec3::ZERO,
+        wi,
+        xo,
+        wo,
+        n: Vec3::Z,
+    };
+    let (d, m) = p.evaluate_channel(&geo, opts, 0);
+    [d as f64, m as f64]
 }
 
 /// [`region`] for any model `f(xo, ωo) → [v₀, v₁]` (radiance per unit incident power, entry at
@@ -179,17 +185,10 @@ pub fn direction_region(
                             (sin * phi.sin()) as f32,
                             mu as f32,
                         );
-                        let geo = Geometry {
-                            xi: Vec3::ZERO,
-                            wi,
-                            xo,
-                            wo,
-                            n: Vec3::Z,
-                        };
-                        let (d, m) = p.evaluate_channel(&geo, opts, 0);
+                        let v = channel0(p, opts, wi, xo, wo);
                         let w = 2.0 * wr * wt * wm * wp * mu;
-                        acc[0] += w * d as f64;
-                        acc[1] += w * m as f64;
+                        acc[0] += w * v[0];
+                        acc[1] += w * v[1];
                     }
                 }
             }
@@ -348,4 +347,29 @@ pub fn direction_distance(model: &[f64], sim: &[crate::sim::Estimate]) -> (f64, 
         noise += s_band / total * nv;
     }
     (dist, noise)
+}
+
+/// The exit directions of orders ≥ 3 of the kernel's default profile model against the
+/// simulator's (`sim`: a run whose third order class is "≥ 3", as `orders: 3` and
+/// `Config::three_classes` give): `[distance with the exit tilt, without it, the reference's
+/// noise figure]` ([`direction_distance`]; one sample, as the double term is not used).
+pub fn exit_direction_distances(
+    p: &Prepared<'_>,
+    theta_i_deg: f64,
+    sim: &crate::sim::AngleResult,
+    threads: usize,
+) -> [f64; 3] {
+    let class3 = &sim.direction[2 * radial::DIRECTION_CELLS..3 * radial::DIRECTION_CELLS];
+    let run = |exit_tilt| {
+        let o = Options {
+            samples: 1,
+            exit_tilt,
+            ..Default::default()
+        };
+        let k = kernel_directions(p, theta_i_deg, &o, Resolution::BASE, threads);
+        let m: Vec<f64> = k.iter().map(|v| v[1]).collect();
+        direction_distance(&m, class3)
+    };
+    let ((with, noise), (without, _)) = (run(true), run(false));
+    [with, without, noise]
 }

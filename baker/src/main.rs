@@ -1377,7 +1377,7 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
 
 fn energy_closure(a: EnergyArgs) -> Result<(), String> {
     use baker::dipole::{BetterDipole, ClassicalDipole, Medium};
-    use baker::{energy, radial};
+    use baker::energy;
     let list: Vec<[f64; 4]> = if a.material.is_empty() {
         vec![
             [0.9, 0.0, 1.0, 0.0],
@@ -1430,20 +1430,7 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
         };
         let kp = total(translucent::MultipleModel::Profile);
         let kq = total(translucent::MultipleModel::Paper);
-        // Exit directions of orders ≥ 3 (one sample: the double term is not used here).
-        let class3 = 2 * radial::DIRECTION_CELLS..3 * radial::DIRECTION_CELLS;
-        let directions = |exit_tilt| {
-            let o = translucent::Options {
-                samples: 1,
-                exit_tilt,
-                ..Default::default()
-            };
-            let k = energy::kernel_directions(&p, theta, &o, energy::Resolution::BASE, threads);
-            let m: Vec<f64> = k.iter().map(|v| v[1]).collect();
-            energy::direction_distance(&m, &s.direction[class3.clone()])
-        };
-        let (dt, noise) = directions(true);
-        let (dn, _) = directions(false);
+        let [dt, dn, noise] = energy::exit_direction_distances(&p, theta, s, threads);
         let medium = Medium {
             sigma_t: 1.0,
             albedo,

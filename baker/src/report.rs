@@ -398,27 +398,8 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                 let k2: Vec<f64> = kb.iter().map(|v| v[0] + v[1]).collect();
                 err(&m, &k2, &ge2)
             };
-            let directions = {
-                let class3 = 2 * radial::DIRECTION_CELLS..3 * radial::DIRECTION_CELLS;
-                let run = |exit_tilt| {
-                    let o = KOptions {
-                        samples: 1,
-                        exit_tilt,
-                        ..Default::default()
-                    };
-                    let k = energy::kernel_directions(
-                        &prepared,
-                        a.theta_i_deg,
-                        &o,
-                        energy::Resolution::BASE,
-                        o_threads,
-                    );
-                    let v: Vec<f64> = k.iter().map(|x| x[1]).collect();
-                    energy::direction_distance(&v, &a.direction[class3.clone()])
-                };
-                let ((dt, noise), (dn, _)) = (run(true), run(false));
-                [dt, dn, noise]
-            };
+            let directions =
+                energy::exit_direction_distances(&prepared, a.theta_i_deg, a, o_threads);
             let cos_i = a.theta_i_deg.to_radians().cos();
             let radial = |model| {
                 // The paper mode is the paper's whole model: no internally reflected flights.
@@ -937,12 +918,7 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
         let en = mean(rs.iter().map(|r| r.no_tilt.e));
         let _ = writeln!(
             md,
-            "| {class} | kernel 8 samples, profile without the exit tilt | {:.0} | {en:.3} | – | {noise:.3} |",
-            timing
-                .kernel
-                .iter()
-                .find(|k| k.0 == 8)
-                .map_or(f64::NAN, |k| k.2)
+            "| {class} | kernel 8 samples, profile without the exit tilt (not timed) | – | {en:.3} | – | {noise:.3} |"
         );
         let ec = mean(rs.iter().map(|r| r.classical.0.e));
         let ect = mean(rs.iter().map(|r| r.classical.1.e));

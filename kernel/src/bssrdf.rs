@@ -206,10 +206,10 @@ impl core::error::Error for MaterialError {}
 /// Which model gives multiple scattering (orders ≥ 3); see the module docs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum MultipleModel {
-    /// The simulator's tabulated exit profile: its energy, radial profile and azimuthal
-    /// variation (energy within 2 % of the simulator for most tested materials, `baker energy`);
-    /// the exit direction depends on `μo` only, so near the entry point its directional shape
-    /// is coarser than the paper's (`baker report`).
+    /// The simulator's tabulated exit profile: its energy, radial profile, azimuthal variation
+    /// and exit direction (`μo` moments and the tilt away from the entry point; energy within
+    /// 2 % of the simulator for most tested materials, exit directions within 0.9–2.3 % in
+    /// total-variation distance, `baker energy`).
     #[default]
     Profile,
     /// The paper's extrapolation `f(L₂)` (loses light; for comparison).

@@ -160,19 +160,8 @@ fn profile_term_closes_energy_and_follows_the_simulator() {
         println!("  worst sector share: {worst:.4}");
         // Exit directions: the tilt must bring the kernel's distribution of exit directions
         // closer to the simulator's than the same term without it.
-        let class3 = 2 * radial::DIRECTION_CELLS..3 * radial::DIRECTION_CELLS;
-        let distance = |exit_tilt| {
-            let o = Options {
-                samples: 1,
-                exit_tilt,
-                ..Options::default()
-            };
-            let p = prepared(c);
-            let k = energy::kernel_directions(&p, c.theta_i, &o, energy::Resolution::BASE, 2);
-            let m: Vec<f64> = k.iter().map(|v| v[1]).collect();
-            energy::direction_distance(&m, &s.direction[class3.clone()])
-        };
-        let ((with, noise), (without, _)) = (distance(true), distance(false));
+        let [with, without, noise] =
+            energy::exit_direction_distances(&prepared(c), c.theta_i, &s, 2);
         println!(
             "  exit directions (TV distance): with tilt {with:.4}, without {without:.4}, noise {noise:.4}"
         );
