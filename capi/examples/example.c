@@ -132,6 +132,14 @@ int main(int argc, char **argv) {
   TlEvaluation e;
   TlOptions opts = tl_options_default();
   TlGeometry g = query();
+  /* A per-query albedo (a texture's value) equal to the material's gives the same bits. */
+  float own[3] = {0.95f, 0.95f, 0.95f};
+  TlEvaluation a1, a2;
+  check(tl_evaluate_with_albedo(p, &g, &opts, own, &a1) == TL_STATUS_OK &&
+            tl_evaluate(p, &g, &opts, &a2) == TL_STATUS_OK && memcmp(&a1, &a2, sizeof a1) == 0,
+        "tl_evaluate_with_albedo with the material's albedo");
+  check(tl_evaluate_with_albedo(p, &g, &opts, NULL, &a1) == TL_STATUS_NULL_POINTER,
+        "NULL_POINTER albedo");
   check(tl_evaluate(NULL, &g, &opts, &e) == TL_STATUS_NULL_POINTER, "NULL_POINTER");
   check(tl_evaluate_many(p, NULL, 3, &opts, &e) == TL_STATUS_NULL_POINTER, "NULL_POINTER batch");
   TlMaterial bad = fig1;

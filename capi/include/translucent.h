@@ -166,6 +166,18 @@ enum TlStatus tl_evaluate(const struct TlPrepared *prepared,
                           const struct TlOptions *options,
                           struct TlEvaluation *out);
 
+// [`tl_evaluate`] with this query's albedo (`albedo`: three floats, e.g. from a texture)
+// instead of the material's, without preparing it again (the kernel's
+// `Prepared::evaluate_with_albedo`). Allocates nothing.
+//
+// # Safety
+// As [`tl_evaluate`]; `albedo` is null or points to three readable floats.
+enum TlStatus tl_evaluate_with_albedo(const struct TlPrepared *prepared,
+                                      const struct TlGeometry *geometry,
+                                      const struct TlOptions *options,
+                                      const float *albedo,
+                                      struct TlEvaluation *out);
+
 // Evaluates `prepared` at `count` geometries, writing `count` results: the same values as
 // `count` calls of [`tl_evaluate`], bit for bit. `count = 0` does nothing (the arrays may then
 // be null). Allocates nothing.

@@ -369,6 +369,43 @@ pub unsafe extern "C" fn tl_evaluate(
     TlStatus::Ok
 }
 
+/// [`tl_evaluate`] with this query's albedo (`albedo`: three floats, e.g. from a texture)
+/// instead of the material's, without preparing it again (the kernel's
+/// `Prepared::evaluate_with_albedo`). Allocates nothing.
+///
+/// # Safety
+/// As [`tl_evaluate`]; `albedo` is null or points to three readable floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_evaluate_with_albedo(
+    prepared: *const TlPrepared,
+    geometry: *const TlGeometry,
+    options: *const TlOptions,
+    albedo: *const f32,
+    out: *mut TlEvaluation,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(p), Some(g), Some(o), Some(out)) = (unsafe {
+        (
+            prepared.as_ref(),
+            geometry.as_ref(),
+            options.as_ref(),
+            out.as_mut(),
+        )
+    }) else {
+        return TlStatus::NullPointer;
+    };
+    if albedo.is_null() {
+        return TlStatus::NullPointer;
+    }
+    // SAFETY: non-null and, by the caller's guarantee, three readable floats.
+    let a: [f32; 3] = unsafe { [*albedo, *albedo.add(1), *albedo.add(2)] };
+    *out = to_evaluation(
+        p.prepared
+            .evaluate_with_albedo(&to_geometry(g), &to_options(o), a),
+    );
+    TlStatus::Ok
+}
+
 /// Evaluates `prepared` at `count` geometries, writing `count` results: the same values as
 /// `count` calls of [`tl_evaluate`], bit for bit. `count = 0` does nothing (the arrays may then
 /// be null). Allocates nothing.

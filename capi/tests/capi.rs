@@ -84,6 +84,19 @@ fn evaluation_is_the_kernels_bit_for_bit_singly_and_in_batches() {
             r.multiple.map(f32::to_bits)
         );
         assert_eq!(e, many[i]);
+        let mut t = TlEvaluation::default();
+        let albedo = [0.5, 0.9, 0.99];
+        assert_eq!(
+            unsafe { tl_evaluate_with_albedo(p, g, &opts, albedo.as_ptr(), &mut t) },
+            TlStatus::Ok
+        );
+        let r = k.evaluate_with_albedo(w, &Options::default(), albedo);
+        assert_eq!(t.double_scattering, r.double);
+        assert_eq!(t.multiple_scattering, r.multiple);
+        assert_eq!(
+            unsafe { tl_evaluate_with_albedo(p, g, &opts, null(), &mut t) },
+            TlStatus::NullPointer
+        );
     }
     let mut v = TlValidity::default();
     assert_eq!(unsafe { tl_prepared_validity(p, &mut v) }, TlStatus::Ok);

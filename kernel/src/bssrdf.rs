@@ -305,6 +305,9 @@ pub struct Prepared<'a> {
     exit_basis: [[f32; 3]; 3],
     sigma_t: [f32; 3],
     albedo2: [f32; 3],
+    /// The sanitised `g` the profiles were located with (re-located per query by
+    /// [`Prepared::evaluate_with_albedo`]).
+    g: f32,
     eta: f32,
     validity: Validity,
 }
@@ -493,6 +496,7 @@ impl<'a> Prepared<'a> {
                 let a = sanitized_albedo(a);
                 a * a
             }),
+            g,
             eta,
             validity: Validity {
                 g_in_table: m.g >= glo && m.g <= ghi,
@@ -528,6 +532,49 @@ impl<'a> Prepared<'a> {
     /// finite and non-negative for every input. Never panics.
     pub fn evaluate(&self, geo: &Geometry, opts: &Options) -> Evaluation {
         self.evaluate_channels(geo, opts, [true; 3])
+    }
+
+    /// [`Prepared::evaluate`] at every geometry of `geos`, into `out` (as many as the shorter
+    /// of the two; returns that count): the same values as one call per geometry, bit for bit,
+    /// at the same cost per query (a loop; no batching inside yet). Never panics.
+    pub fn evaluate_many(
+        &self,
+        geos: &[Geometry],
+        opts: &Options,
+        out: &mut [Evaluation],
+    ) -> usize {
+        for (g, e) in geos.iter().zip(out.iter_mut()) {
+            *e = self.evaluate(g, opts);
+        }
+        geos.len().min(out.len())
+    }
+
+    /// [`Prepared::evaluate`] with the single-scattering albedo of this query instead of the
+    /// material's (an albedo texture driving `α` per shading point, without preparing the
+    /// material again): double scattering takes `α²`, and the profile model's multiple
+    /// scattering re-locates each channel's profile cell for this `α` (a few axis lookups, no
+    /// allocation; the validity flags stay the material's). The paper's extrapolation keeps the
+    /// coefficients prepared for the material's albedo. `α` is sanitised as in
+    /// [`Prepared::new`] (clamped to `[0, 1]`, NaN → 0). With the material's own albedo the
+    /// result equals [`Prepared::evaluate`]'s bit for bit; in the profile model it equals that
+    /// of a material prepared with `albedo`. Never panics.
+    pub fn evaluate_with_albedo(
+        &self,
+        geo: &Geometry,
+        opts: &Options,
+        albedo: [f32; 3],
+    ) -> Evaluation {
+        let mut p = *self;
+        for (c, &a) in albedo.iter().enumerate() {
+            let a = sanitized_albedo(a);
+            p.albedo2[c] = a * a;
+            if let Some((t, ch)) = &mut p.profiles[c] {
+                let validated = ch.validated;
+                *ch = t.prepare(self.g, a, self.eta);
+                ch.validated = validated;
+            }
+        }
+        p.evaluate(geo, opts)
     }
 
     /// [`Prepared::evaluate`] for one channel `c ∈ {0, 1, 2}` only (a third of the cost):

@@ -451,3 +451,73 @@ fn checked_preparation_names_the_bad_parameter_and_the_channel() {
     assert_eq!(v.channel_coefficients, [true, false, true]);
     assert!(!v.profiles && !v.coefficients && v.physical);
 }
+
+/// `evaluate_many` is `evaluate` per geometry, bit for bit; `evaluate_with_albedo` with the
+/// material's albedo is `evaluate` bit for bit, and with another albedo it is the evaluation of
+/// a material prepared with that albedo (profile model), also for a scene's material.
+#[test]
+fn batches_and_per_query_albedo_match_the_scalar_calls_bit_for_bit() {
+    let m = Material {
+        sigma_t: [0.8, 1.1, 1.6],
+        albedo: [0.97, 0.9, 0.6],
+        g: 0.5,
+        eta: 1.3,
+    };
+    let tables = (
+        default_density(),
+        default_coefficients(),
+        default_profiles(),
+    );
+    let p = Prepared::new(&m, &tables.0, &tables.1, &tables.2);
+    let geos: Vec<Geometry> = (0..50)
+        .map(|i| {
+            let t = i as f32 * 0.31;
+            Geometry {
+                xi: Vec3::ZERO,
+                wi: Vec3::new((0.3 * t).sin(), 0.0, -(0.3 * t).cos()),
+                xo: Vec3::new(t.cos() * 0.2 * t, t.sin() * 0.2 * t, 0.0),
+                wo: Vec3::new(0.5 * (1.3 * t).cos(), 0.5 * (1.3 * t).sin(), 0.866),
+                n: Vec3::Z,
+            }
+        })
+        .collect();
+    let opts = Options::default();
+    let mut out = vec![Evaluation::default(); geos.len() + 3];
+    assert_eq!(p.evaluate_many(&geos, &opts, &mut out), geos.len());
+    let other = [0.5, 0.99, 0.2];
+    let q = Prepared::new(
+        &Material { albedo: other, ..m },
+        &tables.0,
+        &tables.1,
+        &tables.2,
+    );
+    for (g, e) in geos.iter().zip(&out) {
+        let want = p.evaluate(g, &opts);
+        assert_eq!(*e, want);
+        assert_eq!(p.evaluate_with_albedo(g, &opts, m.albedo), want);
+        assert_eq!(
+            p.evaluate_with_albedo(g, &opts, other),
+            q.evaluate(g, &opts)
+        );
+    }
+    assert_eq!(p.evaluate_many(&geos[..2], &opts, &mut out[..1]), 1);
+    // Sanitised like `new`: NaN → 0 gives zeros, as a black channel does.
+    let e = p.evaluate_with_albedo(&geos[7], &opts, [f32::NAN, 0.0, 2.0]);
+    assert_eq!((e.double[0], e.multiple[0], e.double[1]), (0.0, 0.0, 0.0));
+    assert!(e.double[2] > 0.0 && e.multiple[2].is_finite());
+    // A scene's material.
+    let blob = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tables/scenes/paper.blob"
+    ))
+    .unwrap();
+    let s = translucent::Scene::try_from_bytes(&blob).unwrap();
+    let sp = s.prepare(s.find("fig8").unwrap()).unwrap();
+    let own = s.material(s.find("fig8").unwrap()).unwrap().material.albedo;
+    for g in &geos[..10] {
+        assert_eq!(
+            sp.evaluate_with_albedo(g, &opts, own),
+            sp.evaluate(g, &opts)
+        );
+    }
+}
