@@ -53,7 +53,7 @@
 //!   horizontal part `h` (`|h| = sin θo`): a wrapped Cauchy density in the azimuth of `h` whose
 //!   concentration grows like `sin θo`, around the mean horizontal exit vector the table gives
 //!   (`q = m / (1 − ⟨μo²⟩)`, `m = a r̂ + c x̂`, [`crate::ExitProfile::tilt`]). Light of orders
-//!   ≥ 3 leaves tilted away from the entry point (`|q|` 0.3–0.7 from 0.3 to 10 mfp at
+//!   ≥ 3 leaves tilted away from the entry point (`|q|` 0.2–0.7 from 0.3 to 10 mfp at
 //!   `α ≥ 0.8`, whatever `g`), which a factor of `μo` alone misses; the simulator's first and
 //!   second azimuthal harmonics at each `sin θo` follow this family. `W` averages to 1 over the
 //!   azimuth at every `θo`, so the term integrates over the outgoing hemisphere to `E·A`
