@@ -125,6 +125,15 @@ struct ReportArgs {
     /// Fewer cases, angles and photons.
     #[arg(long)]
     quick: bool,
+    /// Reference photons per angle (default 100 000; 20 000 with --quick).
+    #[arg(long)]
+    photons: Option<u64>,
+    /// Only the cases of this class: paper, isotropic/backward or forward.
+    #[arg(long)]
+    class: Option<String>,
+    /// Incidence angles, degrees, comma-separated (default 0,45,70,88; 0,60 with --quick).
+    #[arg(long, value_delimiter = ',')]
+    theta_i: Option<Vec<f64>>,
     /// Output folder: report.md, errors.csv, error-vs-time-*.png.
     #[arg(long)]
     out: PathBuf,
@@ -1566,7 +1575,26 @@ fn check(a: CheckArgs) -> Result<(), String> {
 
 fn report(a: ReportArgs) -> Result<(), String> {
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
-    let opts = baker::report::Options::new(a.quick, threads);
+    let mut opts = baker::report::Options::new(a.quick, threads);
+    if let Some(p) = a.photons {
+        if p == 0 {
+            return Err("--photons must be positive".into());
+        }
+        opts.photons = p;
+    }
+    opts.class = a.class;
+    if let Some(t) = a.theta_i {
+        if t.is_empty() || t.iter().any(|x| !(0.0..90.0).contains(x)) {
+            return Err(format!("--theta-i {t:?}: angles must lie in [0, 90)"));
+        }
+        opts.theta_i = Some(t);
+    }
+    if opts.cases().is_empty() {
+        return Err(format!(
+            "report: no case of class {:?} (classes: paper, isotropic/backward, forward)",
+            opts.class.as_deref().unwrap_or("")
+        ));
+    }
     let md = baker::report::run(&opts, &a.out, &mut |line| eprintln!("{line}"))?;
     println!("{md}");
     println!("wrote {}", a.out.display());

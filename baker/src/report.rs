@@ -190,6 +190,10 @@ pub struct Options {
     pub samples: Vec<u32>,
     /// Threads.
     pub threads: usize,
+    /// Only the cases of this class (`paper`, `isotropic/backward`, `forward`).
+    pub class: Option<String>,
+    /// Incidence angles instead of the default ones, degrees.
+    pub theta_i: Option<Vec<f64>>,
 }
 
 impl Options {
@@ -200,7 +204,42 @@ impl Options {
             photons: if quick { 20_000 } else { 100_000 },
             samples: vec![2, 4, 8, 16],
             threads,
+            class: None,
+            theta_i: None,
         }
+    }
+
+    /// The command-line arguments that reproduce these options (for the report's header).
+    pub fn args(&self) -> String {
+        let mut a = String::new();
+        if self.quick {
+            a += " --quick";
+        }
+        if self.photons != Self::new(self.quick, 1).photons {
+            a += &format!(" --photons {}", self.photons);
+        }
+        if let Some(c) = &self.class {
+            a += &format!(" --class {c}");
+        }
+        if let Some(t) = &self.theta_i {
+            let t: Vec<String> = t.iter().map(|x| x.to_string()).collect();
+            a += &format!(" --theta-i {}", t.join(","));
+        }
+        a
+    }
+
+    /// The cases these options select.
+    pub fn cases(&self) -> Vec<Case> {
+        cases(self.quick)
+            .into_iter()
+            .filter(|c| self.class.as_ref().is_none_or(|k| c.class == k.as_str()))
+            .map(|mut c| {
+                if let Some(t) = &self.theta_i {
+                    c.theta_i = t.clone();
+                }
+                c
+            })
+            .collect()
     }
 }
 
@@ -291,7 +330,7 @@ pub fn exact_double_errors(
 /// Runs the error study.
 pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String> {
     let start = Instant::now();
-    let cases = cases(o.quick);
+    let cases = o.cases();
     let o_threads = o.threads;
     let mut rows = Vec::new();
     for (ci, c) in cases.iter().enumerate() {
@@ -779,7 +818,7 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
          integrated reflectance over the grid. Kernel at 8 samples unless stated. \
          *kernel double vs exact*: the same metric against the exact double scattering \
          (`baker::exact`, internal reflection included) at one point per bin, noise-free.\n",
-        if o.quick { " --quick" } else { "" },
+        o.args(),
         start.elapsed().as_secs_f64(),
         o.threads,
         o.photons

@@ -303,8 +303,20 @@ fn every_command_rejects_bad_input_with_a_message_and_a_non_zero_exit() {
     let dir = std::env::temp_dir().join(format!("baker-cli-bad2-{}", std::process::id()));
     let out = dir.join("x.tbl");
     let out = out.to_str().unwrap();
-    let cases: [(&[&str], &str); 15] = [
+    let cases: [(&[&str], &str); 18] = [
         (&["no-such-command"], "unrecognized subcommand"),
+        (
+            &["report", "--class", "nonsense", "--out", out],
+            "no case of class",
+        ),
+        (
+            &["report", "--theta-i", "95", "--out", out],
+            "angles must lie in [0, 90)",
+        ),
+        (
+            &["report", "--photons", "0", "--out", out],
+            "--photons must be positive",
+        ),
         (
             &["bake-density", "--g", "4:cubic:0:1", "--out", out],
             "expected count:mapping:lo:hi",
