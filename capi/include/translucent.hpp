@@ -1,0 +1,141 @@
+// translucent: a header-only C++17 wrapper over the C interface (translucent.h). Hand-written,
+// not generated: owning handles (move-only, freed by their destructors) and exceptions for
+// status codes. Every call is the C call underneath, so values are the same bit for bit.
+#ifndef TRANSLUCENT_HPP
+#define TRANSLUCENT_HPP
+
+#include "translucent.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace translucent {
+
+// A failed call: its status code and the library's message for it.
+class Error : public std::runtime_error {
+ public:
+  explicit Error(TlStatus status)
+      : std::runtime_error(tl_status_message(status)), status_(status) {}
+  TlStatus status() const noexcept { return status_; }
+
+ private:
+  TlStatus status_;
+};
+
+inline void check(TlStatus s) {
+  if (s != TL_STATUS_OK) throw Error(s);
+}
+
+// A prepared material: immutable, safe to share between threads, freed on destruction.
+class Prepared {
+ public:
+  // The material on the embedded default tables; throws Error(TL_STATUS_BAD_MATERIAL) for a
+  // parameter outside its physical domain.
+  static Prepared with_default_tables(const TlMaterial& m) {
+    TlPrepared* p = nullptr;
+    check(tl_prepare_default(&m, &p));
+    return Prepared(p);
+  }
+
+  Prepared(Prepared&& o) noexcept : p_(o.p_) { o.p_ = nullptr; }
+  Prepared& operator=(Prepared&& o) noexcept {
+    if (this != &o) {
+      tl_prepared_free(p_);
+      p_ = o.p_;
+      o.p_ = nullptr;
+    }
+    return *this;
+  }
+  Prepared(const Prepared&) = delete;
+  Prepared& operator=(const Prepared&) = delete;
+  ~Prepared() { tl_prepared_free(p_); }
+
+  TlEvaluation evaluate(const TlGeometry& g, const TlOptions& o = tl_options_default()) const {
+    TlEvaluation e;
+    check(tl_evaluate(p_, &g, &o, &e));
+    return e;
+  }
+
+  // The same values as evaluate() per geometry, bit for bit.
+  std::vector<TlEvaluation> evaluate_many(const std::vector<TlGeometry>& gs,
+                                          const TlOptions& o = tl_options_default()) const {
+    std::vector<TlEvaluation> out(gs.size());
+    check(tl_evaluate_many(p_, gs.data(), gs.size(), &o, out.data()));
+    return out;
+  }
+
+  // This query's albedo (e.g. a texel) instead of the material's.
+  TlEvaluation evaluate_with_albedo(const TlGeometry& g, const float albedo[3],
+                                    const TlOptions& o = tl_options_default()) const {
+    TlEvaluation e;
+    check(tl_evaluate_with_albedo(p_, &g, &o, albedo, &e));
+    return e;
+  }
+
+  TlValidity validity() const {
+    TlValidity v;
+    check(tl_prepared_validity(p_, &v));
+    return v;
+  }
+
+  const TlPrepared* get() const noexcept { return p_; }
+
+ private:
+  friend class Scene;
+  explicit Prepared(TlPrepared* p) : p_(p) {}
+  TlPrepared* p_;
+};
+
+// A scene blob loaded from bytes (copied: the caller's buffer may go at once).
+class Scene {
+ public:
+  // Throws Error(TL_STATUS_BAD_SCENE) for bytes that are not a valid blob.
+  static Scene load(const std::uint8_t* bytes, std::size_t len) {
+    TlScene* s = nullptr;
+    check(tl_scene_load(bytes, len, &s));
+    return Scene(s);
+  }
+
+  Scene(Scene&& o) noexcept : s_(o.s_) { o.s_ = nullptr; }
+  Scene& operator=(Scene&& o) noexcept {
+    if (this != &o) {
+      tl_scene_free(s_);
+      s_ = o.s_;
+      o.s_ = nullptr;
+    }
+    return *this;
+  }
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+  ~Scene() { tl_scene_free(s_); }
+
+  std::uint32_t size() const noexcept { return tl_scene_material_count(s_); }
+
+  // Throws Error(TL_STATUS_UNKNOWN_MATERIAL) if no material has this name.
+  std::uint32_t find(const std::string& name) const {
+    std::uint32_t i = 0;
+    check(tl_scene_find(s_, name.c_str(), &i));
+    return i;
+  }
+
+  // Material `index` for positions in units of `metres_per_unit` metres (0: the blob's own
+  // unit). The result keeps the bytes it reads alive: it may outlive this scene.
+  Prepared prepare(std::uint32_t index, float metres_per_unit = 0.0f) const {
+    TlPrepared* p = nullptr;
+    check(tl_scene_prepare(s_, index, metres_per_unit, &p));
+    return Prepared(p);
+  }
+
+ private:
+  explicit Scene(TlScene* s) : s_(s) {}
+  TlScene* s_;
+};
+
+inline std::string version() { return tl_version(); }
+
+}  // namespace translucent
+
+#endif
