@@ -61,8 +61,13 @@ pub const MAX_TABLES: u32 = 4 * MAX_MATERIALS;
 /// Why bytes are not a valid scene blob, or a lookup failed. `Copy`, `const`-friendly.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SceneError {
-    /// Fewer bytes than the header and directory.
-    TooShort,
+    /// Fewer bytes than the header and directory (and the material records) need.
+    TooShort {
+        /// Bytes the header, directory and records need.
+        needed: u32,
+        /// Bytes given (saturated at `u32::MAX`).
+        len: u32,
+    },
     /// Not a scene blob.
     BadMagic,
     /// A version this kernel does not read.
@@ -70,7 +75,18 @@ pub enum SceneError {
     /// Material or table count out of range, or a record size other than 128.
     BadCounts,
     /// The directory's tables are not contiguous after the records, or run past the end.
-    BadDirectory,
+    BadDirectory {
+        /// Which directory entry.
+        table: u32,
+        /// Where the directory puts it, bytes from the start.
+        at: u32,
+        /// Its length as the directory gives it.
+        table_len: u32,
+        /// Where it should start: the end of the previous table (or of the records).
+        expected_at: u32,
+        /// Bytes given (saturated at `u32::MAX`).
+        len: u32,
+    },
     /// Bytes after the last table.
     TrailingBytes,
     /// The checksum does not match the bytes.
@@ -104,13 +120,26 @@ pub enum SceneError {
 impl core::fmt::Display for SceneError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            Self::TooShort => write!(f, "scene blob shorter than its header and directory"),
+            Self::TooShort { needed, len } => write!(
+                f,
+                "scene blob of {len} bytes is shorter than its header, directory and records ({needed} bytes)"
+            ),
             Self::BadMagic => write!(f, "not a translucent scene blob (bad magic)"),
             Self::UnsupportedVersion(v) => {
                 write!(f, "scene blob version {v}, this kernel reads {VERSION}")
             }
             Self::BadCounts => write!(f, "bad material count, table count or record size"),
-            Self::BadDirectory => write!(f, "table directory does not match the blob"),
+            Self::BadDirectory {
+                table,
+                at,
+                table_len,
+                expected_at,
+                len,
+            } => write!(
+                f,
+                "table directory entry {table} ({table_len} bytes at byte {at}) does not match \
+                 the blob: expected at byte {expected_at}, within its {len} bytes"
+            ),
             Self::TrailingBytes => write!(f, "bytes after the last table"),
             Self::ChecksumMismatch => write!(f, "checksum mismatch (corrupted scene blob)"),
             Self::BadName(i) => write!(f, "material {i}: bad name"),
@@ -252,8 +281,16 @@ impl<'a> Scene<'a> {
     /// without the checksum and the table payloads; `const`, for blobs embedded at build time.
     /// Never panics.
     pub const fn from_trusted_bytes(bytes: &'a [u8]) -> Result<Self, SceneError> {
+        let given = if bytes.len() > u32::MAX as usize {
+            u32::MAX
+        } else {
+            bytes.len() as u32
+        };
         if bytes.len() < HEADER_LEN {
-            return Err(SceneError::TooShort);
+            return Err(SceneError::TooShort {
+                needed: HEADER_LEN as u32,
+                len: given,
+            });
         }
         if !same_bytes(sub(bytes, 0, 8), &MAGIC) {
             return Err(SceneError::BadMagic);
@@ -273,7 +310,10 @@ impl<'a> Scene<'a> {
         }
         let records_end = record_at(tables, materials as usize);
         if bytes.len() < records_end {
-            return Err(SceneError::TooShort);
+            return Err(SceneError::TooShort {
+                needed: records_end as u32,
+                len: given,
+            });
         }
         // The directory: contiguous tables from the end of the records to the end of the blob.
         // Each density table's single `g` node, for the records' check below (NaN for the
@@ -284,7 +324,13 @@ impl<'a> Scene<'a> {
         while t < tables as usize {
             let (at, len) = table_range(bytes, t);
             if at != expected || len > bytes.len() || at > bytes.len() - len {
-                return Err(SceneError::BadDirectory);
+                return Err(SceneError::BadDirectory {
+                    table: t as u32,
+                    at: at as u32,
+                    table_len: len as u32,
+                    expected_at: expected as u32,
+                    len: given,
+                });
             }
             let b = sub(bytes, at, len);
             let is_profile = match Table::try_from_trusted_bytes(b) {

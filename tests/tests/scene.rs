@@ -275,11 +275,31 @@ fn every_corruption_is_a_typed_error() {
             "truncated to {n}"
         );
     }
+    // The errors say where: a blob cut inside its records names what it needs, one cut inside
+    // its last table names the directory entry that runs past the end.
+    let tables = 7;
+    let records_end = 32 + 8 * tables + 128 * 3;
+    assert_eq!(
+        Scene::try_from_bytes(&bytes[..100]).unwrap_err(),
+        SceneError::TooShort {
+            needed: records_end as u32,
+            len: 100
+        }
+    );
+    let cut = bytes.len() - 10;
+    match Scene::try_from_bytes(&bytes[..cut]).unwrap_err() {
+        e @ SceneError::BadDirectory { table, len, .. } => {
+            assert_eq!((table, len), (tables as u32 - 1, cut as u32));
+            assert!(
+                e.to_string().contains(&format!("entry {}", tables - 1)),
+                "{e}"
+            );
+        }
+        e => panic!("{e:?}"),
+    }
     let mut longer = bytes.clone();
     longer.push(0);
     assert!(Scene::try_from_bytes(&longer).is_err());
-    let tables = 7;
-    let records_end = 32 + 8 * tables + 128 * 3;
     for bit in 0..8 * records_end {
         let mut b = bytes.clone();
         b[bit / 8] ^= 1 << (bit % 8);
@@ -312,7 +332,13 @@ fn every_corruption_is_a_typed_error() {
         ),
         (
             patched(&bytes, 32, &0u32.to_le_bytes()),
-            SceneError::BadDirectory,
+            SceneError::BadDirectory {
+                table: 0,
+                at: 0,
+                table_len: u32::from_le_bytes(bytes[36..40].try_into().unwrap()),
+                expected_at: records_end as u32,
+                len: bytes.len() as u32,
+            },
         ),
         (
             patched(&bytes, rec(1), b"jade\0"),
