@@ -123,6 +123,9 @@ int main(int argc, char **argv) {
   uint32_t index = 99;
   check(tl_scene_find(scene, "fig1", &index) == TL_STATUS_OK && index == 0, "tl_scene_find");
   check(tl_scene_material_count(scene) >= 1, "tl_scene_material_count");
+  size_t name_len = 0;
+  const uint8_t *name = tl_scene_material_name(scene, 0, &name_len);
+  check(name != NULL && name_len == 4 && memcmp(name, "fig1", 4) == 0, "tl_scene_material_name");
   TlPrepared *q = NULL;
   check(tl_scene_prepare(scene, index, 0.0f, &q) == TL_STATUS_OK, "tl_scene_prepare");
   tl_scene_free(scene); /* q keeps the bytes it reads alive */

@@ -113,6 +113,7 @@ int main(int argc, char** argv) {
   expect_error([&] { translucent::Scene::load(blob.data(), blob.size() / 3); },
                TL_STATUS_BAD_SCENE, "BAD_SCENE as an exception");
   auto scene = translucent::Scene::load(blob.data(), blob.size());
+  check(scene.names() == std::vector<std::string>{"fig1"}, "Scene::names");
   expect_error([&] { scene.find("missing"); }, TL_STATUS_UNKNOWN_MATERIAL,
                "UNKNOWN_MATERIAL as an exception");
   expect_error([&] { scene.prepare(99); }, TL_STATUS_INDEX_OUT_OF_RANGE,

@@ -213,6 +213,14 @@ void tl_scene_free(struct TlScene *scene);
 // `scene` is null or a live `TlScene*`.
 uint32_t tl_scene_material_count(const struct TlScene *scene);
 
+// The name of material `index` of `scene` (UTF-8, *not* NUL-terminated): returns a pointer
+// into the scene's bytes, valid while the scene lives, and writes its length to `len`; null
+// for an index out of range or a null argument.
+//
+// # Safety
+// `scene` is null or a live `TlScene*`; `len` is null or valid for one write.
+const uint8_t *tl_scene_material_name(const struct TlScene *scene, uint32_t index, size_t *len);
+
 // Writes the index of the material named `name` (NUL-terminated UTF-8) to `index`.
 //
 // # Safety

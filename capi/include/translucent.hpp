@@ -114,6 +114,17 @@ class Scene {
 
   std::uint32_t size() const noexcept { return tl_scene_material_count(s_); }
 
+  // The materials' names, in index order.
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (std::uint32_t i = 0; i < size(); i++) {
+      std::size_t n = 0;
+      const std::uint8_t* p = tl_scene_material_name(s_, i, &n);
+      out.emplace_back(reinterpret_cast<const char*>(p), n);
+    }
+    return out;
+  }
+
   // Throws Error(TL_STATUS_UNKNOWN_MATERIAL) if no material has this name.
   std::uint32_t find(const std::string& name) const {
     std::uint32_t i = 0;

@@ -503,6 +503,31 @@ pub unsafe extern "C" fn tl_scene_material_count(scene: *const TlScene) -> u32 {
     unsafe { scene.as_ref() }.map_or(0, |s| s.scene.len() as u32)
 }
 
+/// The name of material `index` of `scene` (UTF-8, *not* NUL-terminated): returns a pointer
+/// into the scene's bytes, valid while the scene lives, and writes its length to `len`; null
+/// for an index out of range or a null argument.
+///
+/// # Safety
+/// `scene` is null or a live `TlScene*`; `len` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_scene_material_name(
+    scene: *const TlScene,
+    index: u32,
+    len: *mut usize,
+) -> *const u8 {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(s), Some(len)) = (unsafe { scene.as_ref() }, unsafe { len.as_mut() }) else {
+        return std::ptr::null();
+    };
+    match s.scene.names().nth(index as usize) {
+        Some(name) => {
+            *len = name.len();
+            name.as_ptr()
+        }
+        None => std::ptr::null(),
+    }
+}
+
 /// Writes the index of the material named `name` (NUL-terminated UTF-8) to `index`.
 ///
 /// # Safety

@@ -143,6 +143,11 @@ fn every_error_code_and_no_crash_on_null_or_bad_bytes() {
             tl_scene_load(BLOB.as_ptr(), BLOB.len(), &mut s),
             TlStatus::Ok
         );
+        let mut n = 0;
+        let name = tl_scene_material_name(s, 0, &mut n);
+        assert_eq!(std::slice::from_raw_parts(name, n), b"fig1");
+        assert!(tl_scene_material_name(s, 1, &mut n).is_null());
+        assert!(tl_scene_material_name(s, 0, null_mut()).is_null());
         let mut i = 7;
         assert_eq!(tl_scene_find(s, c"fig1".as_ptr(), &mut i), TlStatus::Ok);
         assert_eq!(i, 0);
