@@ -15,7 +15,7 @@
 //! layout`; lists are comma-separated, numbers in shortest round-trip form.
 
 use super::grid::Grid;
-use super::{Estimate, Material, Output};
+use super::{AngleResult, Estimate, Material, Output};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
@@ -187,80 +187,85 @@ fn by_order(e: &[Estimate], classes: usize, per: usize, cell: usize) -> String {
     )
 }
 
+/// One escape binning as CSV: per incidence angle and cell, `theta_i`, the cell's own columns
+/// (`label`, matching `columns`), then the six order columns of [`by_order`].
+fn cells_csv(
+    out: &Output,
+    columns: &str,
+    cells: usize,
+    tally: impl Fn(&AngleResult) -> &[Estimate],
+    label: impl Fn(usize) -> String,
+) -> String {
+    let mut s =
+        format!("theta_i,{columns},single,double,multiple,single_se,double_se,multiple_se\n");
+    for a in &out.angles {
+        for cell in 0..cells {
+            let v = by_order(tally(a), out.config.orders, cells, cell);
+            s += &format!("{},{},{v}\n", a.theta_i_deg, label(cell));
+        }
+    }
+    s
+}
+
 /// `profile.csv`: the analog escapes per radial bin of `crate::radial` (the binning of
 /// `baker profile`), per incidence angle, orders 1, 2 and ≥ 3, energy per unit incident power,
 /// with standard errors; the last row of each angle (`r_hi = inf`) is everything beyond 1000 mfp.
 pub fn profile_csv(out: &Output) -> String {
     use crate::radial;
-    let mut s =
-        String::from("theta_i,r_lo,r_hi,single,double,multiple,single_se,double_se,multiple_se\n");
-    let per = radial::RADIAL_BINS + 1;
-    for a in &out.angles {
-        for k in 0..per {
+    cells_csv(
+        out,
+        "r_lo,r_hi",
+        radial::RADIAL_BINS + 1,
+        |a| &a.profile,
+        |k| {
             let (lo, hi) = radial::radial_edges(k);
-            let v = by_order(&a.profile, out.config.orders, per, k);
-            s += &format!(
-                "{},{},{},{v}\n",
-                a.theta_i_deg,
-                radial::edge_text(lo),
-                radial::edge_text(hi)
-            );
-        }
-    }
-    s
+            format!("{},{}", radial::edge_text(lo), radial::edge_text(hi))
+        },
+    )
 }
 
 /// `azimuth.csv`: the analog escapes per radius band × θs sector of `crate::radial`, as
 /// `profile.csv`.
 pub fn azimuth_csv(out: &Output) -> String {
     use crate::radial;
-    let mut s = String::from(
-        "theta_i,r_lo,r_hi,theta_s_lo,theta_s_hi,single,double,multiple,single_se,double_se,multiple_se\n",
-    );
-    for a in &out.angles {
-        for cell in 0..radial::AZIMUTH_CELLS {
+    cells_csv(
+        out,
+        "r_lo,r_hi,theta_s_lo,theta_s_hi",
+        radial::AZIMUTH_CELLS,
+        |a| &a.azimuth,
+        |cell| {
             let (lo, hi) = radial::band_edges(cell / radial::SECTORS);
             let sector = (cell % radial::SECTORS) as f64 * 30.0;
-            let v = by_order(&a.azimuth, out.config.orders, radial::AZIMUTH_CELLS, cell);
-            s += &format!(
-                "{},{},{},{},{},{v}\n",
-                a.theta_i_deg,
+            format!(
+                "{},{},{},{}",
                 radial::edge_text(lo),
                 radial::edge_text(hi),
                 sector,
                 sector + 30.0
-            );
-        }
-    }
-    s
+            )
+        },
+    )
 }
 
 /// `direction.csv`: the analog escapes per radius band × exit direction (`θo` band × `ψ`
 /// sector) of `crate::radial`, as `profile.csv`.
 pub fn direction_csv(out: &Output) -> String {
     use crate::radial;
-    let mut s = String::from(
-        "theta_i,r_lo,r_hi,theta_o_lo,theta_o_hi,psi_lo,psi_hi,single,double,multiple,single_se,double_se,multiple_se\n",
-    );
-    for a in &out.angles {
-        for cell in 0..radial::DIRECTION_CELLS {
+    cells_csv(
+        out,
+        "r_lo,r_hi,theta_o_lo,theta_o_hi,psi_lo,psi_hi",
+        radial::DIRECTION_CELLS,
+        |a| &a.direction,
+        |cell| {
             let (lo, hi) = radial::band_edges(cell / radial::DIRECTIONS);
             let (t0, t1, p0, p1) = radial::direction_edges(cell % radial::DIRECTIONS);
-            let v = by_order(
-                &a.direction,
-                out.config.orders,
-                radial::DIRECTION_CELLS,
-                cell,
-            );
-            s += &format!(
-                "{},{},{},{t0},{t1},{p0},{p1},{v}\n",
-                a.theta_i_deg,
+            format!(
+                "{},{},{t0},{t1},{p0},{p1}",
                 radial::edge_text(lo),
-                radial::edge_text(hi),
-            );
-        }
-    }
-    s
+                radial::edge_text(hi)
+            )
+        },
+    )
 }
 
 /// A `bssrdf.bin` read back.
