@@ -341,6 +341,33 @@ pub unsafe extern "C" fn tl_prepared_validity(
     TlStatus::Ok
 }
 
+/// The pointer checks of the single-query evaluations, then `eval` of the checked values into
+/// `out`.
+///
+/// # Safety
+/// As [`tl_evaluate`].
+unsafe fn evaluate_checked(
+    prepared: *const TlPrepared,
+    geometry: *const TlGeometry,
+    options: *const TlOptions,
+    out: *mut TlEvaluation,
+    eval: impl FnOnce(&Prepared<'static>, &Geometry, &Options) -> Evaluation,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(p), Some(g), Some(o), Some(out)) = (unsafe {
+        (
+            prepared.as_ref(),
+            geometry.as_ref(),
+            options.as_ref(),
+            out.as_mut(),
+        )
+    }) else {
+        return TlStatus::NullPointer;
+    };
+    *out = to_evaluation(eval(&p.prepared, &to_geometry(g), &to_options(o)));
+    TlStatus::Ok
+}
+
 /// Evaluates `prepared` at one geometry (the kernel's `Prepared::evaluate`: finite,
 /// non-negative results for every input). Allocates nothing.
 ///
@@ -354,19 +381,8 @@ pub unsafe extern "C" fn tl_evaluate(
     options: *const TlOptions,
     out: *mut TlEvaluation,
 ) -> TlStatus {
-    // SAFETY: as documented; `as_ref`/`as_mut` check null.
-    let (Some(p), Some(g), Some(o), Some(out)) = (unsafe {
-        (
-            prepared.as_ref(),
-            geometry.as_ref(),
-            options.as_ref(),
-            out.as_mut(),
-        )
-    }) else {
-        return TlStatus::NullPointer;
-    };
-    *out = to_evaluation(p.prepared.evaluate(&to_geometry(g), &to_options(o)));
-    TlStatus::Ok
+    // SAFETY: the caller's guarantees are `evaluate_checked`'s.
+    unsafe { evaluate_checked(prepared, geometry, options, out, |p, g, o| p.evaluate(g, o)) }
 }
 
 /// [`tl_evaluate`] with this query's albedo (`albedo`: three floats, e.g. from a texture)
@@ -383,27 +399,17 @@ pub unsafe extern "C" fn tl_evaluate_with_albedo(
     albedo: *const f32,
     out: *mut TlEvaluation,
 ) -> TlStatus {
-    // SAFETY: as documented; `as_ref`/`as_mut` check null.
-    let (Some(p), Some(g), Some(o), Some(out)) = (unsafe {
-        (
-            prepared.as_ref(),
-            geometry.as_ref(),
-            options.as_ref(),
-            out.as_mut(),
-        )
-    }) else {
-        return TlStatus::NullPointer;
-    };
     if albedo.is_null() {
         return TlStatus::NullPointer;
     }
     // SAFETY: non-null and, by the caller's guarantee, three readable floats.
     let a: [f32; 3] = unsafe { [*albedo, *albedo.add(1), *albedo.add(2)] };
-    *out = to_evaluation(
-        p.prepared
-            .evaluate_with_albedo(&to_geometry(g), &to_options(o), a),
-    );
-    TlStatus::Ok
+    // SAFETY: the caller's guarantees are `evaluate_checked`'s.
+    unsafe {
+        evaluate_checked(prepared, geometry, options, out, |p, g, o| {
+            p.evaluate_with_albedo(g, o, a)
+        })
+    }
 }
 
 /// Evaluates `prepared` at `count` geometries, writing `count` results: the same values as
