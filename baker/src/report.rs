@@ -373,20 +373,21 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
             let sd_total: Vec<f64> = sd_ge2.iter().zip(s1).map(|(a, b)| a.hypot(*b)).collect();
             let with_single =
                 |v: &[f64]| -> Vec<f64> { v.iter().zip(l1).map(|(a, b)| a + b).collect() };
+            // The kernel on the grid with options `o`: (double, orders ≥ 2) per bin.
+            let on_grid = |o: &KOptions| -> (Vec<f64>, Vec<f64>) {
+                let kb = compare::kernel_bins(&prepared, &grid, a.theta_i_deg, o);
+                (
+                    kb.iter().map(|v| v[0]).collect(),
+                    kb.iter().map(|v| v[0] + v[1]).collect(),
+                )
+            };
             let mut kernel = Vec::new();
             for &ns in &o.samples {
-                let kb = compare::kernel_bins(
-                    &prepared,
-                    &grid,
-                    a.theta_i_deg,
-                    &KOptions {
-                        samples: ns,
-                        multiple: true,
-                        ..Default::default()
-                    },
-                );
-                let kd: Vec<f64> = kb.iter().map(|v| v[0]).collect();
-                let k2: Vec<f64> = kb.iter().map(|v| v[0] + v[1]).collect();
+                let (kd, k2) = on_grid(&KOptions {
+                    samples: ns,
+                    multiple: true,
+                    ..Default::default()
+                });
                 kernel.push((
                     ns,
                     err(&m, &kd, l2),
@@ -395,48 +396,33 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                 ));
             }
             let image = (c.material.eta != 1.0).then(|| {
-                let kb = compare::kernel_bins(
-                    &prepared,
-                    &grid,
-                    a.theta_i_deg,
-                    &KOptions {
-                        samples: 8,
-                        multiple: true,
-                        image_source: false,
-                        ..Default::default()
-                    },
-                );
-                let kd: Vec<f64> = kb.iter().map(|v| v[0]).collect();
-                let k2: Vec<f64> = kb.iter().map(|v| v[0] + v[1]).collect();
+                let (kd, k2) = on_grid(&KOptions {
+                    samples: 8,
+                    multiple: true,
+                    image_source: false,
+                    ..Default::default()
+                });
                 (err(&m, &kd, l2), err(&m, &k2, &ge2))
             });
-            let paper = {
-                let kb = compare::kernel_bins(
-                    &prepared,
-                    &grid,
-                    a.theta_i_deg,
-                    &KOptions {
-                        multiple_model: MultipleModel::Paper,
-                        image_source: false,
-                        ..Default::default()
-                    },
-                );
-                let k2: Vec<f64> = kb.iter().map(|v| v[0] + v[1]).collect();
-                err(&m, &k2, &ge2)
-            };
-            let no_tilt = {
-                let kb = compare::kernel_bins(
-                    &prepared,
-                    &grid,
-                    a.theta_i_deg,
-                    &KOptions {
-                        exit_tilt: false,
-                        ..Default::default()
-                    },
-                );
-                let k2: Vec<f64> = kb.iter().map(|v| v[0] + v[1]).collect();
-                err(&m, &k2, &ge2)
-            };
+            let paper = err(
+                &m,
+                &on_grid(&KOptions {
+                    multiple_model: MultipleModel::Paper,
+                    image_source: false,
+                    ..Default::default()
+                })
+                .1,
+                &ge2,
+            );
+            let no_tilt = err(
+                &m,
+                &on_grid(&KOptions {
+                    exit_tilt: false,
+                    ..Default::default()
+                })
+                .1,
+                &ge2,
+            );
             let directions =
                 energy::exit_direction_distances(&prepared, a.theta_i_deg, a, o_threads);
             let cos_i = a.theta_i_deg.to_radians().cos();
