@@ -19,8 +19,8 @@
 //! 8–9. `⟨u_r⟩`, `⟨u_x⟩`: moments of the exit direction's horizontal part `h` (outside,
 //!    `|h| = sin θo`): `u_r = h · r̂`, its component away from the entry point, and `u_x = h · x̂`,
 //!    along the beam's horizontal direction. Light leaving orders ≥ 3 is tilted away from
-//!    the entry point (`⟨u_r⟩` 0.1–0.35 from 0.3 to 10 mfp for α ≥ 0.8, whatever `g`; the flux
-//!    of a diffusing medium flows down its gradient), which a function of `μo` alone misses.
+//!    the entry point (the flux of a diffusing medium flows down its gradient), which a
+//!    function of `μo` alone misses.
 //!
 //! Cells are centred on the `r` axis's nodes (sinh map from 0), their edges at the midpoints in
 //! the map's coordinate. Up to the last cell with a relative standard error below

@@ -53,9 +53,9 @@
 //!   horizontal part `h` (`|h| = sin θo`): a wrapped Cauchy density in the azimuth of `h` whose
 //!   concentration grows like `sin θo`, around the mean horizontal exit vector the table gives
 //!   (`q = m / (1 − ⟨μo²⟩)`, `m = a r̂ + c x̂`, [`crate::ExitProfile::tilt`]). Light of orders
-//!   ≥ 3 leaves tilted away from the entry point (`|q|` 0.2–0.7 from 0.3 to 10 mfp at
-//!   `α ≥ 0.8`, whatever `g`), which a factor of `μo` alone misses; the simulator's first and
-//!   second azimuthal harmonics at each `sin θo` follow this family. `W` averages to 1 over the
+//!   ≥ 3 leaves tilted away from the entry point, which a factor of `μo` alone misses (without
+//!   the tilt 9–22 % of its energy leaves in the wrong directions, with it 0.9–2.3 %:
+//!   `baker energy`). `W` averages to 1 over the
 //!   azimuth at every `θo`, so the term integrates over the outgoing hemisphere to `E·A`
 //!   exactly and its energy is the simulator's (up to the table's interpolation and noise).
 //! - **Paper**: the paper's extrapolation, `σt² · f(S₂/σt²; a, b, p)` with the coefficients of
@@ -366,7 +366,7 @@ struct ExitFrame {
 }
 
 /// Largest `|q|` of the exit tilt (module docs): the density at `|q| |h| → 1` tends to a
-/// spike; the moments measured reach `|q| ≈ 0.7`.
+/// spike, so larger tilts the table's moments would give are scaled down to this.
 const TILT_MAX: f32 = 0.9;
 
 impl ExitFrame {
