@@ -440,19 +440,16 @@ impl<'a> Prepared<'a> {
     ) -> Self {
         let g = clamp_g(finite_or(m.g, 0.0));
         let eta = clamp_eta(finite_or(m.eta, 1.0));
-        let mut validated = [true; 3];
-        let extrapolation = [0, 1, 2].map(|c| {
-            let k = coefficients.lookup(g, sanitized_albedo(m.albedo[c]), eta);
-            validated[c] = k.validated;
-            k.extrapolation
-        });
-        let profile = [0, 1, 2].map(|c| {
-            Some((
-                *profiles,
-                profiles.prepare(g, sanitized_albedo(m.albedo[c]), eta),
-            ))
-        });
-        Self::from_parts(m, density, extrapolation, validated, profile)
+        let albedo = m.albedo.map(sanitized_albedo);
+        let fits = albedo.map(|a| coefficients.lookup(g, a, eta));
+        let profile = albedo.map(|a| Some((*profiles, profiles.prepare(g, a, eta))));
+        Self::from_parts(
+            m,
+            density,
+            fits.map(|k| k.extrapolation),
+            fits.map(|k| k.validated),
+            profile,
+        )
     }
 
     /// [`Prepared::new`] with the extrapolation and the profiles given per channel instead of
@@ -479,11 +476,18 @@ impl<'a> Prepared<'a> {
         let (glo, ghi) = density.g_range();
         // The range flags judge what the caller gave, not its sanitised replacement: a NaN `g`
         // runs as 0, but it is not "in the table".
-        let albedo_given = |c: usize| (0.0..=1.0).contains(&m.albedo[c]);
         let common = m.g.is_finite() && m.eta.is_finite() && m.eta > 0.0;
-        let channel_profiles = [0, 1, 2]
-            .map(|c| common && albedo_given(c) && profiles[c].is_some_and(|(_, p)| p.validated));
-        let channel_coefficients = [0, 1, 2].map(|c| common && albedo_given(c) && validated[c]);
+        let (mut channel_profiles, mut channel_coefficients) = ([false; 3], [false; 3]);
+        for (((cp, cc), a), (p, v)) in channel_profiles
+            .iter_mut()
+            .zip(channel_coefficients.iter_mut())
+            .zip(m.albedo)
+            .zip(profiles.iter().zip(validated))
+        {
+            let given = common && (0.0..=1.0).contains(&a);
+            *cp = given && p.is_some_and(|(_, p)| p.validated);
+            *cc = given && v;
+        }
         Self {
             slice: density.slice(g),
             extrapolation,
@@ -805,8 +809,11 @@ fn exit_basis(eta: f32) -> [[f32; 3]; 3] {
         }
     }
     let h = [[m[0], m[1], m[2]], [m[1], m[2], m[3]], [m[2], m[3], m[4]]];
-    let cof =
-        |r0: usize, r1: usize, c0: usize, c1: usize| h[r0][c0] * h[r1][c1] - h[r0][c1] * h[r1][c0];
+    // `% 3` lets the compiler see every index in range (no bounds check, size/no-panic).
+    let cof = |r0: usize, r1: usize, c0: usize, c1: usize| {
+        let (r0, r1, c0, c1) = (r0 % 3, r1 % 3, c0 % 3, c1 % 3);
+        h[r0][c0] * h[r1][c1] - h[r0][c1] * h[r1][c0]
+    };
     let det = h[0][0] * cof(1, 2, 1, 2) - h[0][1] * cof(1, 2, 0, 2) + h[0][2] * cof(1, 2, 0, 1);
     if !(det.abs() > 1e-30 && det.is_finite() && m[0] > 0.0) {
         let inv = if m[0] > 0.0 { 1.0 / m[0] } else { 0.0 };

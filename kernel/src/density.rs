@@ -175,7 +175,12 @@ impl DensitySlice<'_> {
         ];
         let mut acc = [0.0f32; 3];
         let mut arr = [0.0f32; 2];
-        for (s, ws) in [(0, 1.0 - self.weight), (1, self.weight)] {
+        for ((base, inv_g), ws) in self
+            .base
+            .iter()
+            .zip(self.inv_g)
+            .zip([1.0 - self.weight, self.weight])
+        {
             if ws == 0.0 {
                 continue;
             }
@@ -184,11 +189,11 @@ impl DensitySlice<'_> {
                 if w == 0.0 {
                     continue;
                 }
-                let flat = (self.base[s] + node) * 3;
+                let flat = (base + node) * 3;
                 for (c, a) in acc.iter_mut().enumerate() {
                     *a += w * t.stored(flat + c);
                 }
-                let wg = w * self.inv_g[s];
+                let wg = w * inv_g;
                 arr[0] += wg * t.stored(flat + 1);
                 arr[1] += wg * t.stored(flat + 2);
             }

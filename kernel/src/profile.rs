@@ -233,7 +233,8 @@ impl<'a> ProfileTable<'a> {
             if w == 0.0 {
                 continue;
             }
-            let node = (ch.corner[corner] as usize + it) * nr + ir;
+            // `corner < 8` always; the mask lets the compiler see it (no bounds check).
+            let node = (ch.corner[corner & 7] as usize + it) * nr + ir;
             let stored: [f32; CHANNELS] = self.table.stored_run(node * CHANNELS);
             for (a, x) in v.iter_mut().zip(stored) {
                 *a += w * x;

@@ -440,11 +440,16 @@ pub struct Header {
     pub provenance_len: u32,
 }
 
+// The parser checks every length before reading, so these never see an index beyond the
+// bytes; they read 0 there all the same, which leaves no panic path in the binary (size/no-panic).
+const fn byte_at(b: &[u8], i: usize) -> u8 {
+    if i < b.len() { b[i] } else { 0 }
+}
 const fn u16_at(b: &[u8], i: usize) -> u16 {
-    u16::from_le_bytes([b[i], b[i + 1]])
+    u16::from_le_bytes([byte_at(b, i), byte_at(b, i.saturating_add(1))])
 }
 const fn u32_at(b: &[u8], i: usize) -> u32 {
-    u32::from_le_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]])
+    (u16_at(b, i) as u32) | ((u16_at(b, i.saturating_add(2)) as u32) << 16)
 }
 const fn f32_at(b: &[u8], i: usize) -> f32 {
     f32::from_bits(u32_at(b, i))
@@ -877,7 +882,11 @@ impl<'a> Table<'a> {
         let at = self.header.header_len as usize + 2 * flat;
         match self.bytes.get(at..at + 2 * N) {
             Some(p) => {
-                core::array::from_fn(|k| decode_f16(u16::from_le_bytes([p[2 * k], p[2 * k + 1]])))
+                let mut out = [0.0; N];
+                for (o, b) in out.iter_mut().zip(p.chunks_exact(2)) {
+                    *o = decode_f16(u16::from_le_bytes([b[0], b[1]]));
+                }
+                out
             }
             None => [0.0; N],
         }

@@ -1,0 +1,61 @@
+//! The no-panic proof: preparing a material from the embedded default tables, loading a table
+//! handed over at run time, and evaluating (every option on) with inputs the optimiser cannot
+//! see, in a binary whose panic handler calls a function that exists nowhere. If any panic path
+//! (an index out of bounds, an overflow check, an `unwrap`) were left in that code after
+//! optimisation, the handler would be reachable and the link would fail with an undefined
+//! `translucent_can_panic`; `.ci/run` builds it for `thumbv7em-none-eabihf` and the host.
+#![no_std]
+#![no_main]
+
+use core::hint::black_box;
+use translucent::extrapolate::default_coefficients;
+use translucent::{
+    DensityTable, Evaluation, Geometry, Material, MultipleModel, Options, Prepared,
+    default_density, default_profiles,
+};
+
+unsafe extern "C" {
+    /// Defined nowhere: referencing it fails the link.
+    fn translucent_can_panic() -> !;
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    unsafe { translucent_can_panic() }
+}
+
+static RUNTIME_BYTES: [u8; 4] = [0; 4];
+
+/// Entry point.
+#[unsafe(no_mangle)]
+pub extern "C" fn _start() -> ! {
+    let density = match DensityTable::try_from_bytes(black_box(&RUNTIME_BYTES[..])) {
+        Ok(t) => t,
+        Err(_) => default_density(),
+    };
+    let m: Material = black_box(Material {
+        sigma_t: [0.164, 0.26, 1.192],
+        albedo: [0.95; 3],
+        g: 0.3,
+        eta: 1.3,
+    });
+    let p = Prepared::new(&m, &density, &default_coefficients(), &default_profiles());
+    let opts: Options = black_box(Options {
+        samples: 8,
+        multiple: true,
+        multiple_model: MultipleModel::Profile,
+        image_source: true,
+        exit_tilt: true,
+    });
+    loop {
+        let geo: Geometry = black_box(Geometry {
+            xi: translucent::Vec3::ZERO,
+            wi: translucent::Vec3::new(0.5, 0.0, -0.866),
+            xo: translucent::Vec3::new(1.0, 0.5, 0.0),
+            wo: translucent::Vec3::new(0.1, 0.2, 0.97),
+            n: translucent::Vec3::Z,
+        });
+        let e: Evaluation = p.evaluate(&geo, &opts);
+        black_box(e);
+    }
+}
