@@ -203,3 +203,93 @@ impl BetterDipole {
             / (std::f64::consts::PI * self.norm)
     }
 }
+
+/// The classical dipole in `f32` for timing against the kernel (`baker bench-kernel`): the
+/// constants of [`ClassicalDipole`] rounded once, the same formula, and the kernel's own `f32`
+/// Fresnel (`translucent::fresnel`), so a renderer's straightforward `f32` dipole is what the
+/// kernel is compared with.
+#[derive(Clone, Copy, Debug)]
+pub struct ClassicalDipole32 {
+    scale: f32,
+    sigma_tr: f32,
+    zr: f32,
+    zv: f32,
+    eta: f32,
+}
+
+impl ClassicalDipole {
+    /// The `f32` twin.
+    pub fn to_f32(&self) -> ClassicalDipole32 {
+        ClassicalDipole32 {
+            scale: (self.alpha_p / (4.0 * std::f64::consts::PI * std::f64::consts::PI)) as f32,
+            sigma_tr: self.sigma_tr as f32,
+            zr: self.zr as f32,
+            zv: self.zv as f32,
+            eta: self.eta as f32,
+        }
+    }
+}
+
+impl ClassicalDipole32 {
+    /// `S` for entry/exit cosines outside and distance `r` (as [`ClassicalDipole::bssrdf`]).
+    #[inline]
+    pub fn bssrdf(&self, r: f32, cos_i: f32, cos_o: f32) -> f32 {
+        let term = |z: f32| {
+            let d = (r * r + z * z).sqrt();
+            z * (self.sigma_tr * d + 1.0) * (-self.sigma_tr * d).exp() / (d * d * d)
+        };
+        transmission32(cos_i, self.eta)
+            * self.scale
+            * (term(self.zr) + term(self.zv))
+            * transmission32(cos_o, self.eta)
+    }
+}
+
+/// The better dipole in `f32` (see [`ClassicalDipole32`]).
+#[derive(Clone, Copy, Debug)]
+pub struct BetterDipole32 {
+    fluence: f32,
+    flux: f32,
+    sigma_tr: f32,
+    zr: f32,
+    zv: f32,
+    eta: f32,
+}
+
+impl BetterDipole {
+    /// The `f32` twin: `C_φ`, `C_E`, `α'/4π`, `1/D` and the angular normalisation folded into
+    /// two constants.
+    pub fn to_f32(&self) -> BetterDipole32 {
+        let k = self.alpha_p / (4.0 * std::f64::consts::PI) / (std::f64::consts::PI * self.norm);
+        BetterDipole32 {
+            fluence: (k * self.c_phi / self.d) as f32,
+            flux: (k * self.c_e) as f32,
+            sigma_tr: self.sigma_tr as f32,
+            zr: self.zr as f32,
+            zv: self.zv as f32,
+            eta: self.eta as f32,
+        }
+    }
+}
+
+impl BetterDipole32 {
+    /// `S` for entry/exit cosines outside and distance `r` (as [`BetterDipole::bssrdf`]).
+    #[inline]
+    pub fn bssrdf(&self, r: f32, cos_i: f32, cos_o: f32) -> f32 {
+        let (dr, dv) = (
+            (r * r + self.zr * self.zr).sqrt(),
+            (r * r + self.zv * self.zv).sqrt(),
+        );
+        let (er, ev) = ((-self.sigma_tr * dr).exp(), (-self.sigma_tr * dv).exp());
+        let phi = er / dr - ev / dv;
+        let e = self.zr * (1.0 + self.sigma_tr * dr) * er / (dr * dr * dr)
+            - self.zv * (1.0 + self.sigma_tr * dv) * ev / (dv * dv * dv);
+        transmission32(cos_i, self.eta)
+            * (self.fluence * phi + self.flux * e)
+            * transmission32(cos_o, self.eta)
+    }
+}
+
+fn transmission32(cos: f32, eta: f32) -> f32 {
+    1.0 - translucent::fresnel::fresnel_dielectric(cos, eta)
+}

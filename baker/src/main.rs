@@ -71,9 +71,24 @@ enum Command {
     /// Error of a scene blob against the general (default) tables on fresh Monte Carlo
     /// references, and its size against the default set.
     SceneReport(SceneReportArgs),
-    /// Evaluation time of the kernel's BSSRDF (several sample counts) beside the two dipoles,
-    /// single and batched, measured in one run (part of `report`).
-    BenchBssrdf,
+    /// Evaluation time of the kernel (each sample count, double only, paper mode, from a scene
+    /// blob) beside f32 and f64 classical and better dipoles, per call and batched, interleaved
+    /// in rounds of one run; prints ratios to the f32 classical dipole and the speed goal
+    /// (also part of `report`)
+    BenchKernel(BenchKernelArgs),
+}
+
+#[derive(Args)]
+struct BenchKernelArgs {
+    /// Sample counts of the kernel's double scattering to time
+    #[arg(long, value_delimiter = ',', default_value = "1,2,4,8,16")]
+    samples: Vec<u32>,
+    /// Rounds (each times every model once; medians over them)
+    #[arg(long, default_value_t = 11)]
+    rounds: usize,
+    /// No progress lines on stderr
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Args)]
@@ -504,9 +519,13 @@ fn main() {
         Command::Report(a) => report(a),
         Command::BakeScene(a) => bake_scene(a),
         Command::SceneReport(a) => scene_report(a),
-        Command::BenchBssrdf => {
-            let t = baker::report::timing(&[2, 4, 8, 16]);
-            println!("{}", baker::report::timing_table(&t));
+        Command::BenchKernel(a) => {
+            let mut progress = progress_printer("bench-kernel".into(), "rounds", a.quiet);
+            let start = std::time::Instant::now();
+            let b = baker::bench::run(&a.samples, a.rounds, |done, n| {
+                progress(done as u64, n as u64, start.elapsed().as_secs_f64())
+            });
+            println!("{}", baker::bench::table(&b));
             Ok(())
         }
     };

@@ -10,6 +10,7 @@
 //! total = single scattering from the reference + the model's orders ≥ 2.
 //! Models are averaged over each bin's detector disk and direction bucket (`baker::compare`).
 
+use crate::bench::{Bench, Model};
 use crate::coefficients::fit_sample_grid;
 use crate::compare;
 use crate::correlation;
@@ -18,10 +19,9 @@ use crate::plot::{PALETTE, Plot, Series, Style};
 use crate::sim::{self, Material, file::write_atomic, grid::Grid};
 use crate::{energy, radial};
 use std::fmt::Write as _;
-use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
-use translucent::{Geometry, MultipleModel, Options as KOptions, Prepared, Vec3};
+use translucent::{MultipleModel, Options as KOptions, Prepared};
 
 /// One material case (reduced units: `σt` only scales lengths, so an RGB material whose
 /// channels share `α` is one case).
@@ -513,170 +513,15 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
     Ok(rows)
 }
 
-/// Nanoseconds per RGB evaluation, measured side by side in one run.
-#[derive(Clone, Debug)]
-pub struct Timing {
-    /// Kernel: (samples, single ns, batched ns).
-    pub kernel: Vec<(u32, f64, f64)>,
-    /// Kernel double only at 8 samples (multiple off): (single, batched).
-    pub kernel_double_only: (f64, f64),
-    /// Kernel at 8 samples with the paper's extrapolation for orders ≥ 3: (single, batched).
-    pub kernel_paper: (f64, f64),
-    /// Classical dipole, 3 channels: (single, batched).
-    pub classical: (f64, f64),
-    /// Better dipole, 3 channels: (single, batched).
-    pub better: (f64, f64),
-}
-
-/// Times the models on the paper's Figure 1 material (`σt` = 0.164, 0.26, 1.192 per mm) at 4096
-/// geometries within 4 mm of the entry point: *batched* runs through them in order, *single*
-/// repeats one of them (warm caches, the best case), each the median of 5 repetitions.
-pub fn timing(samples: &[u32]) -> Timing {
-    let density = translucent::default_density();
-    let coeffs = translucent::extrapolate::default_coefficients();
-    let mat = translucent::Material {
-        sigma_t: [0.164, 0.26, 1.192],
-        albedo: [0.95; 3],
-        g: 0.3,
-        eta: 1.3,
-    };
-    let p = Prepared::new(&mat, &density, &coeffs, &translucent::default_profiles());
-    let mut state = 12345u64;
-    let mut rnd = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
-    let geos: Vec<Geometry> = (0..4096)
-        .map(|_| {
-            let (r, phi) = (4.0 * rnd(), std::f32::consts::TAU * rnd());
-            let ti = 1.4 * rnd();
-            let (to, po) = (1.5 * rnd(), std::f32::consts::TAU * rnd());
-            Geometry {
-                xi: Vec3::ZERO,
-                wi: Vec3::new(ti.sin(), 0.0, -ti.cos()),
-                xo: Vec3::new(r * phi.cos(), r * phi.sin(), 0.0),
-                wo: Vec3::new(to.sin() * po.cos(), to.sin() * po.sin(), to.cos()),
-                n: Vec3::Z,
-            }
-        })
-        .collect();
-    let media: Vec<Medium> = mat
-        .sigma_t
-        .iter()
-        .map(|&s| Medium {
-            sigma_t: s as f64,
-            albedo: 0.95,
-            g: 0.3,
-            eta: 1.3,
-        })
-        .collect();
-    let cds: Vec<ClassicalDipole> = media.iter().map(ClassicalDipole::new).collect();
-    let bds: Vec<BetterDipole> = media.iter().map(BetterDipole::new).collect();
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    let time = |f: &mut dyn FnMut(&Geometry) -> f32| -> (f64, f64) {
-        let (mut single, mut batched) = (Vec::new(), Vec::new());
-        for _ in 0..5 {
-            let t = Instant::now();
-            let mut acc = 0.0;
-            for g in &geos {
-                acc += f(black_box(g));
-            }
-            black_box(acc);
-            batched.push(t.elapsed().as_secs_f64() * 1e9 / geos.len() as f64);
-            let t = Instant::now();
-            let g0 = geos[17];
-            for _ in 0..geos.len() {
-                acc += f(black_box(&g0));
-            }
-            black_box(acc);
-            single.push(t.elapsed().as_secs_f64() * 1e9 / geos.len() as f64);
-        }
-        (median(single), median(batched))
-    };
-    let mut kernel = Vec::new();
-    for &n in samples {
-        let o = KOptions {
-            samples: n,
-            multiple: true,
-            ..Default::default()
-        };
-        let (s, b) = time(&mut |g| p.evaluate(g, &o).orders_ge2()[1]);
-        kernel.push((n, s, b));
-    }
-    let o8 = KOptions {
-        samples: 8,
-        multiple: false,
-        ..Default::default()
-    };
-    let kernel_double_only = time(&mut |g| p.evaluate(g, &o8).double[1]);
-    let paper = KOptions {
-        multiple_model: MultipleModel::Paper,
-        image_source: false,
-        ..Default::default()
-    };
-    let kernel_paper = time(&mut |g| p.evaluate(g, &paper).multiple[1]);
-    let dipole = |g: &Geometry, f: &dyn Fn(usize, f64, f64, f64) -> f64| -> f32 {
-        let r = (g.xo - g.xi).length() as f64;
-        let (ci, co) = (-g.wi.z as f64, g.wo.z as f64);
-        (0..3).map(|c| f(c, r, ci, co)).sum::<f64>() as f32
-    };
-    let classical = time(&mut |g| dipole(g, &|c, r, ci, co| cds[c].bssrdf(r, ci, co)));
-    let better = time(&mut |g| dipole(g, &|c, r, ci, co| bds[c].bssrdf(r, ci, co)));
-    Timing {
-        kernel,
-        kernel_double_only,
-        kernel_paper,
-        classical,
-        better,
-    }
-}
+/// Rounds of `bench-kernel` timed by the report.
+const TIMING_ROUNDS: usize = 5;
 
 /// The timing as a markdown section.
-pub fn timing_table(timing: &Timing) -> String {
-    let mut md = String::new();
-    let _ = writeln!(
-        md,
-        "\n## Evaluation time (ns per RGB evaluation, Figure 1 material, one run)\n\n\
-         | model | single (one query repeated) | batched (4096 queries) | batched / classical dipole |\n|---|---|---|---|"
-    );
-    let cl = timing.classical.1;
-    for (n, s, b) in &timing.kernel {
-        let _ = writeln!(
-            md,
-            "| kernel, {n} samples, double + multiple (profile) | {s:.0} | {b:.0} | {:.1}× |",
-            b / cl
-        );
-    }
-    let (s, b) = timing.kernel_double_only;
-    let _ = writeln!(
-        md,
-        "| kernel, 8 samples, double only | {s:.0} | {b:.0} | {:.1}× |",
-        b / cl
-    );
-    let (s, b) = timing.kernel_paper;
-    let _ = writeln!(
-        md,
-        "| kernel, 8 samples, double + the paper's extrapolation | {s:.0} | {b:.0} | {:.1}× |",
-        b / cl
-    );
-    let _ = writeln!(
-        md,
-        "| classical dipole (f64, baker) | {:.0} | {:.0} | 1.0× |",
-        timing.classical.0, cl
-    );
-    let _ = writeln!(
-        md,
-        "| better dipole (f64, baker) | {:.0} | {:.0} | {:.1}× |",
-        timing.better.0,
-        timing.better.1,
-        timing.better.1 / cl
-    );
-    md
+pub fn timing_table(timing: &Bench) -> String {
+    format!(
+        "\n## Evaluation time (`baker bench-kernel`, its rounds run here)\n\n{}",
+        crate::bench::table(timing)
+    )
 }
 
 /// The energy closure table, the per-bin error of orders ≥ 2 with either multiple-scattering
@@ -793,7 +638,7 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let start = Instant::now();
     let rows = errors(o, log)?;
-    let timing = timing(&o.samples);
+    let timing = crate::bench::run(&o.samples, TIMING_ROUNDS, |_, _| {});
     let mut md = String::new();
     let _ = writeln!(
         md,
@@ -911,6 +756,7 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
          | class | model | ns per RGB evaluation | mean error ≥2 | mean error total | mean noise ≥2 |\n|---|---|---|---|---|---|"
     );
     let mut goal = String::new();
+    let batch = |m: Model| timing.get(m).map_or(f64::NAN, |r| r.batch);
     for class in &classes {
         let rs: Vec<&Row> = rows.iter().filter(|r| r.class == *class).collect();
         let noise = mean(rs.iter().map(|r| r.noise[1]));
@@ -925,20 +771,21 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
             series: Vec::new(),
         };
         let mut kpts = Vec::new();
-        for (i, (n, _, b)) in timing.kernel.iter().enumerate() {
+        for (i, &n) in o.samples.iter().enumerate() {
+            let b = timing.get(Model::Kernel(n)).map_or(f64::NAN, |r| r.batch);
             let e2 = mean(rs.iter().map(|r| r.kernel[i].2.e));
             let et = mean(rs.iter().map(|r| r.kernel[i].3.e));
             let _ = writeln!(
                 md,
                 "| {class} | kernel {n} samples | {b:.0} | {e2:.3} | {et:.3} | {noise:.3} |"
             );
-            kpts.push((*b, e2));
+            kpts.push((b, e2));
         }
         let ep = mean(rs.iter().map(|r| r.paper.e));
         let _ = writeln!(
             md,
             "| {class} | kernel 8 samples, paper's extrapolation | {:.0} | {ep:.3} | – | {noise:.3} |",
-            timing.kernel_paper.1
+            batch(Model::Paper)
         );
         let en = mean(rs.iter().map(|r| r.no_tilt.e));
         let _ = writeln!(
@@ -952,21 +799,24 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
         let _ = writeln!(
             md,
             "| {class} | classical dipole | {:.0} | {ec:.3} | {ect:.3} | {noise:.3} |",
-            timing.classical.1
+            batch(Model::Classical32)
         );
         let _ = writeln!(
             md,
             "| {class} | better dipole | {:.0} | {eb:.3} | {ebt:.3} | {noise:.3} |",
-            timing.better.1
+            batch(Model::Better32)
         );
-        let k8 = timing.kernel.iter().position(|k| k.0 == 8).unwrap_or(0);
+        let k8 = o.samples.iter().position(|&n| n == 8).unwrap_or(0);
+        let ratio8 = timing
+            .get(Model::Kernel(o.samples[k8]))
+            .map_or(f64::NAN, |r| r.ratio);
         let e8 = mean(rs.iter().map(|r| r.kernel[k8].2.e));
         let _ = writeln!(
             goal,
             "- {class}: kernel (8 samples) ≥2 error {e8:.3} vs classical dipole {ec:.3} ({:.2}× lower; goal 3×) at {:.1}× its time (goal ≤ 3×): {}",
             ec / e8,
-            timing.kernel[k8].2 / timing.classical.1,
-            if ec / e8 >= 3.0 && timing.kernel[k8].2 / timing.classical.1 <= 3.0 {
+            ratio8,
+            if ec / e8 >= 3.0 && ratio8 <= 3.0 {
                 "reached"
             } else {
                 "not reached"
@@ -982,13 +832,13 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
             label: "classical dipole".into(),
             color: PALETTE[1],
             style: Style::Points(4),
-            points: vec![(timing.classical.1, ec)],
+            points: vec![(batch(Model::Classical32), ec)],
         });
         plot.series.push(Series {
             label: "better dipole".into(),
             color: PALETTE[2],
             style: Style::Points(4),
-            points: vec![(timing.better.1, eb)],
+            points: vec![(batch(Model::Better32), eb)],
         });
         let mc: Vec<(f64, f64)> = rs
             .iter()

@@ -1,0 +1,387 @@
+//! `baker bench-kernel`: the cost of one RGB evaluation of the kernel against the dipoles a
+//! renderer would otherwise use, measured side by side in one process.
+//!
+//! A command rather than a `cargo bench` harness, because what the speed goal is stated in is a
+//! *ratio* measured in the same run (these machines' clocks drift by tens of percent between
+//! runs): every round times every model once over the same queries, the ratio to the `f32`
+//! classical dipole is taken within each round, and the table reports medians over the rounds,
+//! so a slow moment of the machine hits the kernel and its reference alike. It needs no
+//! dev-dependency and prints the README's table as it stands.
+//!
+//! Queries: the paper's Figure 1 material (`σt` = 0.164, 0.26, 1.192 per mm, `α` = 0.95,
+//! `g` = 0.3, `η` = 1.3) at [`QUERIES`] fixed pseudo-random geometries within 4 mm of the entry
+//! point, incidence up to 80°, exit up to 86°. *Per call*: `evaluate` once per geometry in a
+//! loop (through one indirect call, as for the dipoles); *batch*: `evaluate_many` over all of
+//! them (the dipoles: the same loop writing an output slice).
+
+use crate::dipole::{BetterDipole, ClassicalDipole, Medium};
+use std::hint::black_box;
+use std::time::Instant;
+use translucent::{
+    Evaluation, Geometry, Material, MultipleModel, Options, Prepared, Scene, Vec3,
+    default_coefficients, default_density, default_profiles,
+};
+
+/// Geometries per round.
+pub const QUERIES: usize = 4096;
+
+/// The Figure 1 material of the queries.
+pub const MATERIAL: Material = Material {
+    sigma_t: [0.164, 0.26, 1.192],
+    albedo: [0.95; 3],
+    g: 0.3,
+    eta: 1.3,
+};
+
+/// The scene blob of the same material (`tables/scenes/one.blob`, positions in mm).
+static ONE_BLOB: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../kernel/tables/scenes/one.blob"
+));
+
+/// What is timed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Model {
+    /// The kernel with default options at this many samples (double + the profile model).
+    Kernel(u32),
+    /// The kernel at 8 samples, double scattering only.
+    DoubleOnly,
+    /// The kernel at 8 samples with the paper's extrapolation for orders ≥ 3 (and without the
+    /// image source, as the paper).
+    Paper,
+    /// The kernel at 8 samples prepared from the scene blob (one `g` slice, one profile node).
+    Scene,
+    /// The classical dipole in `f32` with the kernel's `f32` Fresnel: the reference.
+    Classical32,
+    /// The better dipole in `f32`.
+    Better32,
+    /// The baker's `f64` classical dipole.
+    Classical64,
+    /// The baker's `f64` better dipole.
+    Better64,
+}
+
+impl Model {
+    /// A row label.
+    pub fn label(&self) -> String {
+        match self {
+            Model::Kernel(n) => format!("kernel, {n} samples (default: double + profile)"),
+            Model::DoubleOnly => "kernel, 8 samples, double only".into(),
+            Model::Paper => "kernel, 8 samples, paper mode (extrapolation f(L₂))".into(),
+            Model::Scene => "kernel, 8 samples, from the scene blob one.blob".into(),
+            Model::Classical32 => "classical dipole, f32 (reference)".into(),
+            Model::Better32 => "better dipole, f32".into(),
+            Model::Classical64 => "classical dipole, f64 (baker)".into(),
+            Model::Better64 => "better dipole, f64 (baker)".into(),
+        }
+    }
+
+    /// Double-scattering samples per evaluation (kernel rows).
+    pub fn samples(&self) -> Option<u32> {
+        match self {
+            Model::Kernel(n) => Some(*n),
+            Model::DoubleOnly | Model::Paper | Model::Scene => Some(8),
+            _ => None,
+        }
+    }
+}
+
+/// One model's figures: medians over the rounds.
+#[derive(Clone, Debug)]
+pub struct Row {
+    /// What was timed.
+    pub model: Model,
+    /// ns per RGB evaluation, one call per geometry.
+    pub per_call: f64,
+    /// ns per RGB evaluation in a batch.
+    pub batch: f64,
+    /// Median over the rounds of (batch ns / the `f32` classical dipole's batch ns in the same
+    /// round).
+    pub ratio: f64,
+}
+
+/// All rows of one run.
+#[derive(Clone, Debug)]
+pub struct Bench {
+    /// One row per model, in the order timed.
+    pub rows: Vec<Row>,
+    /// Rounds measured.
+    pub rounds: usize,
+}
+
+impl Bench {
+    /// The row of `model`, if it was timed.
+    pub fn get(&self, model: Model) -> Option<&Row> {
+        self.rows.iter().find(|r| r.model == model)
+    }
+}
+
+/// The fixed queries (an LCG, so the set never changes with a dependency).
+pub fn geometries() -> Vec<Geometry> {
+    let mut state = 12345u64;
+    let mut rnd = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    (0..QUERIES)
+        .map(|_| {
+            let (r, phi) = (4.0 * rnd(), std::f32::consts::TAU * rnd());
+            let ti = 1.4 * rnd();
+            let (to, po) = (1.5 * rnd(), std::f32::consts::TAU * rnd());
+            Geometry {
+                xi: Vec3::ZERO,
+                wi: Vec3::new(ti.sin(), 0.0, -ti.cos()),
+                xo: Vec3::new(r * phi.cos(), r * phi.sin(), 0.0),
+                wo: Vec3::new(to.sin() * po.cos(), to.sin() * po.sin(), to.cos()),
+                n: Vec3::Z,
+            }
+        })
+        .collect()
+}
+
+type PerCall<'a> = Box<dyn Fn(&Geometry) -> f32 + 'a>;
+type Batch<'a> = Box<dyn Fn(&[Geometry]) -> f32 + 'a>;
+
+fn kernel_fns<'a>(p: &'a Prepared<'a>, o: Options) -> (PerCall<'a>, Batch<'a>) {
+    let per_call: PerCall<'a> = Box::new(move |g| p.evaluate(g, &o).orders_ge2().iter().sum());
+    let batch: Batch<'a> = Box::new(move |gs| {
+        let mut out = vec![Evaluation::default(); gs.len()];
+        p.evaluate_many(gs, &o, &mut out);
+        out.iter().map(|e| e.orders_ge2().iter().sum::<f32>()).sum()
+    });
+    (per_call, batch)
+}
+
+fn dipole_fns<'a>(f: impl Fn(usize, f32, f32, f32) -> f32 + Copy + 'a) -> (PerCall<'a>, Batch<'a>) {
+    let rgb = move |g: &Geometry| -> [f32; 3] {
+        let r = (g.xo - g.xi).length();
+        let (ci, co) = (-g.wi.z, g.wo.z);
+        [f(0, r, ci, co), f(1, r, ci, co), f(2, r, ci, co)]
+    };
+    let per_call: PerCall<'a> = Box::new(move |g| rgb(g).iter().sum());
+    let batch: Batch<'a> = Box::new(move |gs| {
+        let mut out = vec![[0.0f32; 3]; gs.len()];
+        for (g, o) in gs.iter().zip(out.iter_mut()) {
+            *o = rgb(black_box(g));
+        }
+        out.iter().map(|v| v.iter().sum::<f32>()).sum()
+    });
+    (per_call, batch)
+}
+
+/// Times `samples` sample counts of the kernel and the other models over `rounds` rounds;
+/// `progress(done, rounds)` after each round.
+pub fn run(samples: &[u32], rounds: usize, mut progress: impl FnMut(usize, usize)) -> Bench {
+    let rounds = rounds.max(1);
+    let density = default_density();
+    let coeffs = default_coefficients();
+    let p = Prepared::new(&MATERIAL, &density, &coeffs, &default_profiles());
+    let scene = Scene::try_from_bytes(ONE_BLOB).ok();
+    let from_scene = scene.as_ref().and_then(|s| s.prepare(0).ok());
+    let media: Vec<Medium> = MATERIAL
+        .sigma_t
+        .iter()
+        .map(|&s| Medium {
+            sigma_t: f64::from(s),
+            albedo: f64::from(MATERIAL.albedo[0]),
+            g: f64::from(MATERIAL.g),
+            eta: f64::from(MATERIAL.eta),
+        })
+        .collect();
+    let cd: Vec<ClassicalDipole> = media.iter().map(ClassicalDipole::new).collect();
+    let bd: Vec<BetterDipole> = media.iter().map(BetterDipole::new).collect();
+    let cd32: Vec<_> = cd.iter().map(ClassicalDipole::to_f32).collect();
+    let bd32: Vec<_> = bd.iter().map(BetterDipole::to_f32).collect();
+    let eight = Options {
+        samples: 8,
+        ..Default::default()
+    };
+    let mut models: Vec<(Model, PerCall, Batch)> = Vec::new();
+    for &n in samples {
+        let o = Options {
+            samples: n,
+            ..Default::default()
+        };
+        let (a, b) = kernel_fns(&p, o);
+        models.push((Model::Kernel(n), a, b));
+    }
+    let (a, b) = kernel_fns(
+        &p,
+        Options {
+            multiple: false,
+            ..eight
+        },
+    );
+    models.push((Model::DoubleOnly, a, b));
+    let (a, b) = kernel_fns(
+        &p,
+        Options {
+            multiple_model: MultipleModel::Paper,
+            image_source: false,
+            ..eight
+        },
+    );
+    models.push((Model::Paper, a, b));
+    if let Some(ps) = &from_scene {
+        let (a, b) = kernel_fns(ps, eight);
+        models.push((Model::Scene, a, b));
+    }
+    let (cd32, bd32, cd, bd) = (&cd32, &bd32, &cd, &bd);
+    let (a, b) = dipole_fns(move |c, r, ci, co| cd32[c].bssrdf(r, ci, co));
+    models.push((Model::Classical32, a, b));
+    let (a, b) = dipole_fns(move |c, r, ci, co| bd32[c].bssrdf(r, ci, co));
+    models.push((Model::Better32, a, b));
+    let (a, b) = dipole_fns(move |c, r, ci, co| {
+        cd[c].bssrdf(f64::from(r), f64::from(ci), f64::from(co)) as f32
+    });
+    models.push((Model::Classical64, a, b));
+    let (a, b) = dipole_fns(move |c, r, ci, co| {
+        bd[c].bssrdf(f64::from(r), f64::from(ci), f64::from(co)) as f32
+    });
+    models.push((Model::Better64, a, b));
+    let reference = models
+        .iter()
+        .position(|m| m.0 == Model::Classical32)
+        .unwrap_or(0);
+
+    let geos = geometries();
+    let n = geos.len() as f64;
+    // [model][round] of (per call, batch) ns.
+    let mut times = vec![Vec::with_capacity(rounds); models.len()];
+    for round in 0..rounds {
+        for (k, (_, per_call, batch)) in models.iter().enumerate() {
+            let t = Instant::now();
+            black_box(batch(black_box(&geos)));
+            let b = t.elapsed().as_secs_f64() * 1e9 / n;
+            let t = Instant::now();
+            let mut acc = 0.0f32;
+            for g in &geos {
+                acc += per_call(black_box(g));
+            }
+            black_box(acc);
+            let s = t.elapsed().as_secs_f64() * 1e9 / n;
+            times[k].push((s, b));
+        }
+        progress(round + 1, rounds);
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let rows = models
+        .iter()
+        .enumerate()
+        .map(|(k, (model, _, _))| Row {
+            model: *model,
+            per_call: median(times[k].iter().map(|t| t.0).collect()),
+            batch: median(times[k].iter().map(|t| t.1).collect()),
+            ratio: median(
+                times[k]
+                    .iter()
+                    .zip(&times[reference])
+                    .map(|(t, r)| t.1 / r.1)
+                    .collect(),
+            ),
+        })
+        .collect();
+    Bench { rows, rounds }
+}
+
+/// The speed goal: one RGB evaluation at the default quality (8 samples) in at most this many
+/// times the `f32` classical dipole's time.
+pub const GOAL_RATIO: f64 = 2.0;
+
+/// The run as a markdown section (the README's table), with the goal line.
+pub fn table(b: &Bench) -> String {
+    use std::fmt::Write;
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "ns per RGB evaluation, Figure 1 material, {QUERIES} fixed geometries, medians of {} \
+         rounds in one run (`baker bench-kernel`); ratio = batch time over the f32 classical \
+         dipole's in the same round (median over rounds).\n\n\
+         | model | per call | batch | ns per sample-channel (batch) | batch / f32 classical dipole |\n|---|---|---|---|---|",
+        b.rounds
+    );
+    for r in &b.rows {
+        let per_sample = r.model.samples().map_or("–".to_string(), |n| {
+            format!("{:.0}", r.batch / (3.0 * f64::from(n)))
+        });
+        let _ = writeln!(
+            md,
+            "| {} | {:.0} | {:.0} | {per_sample} | {:.1}× |",
+            r.model.label(),
+            r.per_call,
+            r.batch,
+            r.ratio
+        );
+    }
+    if let Some(k8) = b.get(Model::Kernel(8)) {
+        let _ = writeln!(
+            md,
+            "\nGoal: the default quality (8 samples) in at most {GOAL_RATIO}× the f32 classical \
+             dipole: {:.1}× — {}.",
+            k8.ratio,
+            if k8.ratio <= GOAL_RATIO {
+                "met"
+            } else {
+                "missed"
+            }
+        );
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The `f32` dipoles timed are the baker's `f64` ones, to `f32` rounding.
+    #[test]
+    fn f32_dipoles_match_the_f64_ones() {
+        for (sigma_t, albedo, g, eta) in [(1.0, 0.95, 0.3, 1.3), (0.26, 0.999, 0.8, 1.5)] {
+            let m = Medium {
+                sigma_t,
+                albedo,
+                g,
+                eta,
+            };
+            let (c, b) = (ClassicalDipole::new(&m), BetterDipole::new(&m));
+            let (c32, b32) = (c.to_f32(), b.to_f32());
+            for (r, ci, co) in [
+                (0.05, 1.0, 1.0),
+                (0.7, 0.5, 0.9),
+                (3.0, 0.2, 0.6),
+                (12.0, 0.9, 0.3),
+            ] {
+                let want = c.bssrdf(r, ci, co);
+                let got = f64::from(c32.bssrdf(r as f32, ci as f32, co as f32));
+                assert!(
+                    (got / want - 1.0).abs() < 1e-4,
+                    "classical {r} {ci} {co}: {got} vs {want}"
+                );
+                let want = b.bssrdf(r, ci, co);
+                let got = f64::from(b32.bssrdf(r as f32, ci as f32, co as f32));
+                assert!(
+                    (got / want - 1.0).abs() < 1e-4,
+                    "better {r} {ci} {co}: {got} vs {want}"
+                );
+            }
+        }
+    }
+
+    /// One round times every model, the reference's ratio is 1, and the table names the goal.
+    #[test]
+    fn one_round_times_every_model() {
+        let b = run(&[1, 8], 1, |_, _| {});
+        assert_eq!(b.rows.len(), 2 + 3 + 4);
+        for r in &b.rows {
+            assert!(r.per_call > 0.0 && r.batch > 0.0 && r.ratio > 0.0, "{r:?}");
+        }
+        assert_eq!(b.get(Model::Classical32).map(|r| r.ratio), Some(1.0));
+        assert!(b.get(Model::Scene).is_some());
+        assert!(table(&b).contains("Goal: the default quality (8 samples)"));
+    }
+}
