@@ -104,16 +104,17 @@ pub fn axis_arg(a: &Axis) -> String {
         Mapping::Linear => "linear",
         Mapping::Sinh => "sinh",
         Mapping::Tanh => "tanh",
+        Mapping::SinhFromLo => "sinh-from-lo",
     };
-    if a.mapping == Mapping::Sinh {
+    if matches!(a.mapping, Mapping::Sinh | Mapping::SinhFromLo) {
         format!("{}:{m}:{:?}:{:?}:{:?}", a.count, a.lo, a.hi, a.param)
     } else {
         format!("{}:{m}:{:?}:{:?}", a.count, a.lo, a.hi)
     }
 }
 
-/// Parses `count:mapping:lo:hi[:param]` (`mapping` one of `linear`, `sinh`, `tanh`; `param` is
-/// the sinh scale).
+/// Parses `count:mapping:lo:hi[:param]` (`mapping` one of `linear`, `sinh`, `tanh`,
+/// `sinh-from-lo`; `param` is the sinh scale).
 pub fn parse_axis(s: &str) -> Result<Axis, String> {
     let parts: Vec<&str> = s.split(':').collect();
     let bad =
@@ -126,6 +127,7 @@ pub fn parse_axis(s: &str) -> Result<Axis, String> {
         "linear" => Mapping::Linear,
         "sinh" => Mapping::Sinh,
         "tanh" => Mapping::Tanh,
+        "sinh-from-lo" => Mapping::SinhFromLo,
         _ => return Err(bad()),
     };
     let num = |t: &str| t.parse::<f32>().map_err(|_| bad());

@@ -242,6 +242,10 @@ pub enum Mapping {
     /// `x = tanh(A + (B − A) u)`, `A = atanh(lo)`, `B = atanh(hi)`, `−1 < lo, hi < 1`: nodes
     /// crowd toward ±1.
     Tanh = 2,
+    /// `x = lo + c · sinh(B u)`, `B = asinh((hi − lo)/c)`, `c = param > 0`: [`Mapping::Sinh`]
+    /// moved to start at `lo` — spacing about `c·B/(n − 1)` next to `lo`, growing geometrically
+    /// away from it (the profile table's `η` axis, whose nodes crowd toward `η = 1`).
+    SinhFromLo = 3,
 }
 
 impl Mapping {
@@ -250,6 +254,7 @@ impl Mapping {
             0 => Some(Self::Linear),
             1 => Some(Self::Sinh),
             2 => Some(Self::Tanh),
+            3 => Some(Self::SinhFromLo),
             _ => None,
         }
     }
@@ -266,7 +271,7 @@ pub struct Axis {
     pub lo: f32,
     /// Coordinate of the last node (`= lo` when `count = 1`).
     pub hi: f32,
-    /// Mapping parameter (`c` of [`Mapping::Sinh`]; `0` otherwise).
+    /// Mapping parameter (`c` of [`Mapping::Sinh`] and [`Mapping::SinhFromLo`]; `0` otherwise).
     pub param: f32,
 }
 
@@ -288,6 +293,7 @@ impl Axis {
                 math::asinh(self.hi / self.param),
             ),
             Mapping::Tanh => (math::atanh(self.lo), math::atanh(self.hi)),
+            Mapping::SinhFromLo => (0.0, math::asinh((self.hi - self.lo) / self.param)),
         }
     }
 
@@ -306,6 +312,7 @@ impl Axis {
             Mapping::Linear => v,
             Mapping::Sinh => self.param * math::sinh(v),
             Mapping::Tanh => math::tanh(v),
+            Mapping::SinhFromLo => self.lo + self.param * math::sinh(v),
         }
     }
 
@@ -326,7 +333,7 @@ impl Axis {
             mapping: self.mapping,
             lo: self.lo,
             hi: self.hi,
-            inv_param: if self.mapping == Mapping::Sinh {
+            inv_param: if matches!(self.mapping, Mapping::Sinh | Mapping::SinhFromLo) {
                 1.0 / self.param
             } else {
                 0.0
@@ -368,6 +375,7 @@ impl Locator {
             Mapping::Linear => x,
             Mapping::Sinh => math::asinh(x * self.inv_param),
             Mapping::Tanh => math::atanh(x),
+            Mapping::SinhFromLo => math::asinh((x - self.lo) * self.inv_param),
         };
         // `u` is finite and within [0, cells] up to rounding; the clamps absorb that rounding.
         let u = math::clamp((mapped - self.a) * self.scale, 0.0, self.cells as f32);
@@ -611,7 +619,7 @@ impl Header {
             }
             let param_ok = match mapping {
                 Mapping::Linear => param == 0.0,
-                Mapping::Sinh => param.is_finite() && param > 0.0,
+                Mapping::Sinh | Mapping::SinhFromLo => param.is_finite() && param > 0.0,
                 Mapping::Tanh => param == 0.0 && lo > -1.0 && hi < 1.0,
             };
             if !param_ok {

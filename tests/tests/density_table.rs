@@ -420,6 +420,8 @@ fn axis_mappings_round_trip() {
         axis(144, Mapping::Sinh, -20.0, 20.0, 0.25),
         axis(20, Mapping::Tanh, -0.9, 0.95, 0.0),
         axis(7, Mapping::Linear, -1.0, 3.0, 0.0),
+        axis(5, Mapping::SinhFromLo, 1.0, 1.5, 0.1),
+        axis(30, Mapping::SinhFromLo, -2.0, 40.0, 0.01),
     ] {
         assert_eq!(a.node(0), a.lo);
         assert_eq!(a.node(a.count - 1), a.hi);
@@ -442,6 +444,24 @@ fn axis_mappings_round_trip() {
     let one = axis(1, Mapping::Linear, 0.3, 0.3, 0.0);
     assert_eq!(one.locate(0.9), (0, 0.0));
     assert_eq!(one.node(5), 0.3);
+}
+
+/// `SinhFromLo` is the sinh map moved to start at `lo`: its nodes are `lo` plus those of a sinh
+/// axis from 0 over `[0, hi − lo]`, and the first spacing is about `c·B/(n − 1)`.
+#[test]
+fn sinh_from_lo_is_a_shifted_sinh_axis() {
+    let shifted = axis(5, Mapping::SinhFromLo, 1.0, 1.5, 0.1);
+    let from_zero = axis(5, Mapping::Sinh, 0.0, 0.5, 0.1);
+    for i in 0..5 {
+        let (a, b) = (shifted.node(i), 1.0 + from_zero.node(i));
+        assert!((a - b).abs() < 1e-6, "node {i}: {a} vs {b}");
+    }
+    let expect = 1.0 + 0.1 * (5.0f32.asinh() / 4.0).sinh();
+    assert!((shifted.node(1) - expect).abs() < 1e-6);
+    // Crowded toward lo: each spacing larger than the one before.
+    for i in 1..4 {
+        assert!(shifted.node(i + 1) - shifted.node(i) > shifted.node(i) - shifted.node(i - 1));
+    }
 }
 
 #[test]

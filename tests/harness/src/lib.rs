@@ -54,10 +54,11 @@ pub fn table(data: &[u8]) {
     // sealed, so parsing reaches the payload checks and the lookups see arbitrary values.
     let b = |i: usize| rest.get(i).copied().unwrap_or(0);
     let f = |i: usize| f32::from_le_bytes([b(i), b(i + 1), b(i + 2), b(i + 3)]);
-    let mapping = |m: u8| match m % 3 {
+    let mapping = |m: u8| match m % 4 {
         0 => table::Mapping::Linear,
         1 => table::Mapping::Sinh,
-        _ => table::Mapping::Tanh,
+        2 => table::Mapping::Tanh,
+        _ => table::Mapping::SinhFromLo,
     };
     let ax = |count: u32, m: u8, lo: f32, hi: f32, param: f32| table::Axis {
         count,
