@@ -373,3 +373,88 @@ pub fn exit_direction_distances(
     let ((with, noise), (without, _)) = (run(true), run(false));
     [with, without, noise]
 }
+
+/// How far the kernel's orders ≥ 3 are from the simulator's over a set of cells, against the
+/// energy issue's per-cell goals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Deviation {
+    /// Largest `|kernel / simulator − 1|` over the cells (0 without cells).
+    pub worst: f64,
+    /// The simulator's relative standard error in that cell.
+    pub sigma: f64,
+    /// Cells compared.
+    pub cells: usize,
+    /// Cells beyond `tolerance + 3σ` (σ each cell's own).
+    pub over: usize,
+}
+
+impl Deviation {
+    fn add(&mut self, rel: f64, sigma: f64, tolerance: f64) {
+        self.cells += 1;
+        if rel.abs() > self.worst {
+            (self.worst, self.sigma) = (rel.abs(), sigma);
+        }
+        if rel.abs() > tolerance + 3.0 * sigma {
+            self.over += 1;
+        }
+    }
+
+    const NONE: Self = Self {
+        worst: 0.0,
+        sigma: 0.0,
+        cells: 0,
+        over: 0,
+    };
+}
+
+/// The energy issue's radial goal: per radial bin holding ≥ 1 % of the simulator's R≥3, the
+/// kernel's orders ≥ 3 against the simulator's analog escapes (`tolerance` 0.05 in the issue).
+pub fn radial_deviation(
+    k: &KernelProfile,
+    s: &crate::sim::AngleResult,
+    tolerance: f64,
+) -> Deviation {
+    let per = radial::RADIAL_BINS + 1;
+    let truth = s.ge3[0].value;
+    let mut d = Deviation::NONE;
+    for (b, kernel) in k.radial.iter().enumerate().take(per) {
+        let e = s.profile[2 * per + b];
+        if e.value >= 0.01 * truth && e.value > 0.0 {
+            d.add(kernel[1] / e.value - 1.0, e.stderr / e.value, tolerance);
+        }
+    }
+    d
+}
+
+/// The energy issue's azimuthal goal: in every radius band holding ≥ 5 % of the simulator's
+/// R≥3, each θs sector's share of the band's orders-≥3 energy, kernel against simulator
+/// (relative; `tolerance` 0.05 in the issue; σ the sector's relative standard error).
+pub fn sector_share_deviation(
+    k: &KernelProfile,
+    s: &crate::sim::AngleResult,
+    tolerance: f64,
+) -> Deviation {
+    let cells = radial::AZIMUTH_CELLS;
+    let truth = s.ge3[0].value;
+    let mut d = Deviation::NONE;
+    if k.azimuth.len() < cells {
+        return d;
+    }
+    for band in 0..radial::BAND_EDGES.len() {
+        let range = band * radial::SECTORS..(band + 1) * radial::SECTORS;
+        let sim_band: f64 = range.clone().map(|j| s.azimuth[2 * cells + j].value).sum();
+        let ker_band: f64 = range.clone().map(|j| k.azimuth[j][1]).sum();
+        if sim_band < 0.05 * truth || sim_band <= 0.0 || ker_band <= 0.0 {
+            continue;
+        }
+        for j in range {
+            let e = s.azimuth[2 * cells + j];
+            if e.value <= 0.0 {
+                continue;
+            }
+            let (ss, ks) = (e.value / sim_band, k.azimuth[j][1] / ker_band);
+            d.add(ks / ss - 1.0, e.stderr / e.value, tolerance);
+        }
+    }
+    d
+}

@@ -57,7 +57,9 @@ enum Command {
     DoubleAccuracy(DoubleAccuracyArgs),
     /// Energy closure of the multiple-scattering models: the kernel (profile and paper modes)
     /// and both dipoles integrated over the surface and the hemisphere, against the simulator's
-    /// analog R2 and R>=3, for the materials of the energy issue (or one given material).
+    /// analog R2 and R>=3, for the materials of the energy issue (or one given material); the
+    /// profile model's worst radial bin and sector share against the issue's 5 % goals; the
+    /// exit directions.
     Energy(EnergyArgs),
     /// Validate baked tables and scene blobs with the kernel's own loaders (header, sizes,
     /// checksum, payload, shape of their kind); exit 2 if any is invalid.
@@ -1428,9 +1430,9 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
     };
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     println!(
-        "| α, g, η, θi | R₂ true | R≥3 true | R₂ kernel / true | R≥3 profile / true | R≥3 paper / true | R≥2 profile / true | R≥2 paper / true | classical dipole / R≥2 | better dipole / R≥2 | exit directions ≥3: profile | without tilt | noise |"
+        "| α, g, η, θi | R₂ true | R≥3 true | R₂ kernel / true | R≥3 profile / true | R≥3 paper / true | R≥2 profile / true | R≥2 paper / true | classical dipole / R≥2 | better dipole / R≥2 | radial bins ≥ 1 %: worst (its σ), beyond 5 % + 3σ | sector shares (bands ≥ 5 %): worst (σ), beyond | exit directions ≥3: profile | without tilt | noise |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for [albedo, g, eta, theta] in list {
         let cfg = sim::Config {
             material: sim::Material { albedo, g, eta },
@@ -1447,17 +1449,20 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
         let s = &out.angles[0];
         let (r2, r3) = (s.analog[1], s.ge3[0]);
         let p = baker::compare::grey_unit(albedo, g, eta);
-        let total = |model| {
+        let integrate = |model, azimuth| {
             // The paper mode is the paper's whole model: no internally reflected flights.
             let o = translucent::Options {
                 multiple_model: model,
                 image_source: model == translucent::MultipleModel::Profile,
                 ..Default::default()
             };
-            energy::kernel_profile(&p, theta, &o, energy::Resolution::BASE, false, threads).total()
+            energy::kernel_profile(&p, theta, &o, energy::Resolution::BASE, azimuth, threads)
         };
-        let kp = total(translucent::MultipleModel::Profile);
-        let kq = total(translucent::MultipleModel::Paper);
+        let profile = integrate(translucent::MultipleModel::Profile, true);
+        let kp = profile.total();
+        let kq = integrate(translucent::MultipleModel::Paper, false).total();
+        let bins = energy::radial_deviation(&profile, s, 0.05);
+        let shares = energy::sector_share_deviation(&profile, s, 0.05);
         let [dt, dn, noise] = energy::exit_direction_distances(&p, theta, s, threads);
         let medium = Medium {
             sigma_t: 1.0,
@@ -1475,7 +1480,7 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
             .sum();
         let r23 = r2.value + r3.value;
         println!(
-            "| {albedo}, {g}, {eta}, {theta}° | {:.5} ± {:.5} | {:.5} ± {:.5} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {dt:.4} | {dn:.4} | {noise:.4} |",
+            "| {albedo}, {g}, {eta}, {theta}° | {:.5} ± {:.5} | {:.5} ± {:.5} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} (σ {:.3}), {}/{} | {:.3} (σ {:.3}), {}/{} | {dt:.4} | {dn:.4} | {noise:.4} |",
             r2.value,
             r2.stderr,
             r3.value,
@@ -1486,7 +1491,15 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
             (kp[0] + kp[1]) / r23,
             (kq[0] + kq[1]) / r23,
             cl / r23,
-            be / r23
+            be / r23,
+            bins.worst,
+            bins.sigma,
+            bins.over,
+            bins.cells,
+            shares.worst,
+            shares.sigma,
+            shares.over,
+            shares.cells
         );
     }
     Ok(())

@@ -13,7 +13,7 @@
 //! standard errors of the fixed-seed reference; the kernel's own integration error is below
 //! 1e−3 (`baker profile` prints it).
 
-use baker::{energy, radial, sim};
+use baker::{energy, sim};
 use translucent::extrapolate::default_coefficients;
 use translucent::{Material, MultipleModel, Options, Prepared, default_density, default_profiles};
 
@@ -99,7 +99,6 @@ fn kernel(c: &Case) -> energy::KernelProfile {
 
 #[test]
 fn profile_term_closes_energy_and_follows_the_simulator() {
-    let per = radial::RADIAL_BINS + 1;
     for (i, c) in cases().iter().enumerate() {
         let s = reference(c, 100 + i as u64);
         let k = kernel(c);
@@ -115,49 +114,19 @@ fn profile_term_closes_energy_and_follows_the_simulator() {
             (ratio - 1.0).abs() <= 0.02 + 3.0 * sigma,
             "energy: ratio {ratio} (σ {sigma})"
         );
-        // Radial bins holding ≥ 1 % of R≥3.
-        let mut worst = 0.0f64;
-        for b in 0..per {
-            let e = s.profile[2 * per + b];
-            if e.value < 0.01 * truth.value {
-                continue;
-            }
-            let rel = k.radial[b][1] / e.value - 1.0;
-            worst = worst.max(rel.abs());
-            assert!(
-                rel.abs() <= 0.05 + 3.0 * e.stderr / e.value,
-                "bin {b} {:?}: kernel {} sim {} ± {}",
-                radial::radial_edges(b),
-                k.radial[b][1],
-                e.value,
-                e.stderr
-            );
-        }
-        println!("  worst radial bin holding >= 1 %: {worst:.4}");
-        // Sector shares within bands holding ≥ 5 %.
-        let cells = radial::AZIMUTH_CELLS;
-        let mut worst = 0.0f64;
-        for band in 0..radial::BAND_EDGES.len() {
-            let range = band * radial::SECTORS..(band + 1) * radial::SECTORS;
-            let sim_band: f64 = range.clone().map(|j| s.azimuth[2 * cells + j].value).sum();
-            let ker_band: f64 = range.clone().map(|j| k.azimuth[j][1]).sum();
-            if sim_band < 0.05 * truth.value {
-                continue;
-            }
-            for j in range {
-                let e = s.azimuth[2 * cells + j];
-                let (ss, ks) = (e.value / sim_band, k.azimuth[j][1] / ker_band);
-                let rel = ks / ss - 1.0;
-                worst = worst.max(rel.abs());
-                assert!(
-                    rel.abs() <= 0.05 + 3.0 * e.stderr / e.value,
-                    "band {band} sector {}: share kernel {ks} sim {ss} (± {})",
-                    j % radial::SECTORS,
-                    e.stderr / sim_band
-                );
-            }
-        }
-        println!("  worst sector share: {worst:.4}");
+        // Radial bins holding ≥ 1 % of R≥3, and the sector shares within bands holding ≥ 5 %.
+        let radial = energy::radial_deviation(&k, &s, 0.05);
+        println!(
+            "  worst radial bin holding >= 1 %: {:.4} (σ {:.4}); {} of {} bins beyond 5 % + 3σ",
+            radial.worst, radial.sigma, radial.over, radial.cells
+        );
+        assert!(radial.cells > 0 && radial.over == 0, "{radial:?}");
+        let shares = energy::sector_share_deviation(&k, &s, 0.05);
+        println!(
+            "  worst sector share: {:.4} (σ {:.4}); {} of {} beyond 5 % + 3σ",
+            shares.worst, shares.sigma, shares.over, shares.cells
+        );
+        assert!(shares.cells > 0 && shares.over == 0, "{shares:?}");
         // Exit directions: the tilt must bring the kernel's distribution of exit directions
         // closer to the simulator's than the same term without it.
         let [with, without, noise] =
