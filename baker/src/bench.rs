@@ -51,6 +51,9 @@ pub enum Model {
     Paper,
     /// The kernel at 8 samples prepared from the scene blob (one `g` slice, one profile node).
     Scene,
+    /// The kernel at 8 samples with a profile table given at run time (`--profiles`: an older
+    /// or another bake, timed in the same run as the default).
+    OtherProfiles,
     /// The classical dipole in `f32` with the kernel's `f32` Fresnel: the reference.
     Classical32,
     /// The better dipole in `f32`.
@@ -69,6 +72,7 @@ impl Model {
             Model::DoubleOnly => "kernel, 8 samples, double only".into(),
             Model::Paper => "kernel, 8 samples, paper mode (extrapolation f(L₂))".into(),
             Model::Scene => "kernel, 8 samples, from the scene blob one.blob".into(),
+            Model::OtherProfiles => "kernel, 8 samples, the --profiles table".into(),
             Model::Classical32 => "classical dipole, f32 (reference)".into(),
             Model::Better32 => "better dipole, f32".into(),
             Model::Classical64 => "classical dipole, f64 (baker)".into(),
@@ -80,7 +84,7 @@ impl Model {
     pub fn samples(&self) -> Option<u32> {
         match self {
             Model::Kernel(n) => Some(*n),
-            Model::DoubleOnly | Model::Paper | Model::Scene => Some(8),
+            Model::DoubleOnly | Model::Paper | Model::Scene | Model::OtherProfiles => Some(8),
             _ => None,
         }
     }
@@ -171,15 +175,28 @@ fn dipole_fns<'a>(f: impl Fn(usize, f32, f32, f32) -> f32 + Copy + 'a) -> (PerCa
     (per_call, batch)
 }
 
-/// Times `samples` sample counts of the kernel and the other models over `rounds` rounds;
-/// `progress(done, rounds)` after each round.
-pub fn run(samples: &[u32], rounds: usize, mut progress: impl FnMut(usize, usize)) -> Bench {
+/// Times `samples` sample counts of the kernel and the other models over `rounds` rounds (and
+/// the kernel with `other_profiles`, a profile table's bytes, if given); `progress(done,
+/// rounds)` after each round.
+pub fn run(
+    samples: &[u32],
+    rounds: usize,
+    other_profiles: Option<&[u8]>,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<Bench, String> {
     let rounds = rounds.max(1);
     let density = default_density();
     let coeffs = default_coefficients();
     let p = Prepared::new(&MATERIAL, &density, &coeffs, &default_profiles());
     let scene = Scene::try_from_bytes(ONE_BLOB).ok();
     let from_scene = scene.as_ref().and_then(|s| s.prepare(0).ok());
+    let other = other_profiles
+        .map(|b| {
+            translucent::ProfileTable::try_from_bytes(b)
+                .map(|t| Prepared::new(&MATERIAL, &density, &coeffs, &t))
+                .map_err(|e| format!("--profiles: {e}"))
+        })
+        .transpose()?;
     let media: Vec<Medium> = MATERIAL
         .sigma_t
         .iter()
@@ -227,6 +244,10 @@ pub fn run(samples: &[u32], rounds: usize, mut progress: impl FnMut(usize, usize
     if let Some(ps) = &from_scene {
         let (a, b) = kernel_fns(ps, eight);
         models.push((Model::Scene, a, b));
+    }
+    if let Some(po) = &other {
+        let (a, b) = kernel_fns(po, eight);
+        models.push((Model::OtherProfiles, a, b));
     }
     let (cd32, bd32, cd, bd) = (&cd32, &bd32, &cd, &bd);
     let (a, b) = dipole_fns(move |c, r, ci, co| cd32[c].bssrdf(r, ci, co));
@@ -286,7 +307,7 @@ pub fn run(samples: &[u32], rounds: usize, mut progress: impl FnMut(usize, usize
             ),
         })
         .collect();
-    Bench { rows, rounds }
+    Ok(Bench { rows, rounds })
 }
 
 /// The speed goal: one RGB evaluation at the default quality (8 samples) in at most this many
@@ -375,7 +396,7 @@ mod tests {
     /// One round times every model, the reference's ratio is 1, and the table names the goal.
     #[test]
     fn one_round_times_every_model() {
-        let b = run(&[1, 8], 1, |_, _| {});
+        let b = run(&[1, 8], 1, None, |_, _| {}).expect("no table given");
         assert_eq!(b.rows.len(), 2 + 3 + 4);
         for r in &b.rows {
             assert!(r.per_call > 0.0 && r.batch > 0.0 && r.ratio > 0.0, "{r:?}");

@@ -88,6 +88,10 @@ struct BenchKernelArgs {
     /// Rounds (each times every model once; medians over them)
     #[arg(long, default_value_t = 11)]
     rounds: usize,
+    /// Also time the kernel (8 samples) with this profile table (another bake, e.g. an older
+    /// one from git), side by side with the default
+    #[arg(long)]
+    profiles: Option<PathBuf>,
     /// No progress lines on stderr
     #[arg(long)]
     quiet: bool,
@@ -521,20 +525,26 @@ fn main() {
         Command::Report(a) => report(a),
         Command::BakeScene(a) => bake_scene(a),
         Command::SceneReport(a) => scene_report(a),
-        Command::BenchKernel(a) => {
-            let mut progress = progress_printer("bench-kernel".into(), "rounds", a.quiet);
-            let start = std::time::Instant::now();
-            let b = baker::bench::run(&a.samples, a.rounds, |done, n| {
-                progress(done as u64, n as u64, start.elapsed().as_secs_f64())
-            });
-            println!("{}", baker::bench::table(&b));
-            Ok(())
-        }
+        Command::BenchKernel(a) => bench_kernel(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");
         std::process::exit(2);
     }
+}
+
+fn bench_kernel(a: BenchKernelArgs) -> Result<(), String> {
+    let mut progress = progress_printer("bench-kernel".into(), "rounds", a.quiet);
+    let start = std::time::Instant::now();
+    let other = match &a.profiles {
+        Some(path) => Some(std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?),
+        None => None,
+    };
+    let b = baker::bench::run(&a.samples, a.rounds, other.as_deref(), |done, n| {
+        progress(done as u64, n as u64, start.elapsed().as_secs_f64())
+    })?;
+    println!("{}", baker::bench::table(&b));
+    Ok(())
 }
 
 fn default_threads() -> usize {

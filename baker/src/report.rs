@@ -638,7 +638,7 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let start = Instant::now();
     let rows = errors(o, log)?;
-    let timing = crate::bench::run(&o.samples, TIMING_ROUNDS, |_, _| {});
+    let timing = crate::bench::run(&o.samples, TIMING_ROUNDS, None, |_, _| {})?;
     let mut md = String::new();
     let _ = writeln!(
         md,
