@@ -99,9 +99,9 @@ impl ProfileGrid {
     pub fn default_set() -> Self {
         use crate::bake::axis;
         Self {
-            g: axis(8, Mapping::Tanh, -0.5, 0.95, 0.0),
+            g: axis(12, Mapping::Tanh, -0.5, 0.95, 0.0),
             s: axis(12, Mapping::Sinh, 0.01, 0.97, 0.03),
-            eta: axis(3, Mapping::Linear, 1.0, 1.5, 0.0),
+            eta: axis(5, Mapping::SinhFromLo, 1.0, 1.5, 0.1),
             theta_i: axis(6, Mapping::Linear, 0.0, 80.0, 0.0),
             r: axis(40, Mapping::Sinh, 0.0, 2000.0, 0.05),
             photons: 120_000,

@@ -41,13 +41,13 @@ fn on_node(ig: u32, is: u32, ie: u32, it: u32, photons: u64) -> Case {
 fn cases() -> Vec<Case> {
     vec![
         // Isotropic-ish, moderate albedo, oblique.
-        on_node(3, 8, 1, 3, 200_000),
+        on_node(5, 8, 3, 3, 200_000),
         // Backward, η = 1, low albedo, near normal.
         on_node(1, 10, 0, 1, 400_000),
         // Forward, high albedo, grazing-ish, η = 1.5.
-        on_node(5, 4, 2, 4, 40_000),
-        // Milk/skin class: α ≈ 0.9995, g ≈ 0.9, normal incidence.
-        on_node(6, 1, 1, 0, 20_000),
+        on_node(8, 4, 4, 4, 40_000),
+        // Milk/skin class: α ≈ 0.9995, g ≈ 0.89, normal incidence.
+        on_node(9, 1, 3, 0, 20_000),
     ]
 }
 
@@ -246,7 +246,7 @@ fn profile_bake_is_reproducible_for_any_thread_count() {
 #[test]
 fn exit_tilt_keeps_the_energy_at_every_point() {
     use translucent::{Geometry, Vec3};
-    let c = on_node(3, 8, 1, 3, 0);
+    let c = on_node(5, 8, 3, 3, 0);
     let p = prepared(&c);
     let opts = |exit_tilt| Options {
         samples: 1,
