@@ -41,7 +41,8 @@ enum Command {
     /// held-out cell midpoints (~40 min with the defaults).
     BakeCoefficients(BakeCoefficientsArgs),
     /// Bake the exit profiles of orders ≥ 3 (tables/profiles.tbl): per (g, η, θi) one set of
-    /// walks without absorption, reweighted for every albedo node (~30 min with the defaults).
+    /// walks without absorption, reweighted for every albedo node (~65 min with the defaults
+    /// on 2 cores).
     BakeProfiles(BakeProfilesArgs),
     /// The kernel's exit energy per annulus (and per azimuthal sector): the BSSRDF (default
     /// tables, σt = 1) integrated over each bin and the outgoing hemisphere, in the binning of
