@@ -146,12 +146,14 @@ pub fn geometries() -> Vec<Geometry> {
 }
 
 type PerCall<'a> = Box<dyn Fn(&Geometry) -> f32 + 'a>;
-type Batch<'a> = Box<dyn Fn(&[Geometry]) -> f32 + 'a>;
+/// A batch over the queries; its output buffer is allocated once, outside the timed calls.
+type Batch<'a> = Box<dyn FnMut(&[Geometry]) -> f32 + 'a>;
 
 fn kernel_fns<'a>(p: &'a Prepared<'a>, o: Options) -> (PerCall<'a>, Batch<'a>) {
     let per_call: PerCall<'a> = Box::new(move |g| p.evaluate(g, &o).orders_ge2().iter().sum());
+    let mut out = vec![Evaluation::default(); QUERIES];
     let batch: Batch<'a> = Box::new(move |gs| {
-        let mut out = vec![Evaluation::default(); gs.len()];
+        out.resize(gs.len(), Evaluation::default());
         p.evaluate_many(gs, &o, &mut out);
         out.iter().map(|e| e.orders_ge2().iter().sum::<f32>()).sum()
     });
@@ -165,8 +167,9 @@ fn dipole_fns<'a>(f: impl Fn(usize, f32, f32, f32) -> f32 + Copy + 'a) -> (PerCa
         [f(0, r, ci, co), f(1, r, ci, co), f(2, r, ci, co)]
     };
     let per_call: PerCall<'a> = Box::new(move |g| rgb(g).iter().sum());
+    let mut out = vec![[0.0f32; 3]; QUERIES];
     let batch: Batch<'a> = Box::new(move |gs| {
-        let mut out = vec![[0.0f32; 3]; gs.len()];
+        out.resize(gs.len(), [0.0; 3]);
         for (g, o) in gs.iter().zip(out.iter_mut()) {
             *o = rgb(black_box(g));
         }
@@ -272,7 +275,7 @@ pub fn run(
     // [model][round] of (per call, batch) ns.
     let mut times = vec![Vec::with_capacity(rounds); models.len()];
     for round in 0..rounds {
-        for (k, (_, per_call, batch)) in models.iter().enumerate() {
+        for (k, (_, per_call, batch)) in models.iter_mut().enumerate() {
             let t = Instant::now();
             black_box(batch(black_box(&geos)));
             let b = t.elapsed().as_secs_f64() * 1e9 / n;

@@ -772,7 +772,7 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
         };
         let mut kpts = Vec::new();
         for (i, &n) in o.samples.iter().enumerate() {
-            let b = timing.get(Model::Kernel(n)).map_or(f64::NAN, |r| r.batch);
+            let b = batch(Model::Kernel(n));
             let e2 = mean(rs.iter().map(|r| r.kernel[i].2.e));
             let et = mean(rs.iter().map(|r| r.kernel[i].3.e));
             let _ = writeln!(
