@@ -167,12 +167,10 @@ impl DensitySlice<'_> {
         let (i, wr) = self.rho.locate(rho);
         let (j, wz) = self.z.locate(z);
         let nz = h.axes[2].count as usize;
-        let corners = [
-            (i * nz + j, (1.0 - wr) * (1.0 - wz)),
-            (i * nz + j + 1, (1.0 - wr) * wz),
-            ((i + 1) * nz + j, wr * (1.0 - wz)),
-            ((i + 1) * nz + j + 1, wr * wz),
-        ];
+        // The two `z` corners of a `ρ` row are adjacent in the payload: one run of six values
+        // (three channels each) per row and slice, in the accumulation order of the corners
+        // (i, j), (i, j + 1), (i + 1, j), (i + 1, j + 1).
+        let rows = [(i * nz + j, 1.0 - wr), ((i + 1) * nz + j, wr)];
         let mut acc = [0.0f32; 3];
         let mut arr = [0.0f32; 2];
         for ((base, inv_g), ws) in self
@@ -184,18 +182,20 @@ impl DensitySlice<'_> {
             if ws == 0.0 {
                 continue;
             }
-            for &(node, wc) in &corners {
-                let w = ws * wc;
-                if w == 0.0 {
-                    continue;
+            for &(node, w_row) in &rows {
+                let run: [f32; 6] = t.stored_run((base + node) * 3);
+                for (v, wc) in run.chunks_exact(3).zip([w_row * (1.0 - wz), w_row * wz]) {
+                    let w = ws * wc;
+                    if w == 0.0 {
+                        continue;
+                    }
+                    for (a, &x) in acc.iter_mut().zip(v) {
+                        *a += w * x;
+                    }
+                    let wg = w * inv_g;
+                    arr[0] += wg * v[1];
+                    arr[1] += wg * v[2];
                 }
-                let flat = (base + node) * 3;
-                for (c, a) in acc.iter_mut().enumerate() {
-                    *a += w * t.stored(flat + c);
-                }
-                let wg = w * inv_g;
-                arr[0] += wg * t.stored(flat + 1);
-                arr[1] += wg * t.stored(flat + 2);
             }
         }
         let ch = &h.channels;

@@ -243,6 +243,34 @@ impl<'a> ProfileTable<'a> {
         v
     }
 
+    /// `(pair_at(…, ir), pair_at(…, ir + 1))`, bit for bit: the two `r` nodes are adjacent in
+    /// the payload, so each corner is one run of both.
+    #[inline]
+    fn pair_rows(
+        &self,
+        ch: &ChannelProfile,
+        p: usize,
+        it: usize,
+        ir: usize,
+    ) -> ([f32; CHANNELS], [f32; CHANNELS]) {
+        let nr = self.table.header().axes[4].count as usize;
+        let (mut v, mut u) = ([0.0f32; CHANNELS], [0.0f32; CHANNELS]);
+        let lo = (p & 1) | (p & 2) << 1;
+        for (corner, w) in [(lo, 1.0 - ch.s_frac), (lo | 2, ch.s_frac)] {
+            if w == 0.0 {
+                continue;
+            }
+            let node = (ch.corner[corner & 7] as usize + it) * nr + ir;
+            let stored: [f32; 2 * CHANNELS] = self.table.stored_run(node * CHANNELS);
+            let (first, second) = stored.split_at(CHANNELS);
+            for ((a, b), (x, y)) in v.iter_mut().zip(&mut u).zip(first.iter().zip(second)) {
+                *a += w * x;
+                *b += w * y;
+            }
+        }
+        (v, u)
+    }
+
     /// The stored channels of `ch` at `θi` node `it` and `r` node `ir`, interpolated over
     /// its `(g, s, η)` corners as the lookup does (`ln E` over `s`, then the flux over `g`, `η`),
     /// with `ln E` returned as the logarithm of that flux (still without `α³`); zeros beyond the
@@ -298,10 +326,7 @@ impl<'a> ProfileTable<'a> {
                 }
                 let v = if beyond {
                     // The last cell's slope of ln E, moments held.
-                    let (mut v, prev) = (
-                        self.pair_at(ch, p, t, last),
-                        self.pair_at(ch, p, t, last - 1),
-                    );
+                    let (prev, mut v) = self.pair_rows(ch, p, t, last - 1);
                     let slope = if dr > 0.0 {
                         ((v[0] - prev[0]) / dr).min(0.0)
                     } else {
@@ -310,7 +335,7 @@ impl<'a> ProfileTable<'a> {
                     v[0] += slope * (r - r_last);
                     v
                 } else {
-                    let (a, b) = (self.pair_at(ch, p, t, ir), self.pair_at(ch, p, t, ir + 1));
+                    let (a, b) = self.pair_rows(ch, p, t, ir);
                     core::array::from_fn(|c| a[c] + fr * (b[c] - a[c]))
                 };
                 acc.add(w, math::exp(v[0] + ch.ln_albedo3), &v);
