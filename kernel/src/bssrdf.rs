@@ -775,8 +775,9 @@ impl<'a> Prepared<'a> {
             value
         };
         // Balance heuristic: each sample divided by the summed densities of both strategies.
-        let term =
-            |s: f32| integrand(s) / (n_exp as f32 * math::exp(-s) + n_sinh as f32 * pdf_sinh(s));
+        let term = |s: f32| {
+            integrand(s) / (n_exp as f32 * math::exp_fast(-s) + n_sinh as f32 * pdf_sinh(s))
+        };
         let mut total = 0.0f32;
         // Strategy 1: stratified e^{−s}, s = −ln(1 − ξ).
         for k in 0..n_exp {

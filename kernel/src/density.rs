@@ -207,7 +207,7 @@ impl DensitySlice<'_> {
             0.0
         };
         if r + s != 0.0 {
-            d2 *= math::exp(-(r + s));
+            d2 *= math::exp_fast(-(r + s));
         }
         // m = (acc₁ s₁, acc₂ s₂), formed through the larger scale so that a table with huge
         // scales cannot overflow into inf·0 = NaN (found by fuzzing): |u| is finite because

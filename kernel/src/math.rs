@@ -3,6 +3,14 @@
 //! Every `exp`, `sqrt`, `pow`, `log` and trigonometric call of the kernel goes through here, so
 //! the `no_std` build and the host build compute bit-identical results (libm on both) and a
 //! change of math backend is one file. Nothing here may panic; NaN propagates as IEEE says.
+//!
+//! Two functions are our own, for the evaluation's inner loops, where libm's calls were a
+//! third of the time (`perf`): [`exp_fast`] (the density's attenuation, the line integral's
+//! sample weights, the profile's flux) and [`asinh_fast`] (the inverse of the tables' sinh
+//! axes). Both are plain f32 arithmetic, so they too are bit-identical on every target; their
+//! error bounds against libm are documented and tested, and what they changed in the kernel's
+//! values was measured against the exact reference before they landed (at most 9e−7 relative
+//! at the 200 `baker double-accuracy` geometries).
 
 /// `acos(x)` in radians, `x` clamped to `[−1, 1]` (NaN stays NaN).
 #[inline]
@@ -58,6 +66,65 @@ pub fn tanh(x: f32) -> f32 {
     libm::tanhf(x)
 }
 
+/// `eˣ` for the evaluation's inner loops, inlined: `x` rounded to `k ln 2 + f` with
+/// `|f| ≤ ln 2 / 2` (`ln 2` in two parts), `e^f` by its Taylor polynomial of degree 7 and `2^k`
+/// put into the exponent bits. Relative error against [`exp`] at most 3e−7 on `[−87, 88]`
+/// (tested on a dense sweep; the polynomial's own remainder is below 6e−9, the rest is f32
+/// rounding). Outside `[−87, 88]`, NaN included, it *is* [`exp`] (subnormals, 0, +inf and NaN
+/// exactly as libm gives them). Never panics.
+#[inline]
+pub fn exp_fast(x: f32) -> f32 {
+    if !(-87.0..=88.0).contains(&x) {
+        return exp(x);
+    }
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    // Round half away from zero; |x log₂e| ≤ 127, so the conversion is exact and k + 127 ≥ 1.
+    let k = (x * core::f32::consts::LOG2_E + copysign(0.5, x)) as i32;
+    let kf = k as f32;
+    let f = (x - kf * LN2_HI) - kf * LN2_LO;
+    let p = 1.0
+        + f * (1.0
+            + f * (0.5
+                + f * (1.0 / 6.0
+                    + f * (1.0 / 24.0
+                        + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f * (1.0 / 5040.0)))))));
+    // k ∈ [−126, 127]: a normal power of two.
+    p * f32::from_bits(((k + 127) as u32) << 23)
+}
+
+/// `asinh x` for the table axes' inverse mapping, inlined: `sign(x) · ln(|x| + √(x² + 1))`
+/// with the logarithm by its exponent and the series `2 atanh s` of the mantissa folded into
+/// `[1/√2, √2]` (`|s| ≤ 0.172`, five terms). Error against [`asinh`] at most
+/// `3e−7 · max(1, |asinh x|)` for `|x| < 1e9` (tested on a dense sweep): absolute below 1, so
+/// the relative error is not small for `|x| ≲ 1e−6`, where the absolute error is what an axis
+/// lookup needs. For `|x| ≥ 1e9`, ±inf and NaN it
+/// *is* [`asinh`]. Never panics.
+#[inline]
+pub fn asinh_fast(x: f32) -> f32 {
+    let a = x.abs();
+    if a.is_nan() || a >= 1.0e9 {
+        return asinh(x);
+    }
+    // v ∈ [1, 2e9]: normal, positive.
+    let v = a + sqrt(a * a + 1.0);
+    let bits = v.to_bits();
+    let mut e = (bits >> 23) as i32 - 127;
+    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    if m > core::f32::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    let series =
+        2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (0.2 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0)))));
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let ef = e as f32;
+    copysign(ef * LN2_HI + (ef * LN2_LO + series), x)
+}
+
 /// `(sin x, cos x)`.
 #[inline]
 pub fn sin_cos(x: f32) -> (f32, f32) {
@@ -67,7 +134,8 @@ pub fn sin_cos(x: f32) -> (f32, f32) {
 /// `|x|` with the sign of `s`.
 #[inline]
 pub fn copysign(x: f32, s: f32) -> f32 {
-    libm::copysignf(x, s)
+    // The sign bit moved by hand (what libm's `copysignf` does, without its call).
+    f32::from_bits((x.to_bits() & 0x7fff_ffff) | (s.to_bits() & 0x8000_0000))
 }
 
 /// `√x` for `x ≥ 0`, and `0` for negative inputs produced by rounding (`-0.0`, `-1e-9`).

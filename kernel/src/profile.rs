@@ -338,7 +338,7 @@ impl<'a> ProfileTable<'a> {
                     let (a, b) = self.pair_rows(ch, p, t, ir);
                     core::array::from_fn(|c| a[c] + fr * (b[c] - a[c]))
                 };
-                acc.add(w, math::exp(v[0] + ch.ln_albedo3), &v);
+                acc.add(w, math::exp_fast(v[0] + ch.ln_albedo3), &v);
             }
         }
         let (flux, m) = acc.finish();

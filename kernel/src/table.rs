@@ -373,9 +373,9 @@ impl Locator {
         }
         let mapped = match self.mapping {
             Mapping::Linear => x,
-            Mapping::Sinh => math::asinh(x * self.inv_param),
+            Mapping::Sinh => math::asinh_fast(x * self.inv_param),
             Mapping::Tanh => math::atanh(x),
-            Mapping::SinhFromLo => math::asinh((x - self.lo) * self.inv_param),
+            Mapping::SinhFromLo => math::asinh_fast((x - self.lo) * self.inv_param),
         };
         // `u` is finite and within [0, cells] up to rounding; the clamps absorb that rounding.
         let u = math::clamp((mapped - self.a) * self.scale, 0.0, self.cells as f32);

@@ -298,3 +298,101 @@ fn no_nan_no_panic_at_the_edges() {
     assert!(henyey_greenstein(f32::NAN, 0.3).is_nan());
     assert!(fresnel_dielectric(0.5, f32::NAN).is_nan());
 }
+
+/// `math::exp_fast` against libm's `expf` on a dense sweep, and exactly libm outside its range.
+#[test]
+fn exp_fast_matches_libm() {
+    use translucent::math::{exp, exp_fast};
+    let mut worst = 0.0f64;
+    let n = 2_000_000;
+    for i in 0..=n {
+        let x = -87.0 + 175.0 * i as f32 / n as f32;
+        let (a, b) = (exp_fast(x) as f64, exp(x) as f64);
+        worst = worst.max(((a - b) / b).abs());
+    }
+    println!("exp_fast: worst relative error {worst:e}");
+    assert!(worst <= 3e-7, "worst relative error {worst:e}");
+    for x in [0.0f32, -0.0, 1.0, -1.0, 0.5, -0.346, 0.347, 88.0, -87.0] {
+        let (a, b) = (exp_fast(x) as f64, exp(x) as f64);
+        assert!(((a - b) / b).abs() <= 3e-7, "{x}: {a} vs {b}");
+    }
+    for x in [
+        -87.01f32,
+        -100.0,
+        -104.0,
+        -1e30,
+        88.01,
+        89.0,
+        1e30,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::MIN_POSITIVE,
+    ] {
+        assert_eq!(exp_fast(x).to_bits(), exp(x).to_bits(), "{x}");
+    }
+    assert!(exp_fast(f32::NAN).is_nan());
+    assert_eq!(exp_fast(0.0), 1.0);
+}
+
+/// `math::asinh_fast` against libm's `asinhf` (absolute error below 1, relative above) on a dense sweep of `|x|` from
+/// 1e−8 to 1e9 of both signs, and exactly libm beyond.
+#[test]
+fn asinh_fast_matches_libm() {
+    use translucent::math::{asinh, asinh_fast};
+    let mut worst = 0.0f64;
+    let n = 1_000_000;
+    for i in 0..=n {
+        let a = 10f32.powf(-8.0 + 17.0 * i as f32 / n as f32);
+        for x in [a, -a] {
+            worst = worst.max(
+                (asinh_fast(x) as f64 - asinh(x) as f64).abs() / (asinh(x).abs() as f64).max(1.0),
+            );
+        }
+    }
+    for i in 0..=n {
+        let x = -30.0 + 60.0 * i as f32 / n as f32;
+        worst = worst
+            .max((asinh_fast(x) as f64 - asinh(x) as f64).abs() / (asinh(x).abs() as f64).max(1.0));
+    }
+    println!("asinh_fast: worst error {worst:e}");
+    assert!(worst <= 3e-7, "worst error {worst:e}");
+    assert_eq!(asinh_fast(0.0), 0.0);
+    assert!(asinh_fast(-0.0) == 0.0 && asinh_fast(-0.0).is_sign_negative());
+    for x in [
+        1e9f32,
+        -1e9,
+        3e20,
+        f32::MAX,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+    ] {
+        assert_eq!(asinh_fast(x).to_bits(), asinh(x).to_bits(), "{x}");
+    }
+    assert!(asinh_fast(f32::NAN).is_nan());
+}
+
+/// `math::copysign` moves the sign bit exactly as `f32::copysign` (std) does, NaN and ±0 included.
+#[test]
+fn copysign_is_the_sign_bit() {
+    let values = [
+        0.0f32,
+        -0.0,
+        1.5,
+        -2.0,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+        -f32::NAN,
+        1e-45,
+        f32::MAX,
+    ];
+    for &x in &values {
+        for &s in &values {
+            assert_eq!(
+                translucent::math::copysign(x, s).to_bits(),
+                x.copysign(s).to_bits(),
+                "{x} {s}"
+            );
+        }
+    }
+}
