@@ -50,6 +50,9 @@ typedef struct TlOptions {
   uint8_t image_source;
   // The exit tilt of the profile model.
   uint8_t exit_tilt;
+  // Double scattering by the table-free quadrature model instead of the density table
+  // (the kernel's `DoubleModel::Quadrature`).
+  uint8_t double_quadrature;
 } TlOptions;
 
 // A homogeneous material (the kernel's `Material`).

@@ -24,8 +24,8 @@
 use std::ffi::{CStr, c_char};
 use std::sync::Arc;
 use translucent::{
-    Evaluation, Geometry, Material, MultipleModel, Options, Prepared, Scene, SceneError, Vec3,
-    default_coefficients, default_density, default_profiles,
+    DoubleModel, Evaluation, Geometry, Material, MultipleModel, Options, Prepared, Scene,
+    SceneError, Vec3, default_coefficients, default_density, default_profiles,
 };
 
 /// What a call did.
@@ -109,6 +109,9 @@ pub struct TlOptions {
     pub image_source: u8,
     /// The exit tilt of the profile model.
     pub exit_tilt: u8,
+    /// Double scattering by the table-free quadrature model instead of the density table
+    /// (the kernel's `DoubleModel::Quadrature`).
+    pub double_quadrature: u8,
 }
 
 /// One evaluation per channel, 1/(scene-unit²·sr) per unit incident power.
@@ -177,6 +180,11 @@ fn to_options(o: &TlOptions) -> Options {
         },
         image_source: o.image_source != 0,
         exit_tilt: o.exit_tilt != 0,
+        double_model: if o.double_quadrature != 0 {
+            DoubleModel::Quadrature
+        } else {
+            DoubleModel::Table
+        },
     }
 }
 
@@ -272,6 +280,7 @@ pub extern "C" fn tl_options_default() -> TlOptions {
         paper_model: u8::from(o.multiple_model == MultipleModel::Paper),
         image_source: u8::from(o.image_source),
         exit_tilt: u8::from(o.exit_tilt),
+        double_quadrature: u8::from(o.double_model == DoubleModel::Quadrature),
     }
 }
 

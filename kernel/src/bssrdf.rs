@@ -40,6 +40,20 @@
 //! 10–60 % of `S₂` there). It costs a second table lookup per sample.
 //! [`Options::image_source`] `= false` gives the paper's model.
 //!
+//! ## Double scattering without a table: [`DoubleModel::Quadrature`]
+//! The same `S₂` with the two-collision integral itself in place of the density table and its
+//! single lobe: the first collision along the refracted incident ray, the second along the
+//! refracted outgoing ray, each arrival direction scattering with the material's own `g`, and
+//! each internally reflected flight weighted by the Fresnel reflectance of its own angle, by a
+//! fixed nested Gauss–Legendre quadrature (`crate::nested`: `samples` nodes per outer
+//! strategy, at most 16; three per inner strategy). Against the exact reference (`baker
+//! double-accuracy`, 200 geometries) its median error at 8 nodes is 0.7 % and its worst 7.7 %,
+//! against the table model's 3.9 % and 74 %; integrated over the surface it closes the energy
+//! of double scattering where the single lobe loses it (forward scattering near the incident
+//! axis, internal reflection: `baker energy --double quadrature`). It needs no density table,
+//! and costs about six times the table model per evaluation (`baker bench-kernel`), which is why
+//! it is not (yet) the default.
+//!
 //! ## Multiple scattering
 //! Orders ≥ 3, two models ([`MultipleModel`]):
 //! - **Profile** (the default): the simulator's exit profile of orders ≥ 3 from the profile
@@ -216,6 +230,21 @@ pub enum MultipleModel {
     Paper,
 }
 
+/// Which model gives double scattering (exactly two collisions); see the module docs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DoubleModel {
+    /// The paper's: the second-collision density table and one Henyey–Greenstein lobe per point
+    /// (its mean arrival direction), integrated along the refracted outgoing ray with
+    /// `Options::samples` samples; internally reflected flights by the image source.
+    #[default]
+    Table,
+    /// No table and no lobe: the two-collision integral itself by a fixed nested
+    /// Gauss–Legendre quadrature (`crate::nested`), each arrival direction scattering with the
+    /// material's `g` and each reflected flight with the Fresnel reflectance of its own angle;
+    /// `Options::samples` nodes per outer strategy (at most 16), three per inner strategy.
+    Quadrature,
+}
+
 /// What to compute.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Options {
@@ -236,6 +265,8 @@ pub struct Options {
     /// direction a function of `θo` alone, as before the tilt was tabulated; the energy is the
     /// same either way.
     pub exit_tilt: bool,
+    /// Which double-scattering model ([`DoubleModel`]; the table by default).
+    pub double_model: DoubleModel,
 }
 
 impl Default for Options {
@@ -246,6 +277,7 @@ impl Default for Options {
             multiple_model: MultipleModel::Profile,
             image_source: true,
             exit_tilt: true,
+            double_model: DoubleModel::Table,
         }
     }
 }
@@ -696,6 +728,10 @@ impl<'a> Prepared<'a> {
     fn line_integral(&self, d: Vec3, ri: Vec3, down: Vec3, n: Vec3, opts: &Options) -> f32 {
         let samples = opts.samples;
         let image = cfg!(feature = "image-source") && opts.image_source && self.eta != 1.0;
+        if opts.double_model == DoubleModel::Quadrature {
+            let reflected = image.then_some(self.eta);
+            return crate::nested::line_integral(d, ri, down, n, self.g, reflected, samples);
+        }
         let up = -down;
         // Closest approach of the line d + s·down to the axis t·ri.
         let b = down.dot(ri);

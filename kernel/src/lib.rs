@@ -115,6 +115,8 @@ pub mod extrapolate;
 pub mod frame;
 pub mod fresnel;
 pub mod math;
+#[cfg(feature = "double")]
+mod nested;
 pub mod phase;
 pub mod profile;
 pub mod refract;
@@ -124,8 +126,8 @@ pub mod table;
 
 #[cfg(feature = "double")]
 pub use bssrdf::{
-    Evaluation, Geometry, Material, MaterialError, MultipleModel, Options, Prepared, Validity,
-    sample_distance,
+    DoubleModel, Evaluation, Geometry, Material, MaterialError, MultipleModel, Options, Prepared,
+    Validity, sample_distance,
 };
 #[cfg(all(feature = "double", feature = "default-tables"))]
 pub use density::default_density;

@@ -54,6 +54,18 @@ pub fn sinh(x: f32) -> f32 {
     libm::sinhf(x)
 }
 
+/// `atan x` in `(−π/2, π/2)`.
+#[inline]
+pub fn atan(x: f32) -> f32 {
+    libm::atanf(x)
+}
+
+/// `atan2(y, x)` in `[−π, π]`.
+#[inline]
+pub fn atan2(y: f32, x: f32) -> f32 {
+    libm::atan2f(y, x)
+}
+
 /// `atanh x` (±inf at ±1, NaN beyond).
 #[inline]
 pub fn atanh(x: f32) -> f32 {

@@ -78,6 +78,7 @@ fn kernel(m: &Material, geo: &Geometry, samples: u32) -> (Evaluation, Validity) 
         multiple_model: MultipleModel::Paper,
         image_source: false,
         exit_tilt: false,
+        double_model: translucent::DoubleModel::Table,
     };
     (p.evaluate(geo, &opts), p.validity())
 }

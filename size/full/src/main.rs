@@ -34,6 +34,9 @@ pub extern "C" fn _start() -> ! {
         multiple_model: MultipleModel::Profile,
         image_source: true,
         exit_tilt: true,
+        // Behind black_box: both double-scattering models are linked (and, in no-panic,
+        // proven free of panic paths).
+        double_model: translucent::DoubleModel::Quadrature,
     });
     size_common::run(|geo| p.evaluate(geo, &opts))
 }

@@ -153,7 +153,7 @@ pub fn extrapolation(data: &[u8]) {
 /// be finite and non-negative, whatever the input.
 pub fn bssrdf(data: &[u8]) {
     use translucent::extrapolate::default_coefficients;
-    use translucent::{Geometry, Material, MultipleModel, Options, Prepared, Vec3};
+    use translucent::{DoubleModel, Geometry, Material, MultipleModel, Options, Prepared, Vec3};
     let b = |i: usize| data.get(i).copied().unwrap_or(0);
     let f = |i: usize| f32::from_le_bytes([b(i), b(i + 1), b(i + 2), b(i + 3)]);
     let v = |i: usize| Vec3::new(f(i), f(i + 4), f(i + 8));
@@ -186,6 +186,11 @@ pub fn bssrdf(data: &[u8]) {
         },
         image_source: b(93) & 2 == 2,
         exit_tilt: b(93) & 8 == 0,
+        double_model: if b(93) & 16 == 16 {
+            DoubleModel::Quadrature
+        } else {
+            DoubleModel::Table
+        },
     };
     let e = p.evaluate(&geo, &opts);
     for x in e.double.iter().chain(&e.multiple) {
