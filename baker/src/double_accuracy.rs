@@ -12,7 +12,7 @@ use crate::reference64::{Channel64, Geometry64};
 use glam::DVec3;
 use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use translucent::{Geometry, Options, Prepared, Vec3};
+use translucent::{DoubleModel, Geometry, Options, Prepared, Vec3};
 
 /// Smallest distance (mean free paths) between the refracted incident and outgoing rays.
 pub const MIN_MISS: f64 = 0.02;
@@ -138,6 +138,9 @@ pub fn cases(n: usize, seed: u64) -> Vec<Case> {
     out
 }
 
+/// How many kernel variants [`variants`] lists.
+pub const VARIANTS: usize = 6;
+
 /// The kernel variants compared: label and options (double scattering only).
 pub fn variants() -> Vec<(&'static str, Options)> {
     let base = Options {
@@ -165,6 +168,21 @@ pub fn variants() -> Vec<(&'static str, Options)> {
                 ..paper
             },
         ),
+        (
+            "kernel, quadrature model (8 nodes per outer strategy)",
+            Options {
+                double_model: DoubleModel::Quadrature,
+                ..base
+            },
+        ),
+        (
+            "kernel, quadrature model (4 nodes per outer strategy)",
+            Options {
+                double_model: DoubleModel::Quadrature,
+                samples: 4,
+                ..base
+            },
+        ),
     ]
 }
 
@@ -175,8 +193,8 @@ pub struct Row {
     pub case: Case,
     /// The exact value.
     pub exact: Double,
-    /// The kernel's double scattering per variant of [`variants`] (up to 4).
-    pub kernel: [f64; 4],
+    /// The kernel's double scattering per variant of [`variants`] (up to [`VARIANTS`]).
+    pub kernel: [f64; VARIANTS],
 }
 
 /// Measures every case (exact at [`Tolerance::FINE`], the kernel on the default tables) on
@@ -190,9 +208,9 @@ pub fn measure(cases: &[Case], threads: usize, progress: impl FnMut(usize, usize
             let c = &cases[i];
             let p = prepared(c);
             let geo = kernel_geometry(c);
-            let mut kernel = [0.0; 4];
-            for (k, (_, opts)) in variants.iter().enumerate() {
-                kernel[k] = p.evaluate_channel(&geo, opts, 0).0.into();
+            let mut kernel = [0.0; VARIANTS];
+            for (k, (_, opts)) in kernel.iter_mut().zip(&variants) {
+                *k = p.evaluate_channel(&geo, opts, 0).0.into();
             }
             Row {
                 case: *c,

@@ -301,6 +301,11 @@ struct ProfileArgs {
     /// Samples along the refracted ray.
     #[arg(long, default_value_t = 8)]
     samples: u32,
+    /// Double-scattering model of the kernel: table (the default: the density table and one
+    /// lobe per point) or quadrature (no table: the two-collision integral by nested
+    /// Gauss–Legendre quadrature); the paper mode always uses the table.
+    #[arg(long, default_value = "table")]
+    double: String,
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
@@ -329,6 +334,11 @@ struct EvalArgs {
     /// internally reflected flights).
     #[arg(long, default_value = "profile")]
     model: String,
+    /// Double-scattering model of the kernel: table (the default: the density table and one
+    /// lobe per point) or quadrature (no table: the two-collision integral by nested
+    /// Gauss–Legendre quadrature); the paper mode always uses the table.
+    #[arg(long, default_value = "table")]
+    double: String,
     /// Print the exact double scattering (baker::exact, internal reflection included) in the
     /// double column; the multiple column stays the kernel's.
     #[arg(long)]
@@ -363,6 +373,11 @@ struct EnergyArgs {
     /// Materials as albedo,g,eta,theta_i (repeatable); default: the energy issue's seven.
     #[arg(long, allow_hyphen_values = true)]
     material: Vec<String>,
+    /// Double-scattering model of the kernel: table (the default: the density table and one
+    /// lobe per point) or quadrature (no table: the two-collision integral by nested
+    /// Gauss–Legendre quadrature); the paper mode always uses the table.
+    #[arg(long, default_value = "table")]
+    double: String,
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
@@ -1132,14 +1147,29 @@ fn bake_profiles(a: BakeProfilesArgs) -> Result<(), String> {
 /// `--model` of `profile`, `report` and the renders.
 /// Options for `--model`: `profile` is the default model, `paper` the paper's whole model
 /// (its extrapolation, and no internally reflected flights).
-fn model_options(model: &str, samples: u32) -> Result<translucent::Options, String> {
+fn model_options(model: &str, samples: u32, double: &str) -> Result<translucent::Options, String> {
     let multiple_model = parse_model(model)?;
+    let profile = multiple_model == translucent::MultipleModel::Profile;
     Ok(translucent::Options {
         samples,
         multiple_model,
-        image_source: multiple_model == translucent::MultipleModel::Profile,
+        image_source: profile,
+        double_model: if profile {
+            parse_double(double)?
+        } else {
+            translucent::DoubleModel::Table
+        },
         ..Default::default()
     })
+}
+
+/// `--double`: the kernel's double-scattering model.
+fn parse_double(s: &str) -> Result<translucent::DoubleModel, String> {
+    match s {
+        "table" => Ok(translucent::DoubleModel::Table),
+        "quadrature" => Ok(translucent::DoubleModel::Quadrature),
+        _ => Err(format!("--double: expected table or quadrature, got {s:?}")),
+    }
 }
 
 fn parse_model(s: &str) -> Result<translucent::MultipleModel, String> {
@@ -1154,7 +1184,7 @@ fn profile(a: ProfileArgs) -> Result<(), String> {
     use baker::{energy, radial};
     use std::fmt::Write as _;
     a.material.validate()?;
-    let opts = model_options(&a.model, a.samples)?;
+    let opts = model_options(&a.model, a.samples, &a.double)?;
     let p = a.material.prepared();
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let start = std::time::Instant::now();
@@ -1248,6 +1278,10 @@ fn profile(a: ProfileArgs) -> Result<(), String> {
         a.model
     );
     println!(
+        "totals at doubled resolution: double {:.6e}, multiple {:.6e}",
+        f[0], f[1]
+    );
+    println!(
         "integration error (base against doubled resolution): double {:.2e}, multiple {:.2e} relative; worst multiple bin holding >= 1 %: {:.2e}; {:.1} s",
         rel(t[0], f[0]),
         rel(t[1], f[1]),
@@ -1278,7 +1312,7 @@ fn eval(a: EvalArgs) -> Result<(), String> {
         theta_o: a.theta_o,
         phi_o: a.phi_o,
     };
-    let opts = model_options(&a.model, a.samples)?;
+    let opts = model_options(&a.model, a.samples, &a.double)?;
     let (d, mult) = m
         .prepared()
         .evaluate_channel(&kernel_geometry(&case), &opts, 0);
@@ -1356,13 +1390,13 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
         let _ = writeln!(md, "| {label} | {ns:.0} |");
     }
     let mut csv = String::from(
-        "albedo,g,eta,theta_i,r,theta_s,theta_o,phi_o,exact_direct,exact_reflected,kernel,kernel_paper,kernel_256,kernel_paper_256\n",
+        "albedo,g,eta,theta_i,r,theta_s,theta_o,phi_o,exact_direct,exact_reflected,kernel,kernel_paper,kernel_256,kernel_paper_256,kernel_quadrature,kernel_quadrature_4\n",
     );
     for r in &rows {
         let c = r.case;
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{:e},{:e},{:e},{:e},{:e},{:e}",
+            "{},{},{},{},{},{},{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
             c.albedo,
             c.g,
             c.eta,
@@ -1376,7 +1410,9 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
             r.kernel[0],
             r.kernel[1],
             r.kernel[2],
-            r.kernel[3]
+            r.kernel[3],
+            r.kernel[4],
+            r.kernel[5]
         );
     }
     let series = |k: usize, label: &str, eta_one: bool| plot::Series {
@@ -1390,7 +1426,7 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
             .collect(),
     };
     let png = plot::Plot {
-        title: "Kernel double scattering / exact, 8 samples".into(),
+        title: "Kernel double scattering / exact, 8 samples (quadrature: 8 nodes)".into(),
         x_label: "g".into(),
         y_label: "kernel / exact".into(),
         x_log: false,
@@ -1401,6 +1437,15 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
             series(0, "default, eta = 1", true),
             series(0, "default, eta > 1", false),
             series(1, "paper's model, eta > 1", false),
+            plot::Series {
+                label: "quadrature model, all eta".into(),
+                color: plot::PALETTE[2],
+                style: plot::Style::Points(3),
+                points: rows
+                    .iter()
+                    .map(|r| (r.case.g, r.kernel[4] / r.exact.total()))
+                    .collect(),
+            },
         ],
     }
     .png(720, 480)?;
@@ -1440,6 +1485,7 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
             .collect::<Result<_, _>>()?
     };
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let double_model = parse_double(&a.double)?;
     println!(
         "| α, g, η, θi | R₂ true | R≥3 true | R₂ kernel / true | R≥3 profile / true | R≥3 paper / true | R≥2 profile / true | R≥2 paper / true | classical dipole / R≥2 | better dipole / R≥2 | radial bins ≥ 1 %: worst (its σ), beyond 5 % + 3σ | sector shares (bands ≥ 5 %): worst (σ), beyond | exit directions ≥3: profile | without tilt | noise |"
     );
@@ -1461,10 +1507,17 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
         let (r2, r3) = (s.analog[1], s.ge3[0]);
         let p = baker::compare::grey_unit(albedo, g, eta);
         let integrate = |model, azimuth| {
-            // The paper mode is the paper's whole model: no internally reflected flights.
+            // The paper mode is the paper's whole model: no internally reflected flights, the
+            // density table.
+            let profile = model == translucent::MultipleModel::Profile;
             let o = translucent::Options {
                 multiple_model: model,
-                image_source: model == translucent::MultipleModel::Profile,
+                image_source: profile,
+                double_model: if profile {
+                    double_model
+                } else {
+                    translucent::DoubleModel::Table
+                },
                 ..Default::default()
             };
             energy::kernel_profile(&p, theta, &o, energy::Resolution::BASE, azimuth, threads)
