@@ -733,34 +733,10 @@ impl<'a> Prepared<'a> {
             return crate::nested::line_integral(d, ri, down, n, self.g, reflected, samples);
         }
         let up = -down;
-        // Closest approach of the line d + s·down to the axis t·ri.
-        let b = down.dot(ri);
-        let sin2 = (1.0 - b * b).max(0.0);
-        let (dr, dd) = (d.dot(ri), d.dot(down));
-        let s_star = if sin2 > 1e-6 {
-            (b * dr - dd) / sin2
-        } else {
-            0.0
-        };
-        let center = finite_or(s_star, 0.0).max(0.0);
-        let rho_at = |s: f32| {
-            let p = d + down * s;
-            let z = p.dot(ri);
-            (p - ri * z).length()
-        };
-        let h = math::clamp(rho_at(center) / math::sqrt(sin2).max(1e-6), RHO_REG, 1.0);
-        let u_lo = math::asinh(-center / h);
-        let u_hi = math::asinh(20.0 / h);
-        let span = u_hi - u_lo;
+        let map = SinhMap::new(d, ri, down);
         let n_exp = samples.div_ceil(2);
         let n_sinh = samples / 2;
-        let pdf_sinh = |s: f32| {
-            if n_sinh == 0 || s.is_nan() || s > center + 20.0 {
-                0.0
-            } else {
-                1.0 / (span * math::sqrt(h * h + (s - center) * (s - center)))
-            }
-        };
+        let pdf_sinh = |s: f32| if n_sinh == 0 { 0.0 } else { map.pdf(s) };
         // The table's contribution at p (relative to the entry point): density, lobe and mean
         // arrival direction as world vectors.
         let contribution = |p: Vec3, s: f32| -> (f32, Vec3, Vec3) {
@@ -822,10 +798,64 @@ impl<'a> Prepared<'a> {
         }
         // Strategy 2: stratified sinh map around the closest approach.
         for k in 0..n_sinh {
-            let u = u_lo + span * (k as f32 + 0.5) / n_sinh as f32;
-            total += term((center + h * math::sinh(u)).max(0.0));
+            total += term(map.at(k as f32 + 0.5, n_sinh as f32));
         }
         total
+    }
+}
+
+/// The sinh map of the line integral's second strategy (module docs): `s = c + h sinh u` with
+/// `c` the closest approach of the outgoing ray `d + s·down` (`s ≥ 0`) to the axis `t·axis`,
+/// `h` its miss distance over the sine of the angle between the two (clamped to
+/// `[RHO_REG, 1]`), and `u` uniform over `s ∈ [0, c + 20]`. Shared by both double-scattering
+/// models.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SinhMap {
+    center: f32,
+    h: f32,
+    u_lo: f32,
+    span: f32,
+}
+
+impl SinhMap {
+    pub(crate) fn new(d: Vec3, axis: Vec3, down: Vec3) -> Self {
+        // Closest approach of the line d + s·down to the axis t·axis.
+        let b = down.dot(axis);
+        let sin2 = (1.0 - b * b).max(0.0);
+        let (dr, dd) = (d.dot(axis), d.dot(down));
+        let s_star = if sin2 > 1e-6 {
+            (b * dr - dd) / sin2
+        } else {
+            0.0
+        };
+        let center = finite_or(s_star, 0.0).max(0.0);
+        let p = d + down * center;
+        let rho = (p - axis * p.dot(axis)).length();
+        let h = math::clamp(rho / math::sqrt(sin2).max(1e-6), RHO_REG, 1.0);
+        let u_lo = math::asinh(-center / h);
+        let u_hi = math::asinh(20.0 / h);
+        Self {
+            center,
+            h,
+            u_lo,
+            span: u_hi - u_lo,
+        }
+    }
+
+    /// The point at `v = k/n ∈ [0, 1]` of the map (`s ≥ 0`; `k` and `n` apart so that the
+    /// table model's stratified nodes round as they always have).
+    pub(crate) fn at(&self, k: f32, n: f32) -> f32 {
+        (self.center + self.h * math::sinh(self.u_lo + self.span * k / n)).max(0.0)
+    }
+
+    /// The density of `s` under the map (0 beyond `c + 20` and for NaN).
+    pub(crate) fn pdf(&self, s: f32) -> f32 {
+        if s.is_nan() || s > self.center + 20.0 {
+            0.0
+        } else {
+            let ds = s - self.center;
+            1.0 / (self.span * math::sqrt(self.h * self.h + ds * ds))
+        }
     }
 }
 

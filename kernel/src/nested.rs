@@ -31,7 +31,7 @@
 //! Measured against `baker::exact` by `baker double-accuracy` (the closing note and the README
 //! quote it). Never panics, never allocates; finite for every input the BSSRDF passes.
 
-use crate::bssrdf::RHO_REG;
+use crate::bssrdf::{RHO_REG, SinhMap};
 use crate::fresnel::fresnel_dielectric;
 use crate::math;
 use crate::phase::henyey_greenstein;
@@ -371,41 +371,16 @@ fn inner(
 /// `∫₀^∞ e^{−s} I(P(s)) ds` around one axis (module docs), `n` nodes per outer strategy.
 fn outer(d: Vec3, axis: Vec3, down: Vec3, g: f32, mirror: Option<(Vec3, f32)>, n: u32) -> f32 {
     let up = -down;
-    let b = down.dot(axis);
-    let sin2 = (1.0 - b * b).max(0.0);
-    let (dr, dd) = (d.dot(axis), d.dot(down));
-    let center = if sin2 > 1e-6 {
-        ((b * dr - dd) / sin2).max(0.0)
-    } else {
-        0.0
-    };
-    let center = if center.is_finite() { center } else { 0.0 };
-    let rho_at = |s: f32| {
-        let p = d + down * s;
-        let z = p.dot(axis);
-        (p - axis * z).length()
-    };
-    let h = math::clamp(rho_at(center) / math::sqrt(sin2).max(1e-6), RHO_REG, 1.0);
-    let u_lo = math::asinh(-center / h);
-    let u_hi = math::asinh(20.0 / h);
-    let span = u_hi - u_lo;
-    let pdf_sinh = |s: f32| {
-        if s > center + 20.0 {
-            0.0
-        } else {
-            1.0 / (span * math::sqrt(h * h + (s - center) * (s - center)))
-        }
-    };
+    let map = SinhMap::new(d, axis, down);
     let exps = inner_exponentials();
     let term = |s: f32| {
         let att = decay(s);
-        inner(d + down * s, axis, up, g, mirror, &exps) * att / (att + pdf_sinh(s))
+        inner(d + down * s, axis, up, g, mirror, &exps) * att / (att + map.pdf(s))
     };
     let mut total = 0.0;
     for &(xi, wk) in gauss_legendre(n) {
         total += wk * term(-math::ln_1p(-xi));
-        let u = u_lo + span * xi;
-        total += wk * term((center + h * math::sinh(u)).max(0.0));
+        total += wk * term(map.at(xi, 1.0));
     }
     total
 }
