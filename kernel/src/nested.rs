@@ -24,9 +24,10 @@
 //! phase function (the arrival direction that scatters straight into `up`), one around the
 //! first one's peak (forward or backward along the axis) — forward and backward versions
 //! weighted by how forward `g` is, so nothing jumps where `g` changes sign — the exponential
-//! `e^{−ρx}`, and a stand-in for the uniform density in `ψ`. Outer integral: `n` Gauss–Legendre nodes in each of the two strategies of the table
-//! model (`e^{−s}`, and the sinh map around the ray's closest approach to the axis, which
-//! flattens the `1/ρ` peak), separately around `a` and `a*`.
+//! `e^{−ρx}`, and a stand-in for the uniform density in `ψ`. Outer integral: `n`
+//! Gauss–Legendre nodes in each of the two strategies of the table model (`e^{−s}`, and the
+//! sinh map around the ray's closest approach to the axis, which flattens the `1/ρ` peak),
+//! separately around `a` and `a*`.
 //!
 //! Measured against `baker::exact` by `baker double-accuracy` (the closing note and the README
 //! quote it). Never panics, never allocates; finite for every input the BSSRDF passes.
@@ -411,5 +412,38 @@ pub(crate) fn line_integral(
         total.max(0.0)
     } else {
         0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every rule of the table: weights summing to 1, nodes increasing inside `(0, 1)`, and
+    /// `∫₀¹ xᵏ dx = 1/(k + 1)` exact (to f32 rounding) up to the rule's degree `2n − 1`.
+    #[test]
+    fn gauss_legendre_rules_are_exact_to_their_degree() {
+        for n in 1..=MAX_OUTER_NODES {
+            let rule = gauss_legendre(n);
+            assert_eq!(rule.len(), n as usize);
+            let sum: f32 = rule.iter().map(|&(_, w)| w).sum();
+            assert!((sum - 1.0).abs() < 1e-6, "n {n}: {sum}");
+            assert!(rule.windows(2).all(|p| p[0].0 < p[1].0), "n {n}");
+            assert!(
+                rule.iter().all(|&(x, w)| x > 0.0 && x < 1.0 && w > 0.0),
+                "n {n}"
+            );
+            for k in 0..2 * n as i32 {
+                let q: f64 = rule
+                    .iter()
+                    .map(|&(x, w)| f64::from(w) * f64::from(x).powi(k))
+                    .sum();
+                let exact = 1.0 / f64::from(k + 1);
+                assert!((q - exact).abs() < 2e-6, "n {n}, x^{k}: {q} vs {exact}");
+            }
+        }
+        // Out of range: clamped.
+        assert_eq!(gauss_legendre(0).len(), 1);
+        assert_eq!(gauss_legendre(1000).len(), MAX_OUTER_NODES as usize);
     }
 }
