@@ -248,7 +248,8 @@ pub enum DoubleModel {
 /// What to compute.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Options {
-    /// Samples along the refracted outgoing ray per channel (0 gives zeros).
+    /// Samples along the refracted outgoing ray per channel (0 gives zeros); with
+    /// [`DoubleModel::Quadrature`], Gauss–Legendre nodes per outer strategy (at most 16 are used).
     pub samples: u32,
     /// Compute multiple scattering (orders ≥ 3). Ignored (zeros) without the `multiple`
     /// feature.
