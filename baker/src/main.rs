@@ -373,6 +373,11 @@ struct EnergyArgs {
     /// Materials as albedo,g,eta,theta_i (repeatable); default: the energy issue's seven.
     #[arg(long, allow_hyphen_values = true)]
     material: Vec<String>,
+    /// Integrate the kernel at twice the base resolution in every direction (the base
+    /// resolution's error on double scattering is ~2 % near its log singularity; `baker profile`
+    /// prints both).
+    #[arg(long)]
+    fine: bool,
     /// Double-scattering model of the kernel: table (the default: the density table and one
     /// lobe per point) or quadrature (no table: the two-collision integral by nested
     /// Gauss–Legendre quadrature); the paper mode always uses the table.
@@ -1486,6 +1491,11 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
     };
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let double_model = parse_double(&a.double)?;
+    let resolution = if a.fine {
+        energy::Resolution::BASE.doubled()
+    } else {
+        energy::Resolution::BASE
+    };
     println!(
         "| α, g, η, θi | R₂ true | R≥3 true | R₂ kernel / true | R≥3 profile / true | R≥3 paper / true | R≥2 profile / true | R≥2 paper / true | classical dipole / R≥2 | better dipole / R≥2 | radial bins ≥ 1 %: worst (its σ), beyond 5 % + 3σ | sector shares (bands ≥ 5 %): worst (σ), beyond | exit directions ≥3: profile | without tilt | noise |"
     );
@@ -1520,7 +1530,7 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
                 },
                 ..Default::default()
             };
-            energy::kernel_profile(&p, theta, &o, energy::Resolution::BASE, azimuth, threads)
+            energy::kernel_profile(&p, theta, &o, resolution, azimuth, threads)
         };
         let profile = integrate(translucent::MultipleModel::Profile, true);
         let kp = profile.total();
