@@ -284,12 +284,7 @@ fn edges_give_zero_or_finite_non_negative_values() {
     }
     assert!(!v(&nan_g).g_in_table);
     let e = bad.evaluate(&ok, &opts);
-    assert!(
-        e.double
-            .iter()
-            .chain(&e.multiple)
-            .all(|x| x.is_finite() && *x >= 0.0)
-    );
+    assert!(translucent_tests::finite_non_negative(&e), "{e:?}");
 }
 
 #[test]

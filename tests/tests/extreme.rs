@@ -25,14 +25,9 @@ use translucent::{
     Evaluation, Geometry, Material, MultipleModel, Options, Prepared, Validity, Vec3,
     default_density, default_profiles,
 };
+use translucent_tests::{dir, finite_non_negative};
 
 const TOL_256: f64 = 0.04;
-
-fn dir(theta_deg: f32, phi_deg: f32, up: bool) -> Vec3 {
-    let (t, p) = (theta_deg.to_radians(), phi_deg.to_radians());
-    let z = if up { t.cos() } else { -t.cos() };
-    Vec3::new(t.sin() * p.cos(), t.sin() * p.sin(), z)
-}
 
 fn grey(g: f32, albedo: f32, eta: f32, sigma_t: f32) -> Material {
     Material {
@@ -81,13 +76,6 @@ fn kernel(m: &Material, geo: &Geometry, samples: u32) -> (Evaluation, Validity) 
         double_model: translucent::DoubleModel::Table,
     };
     (p.evaluate(geo, &opts), p.validity())
-}
-
-fn finite_non_negative(e: &Evaluation) -> bool {
-    e.double
-        .iter()
-        .chain(&e.multiple)
-        .all(|x| x.is_finite() && *x >= 0.0)
 }
 
 fn rel(a: f32, b: f64) -> f64 {

@@ -15,6 +15,7 @@ use translucent::{
     DoubleModel, Evaluation, Geometry, Material, Options, Prepared, Vec3, default_coefficients,
     default_density, default_profiles,
 };
+use translucent_tests::{dir, finite_non_negative};
 
 fn quadrature(samples: u32) -> Options {
     Options {
@@ -54,12 +55,6 @@ fn agrees_with_the_exact_double_scattering() {
     assert!(worst.0 <= 0.10, "worst {worst:?}");
 }
 
-fn dir(theta_deg: f32, phi_deg: f32, up: bool) -> Vec3 {
-    let (t, p) = (theta_deg.to_radians(), phi_deg.to_radians());
-    let z = if up { t.cos() } else { -t.cos() };
-    Vec3::new(t.sin() * p.cos(), t.sin() * p.sin(), z)
-}
-
 fn grey(g: f32, eta: f32) -> Material {
     Material {
         sigma_t: [1.0, 2.5, 0.3],
@@ -77,13 +72,6 @@ fn at(m: &Material, geo: &Geometry, opts: &Options) -> Evaluation {
         &default_profiles(),
     )
     .evaluate(geo, opts)
-}
-
-fn finite_non_negative(e: &Evaluation) -> bool {
-    e.double
-        .iter()
-        .chain(&e.multiple)
-        .all(|x| x.is_finite() && *x >= 0.0)
 }
 
 /// The singular and extreme geometries of the BSSRDF's domain: finite, non-negative values for
