@@ -279,6 +279,31 @@ impl PointMaterial {
     }
 }
 
+/// `--double`, shared by `profile`, `eval` and `energy`.
+#[derive(Args)]
+struct DoubleArg {
+    /// Double-scattering model of the kernel: table (the default: the density table and one
+    /// lobe per point) or quadrature (no table: the two-collision integral by nested
+    /// Gauss–Legendre quadrature); the paper mode always uses the table.
+    #[arg(long = "double", value_name = "MODEL", value_enum, default_value_t = DoubleChoice::Table)]
+    choice: DoubleChoice,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum DoubleChoice {
+    Table,
+    Quadrature,
+}
+
+impl DoubleArg {
+    fn model(&self) -> translucent::DoubleModel {
+        match self.choice {
+            DoubleChoice::Table => translucent::DoubleModel::Table,
+            DoubleChoice::Quadrature => translucent::DoubleModel::Quadrature,
+        }
+    }
+}
+
 #[derive(Args)]
 struct ProfileArgs {
     #[command(flatten)]
@@ -301,11 +326,8 @@ struct ProfileArgs {
     /// Samples along the refracted ray.
     #[arg(long, default_value_t = 8)]
     samples: u32,
-    /// Double-scattering model of the kernel: table (the default: the density table and one
-    /// lobe per point) or quadrature (no table: the two-collision integral by nested
-    /// Gauss–Legendre quadrature); the paper mode always uses the table.
-    #[arg(long, default_value = "table")]
-    double: String,
+    #[command(flatten)]
+    double: DoubleArg,
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
@@ -334,11 +356,8 @@ struct EvalArgs {
     /// internally reflected flights).
     #[arg(long, default_value = "profile")]
     model: String,
-    /// Double-scattering model of the kernel: table (the default: the density table and one
-    /// lobe per point) or quadrature (no table: the two-collision integral by nested
-    /// Gauss–Legendre quadrature); the paper mode always uses the table.
-    #[arg(long, default_value = "table")]
-    double: String,
+    #[command(flatten)]
+    double: DoubleArg,
     /// Print the exact double scattering (baker::exact, internal reflection included) in the
     /// double column; the multiple column stays the kernel's.
     #[arg(long)]
@@ -378,11 +397,8 @@ struct EnergyArgs {
     /// prints both).
     #[arg(long)]
     fine: bool,
-    /// Double-scattering model of the kernel: table (the default: the density table and one
-    /// lobe per point) or quadrature (no table: the two-collision integral by nested
-    /// Gauss–Legendre quadrature); the paper mode always uses the table.
-    #[arg(long, default_value = "table")]
-    double: String,
+    #[command(flatten)]
+    double: DoubleArg,
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
@@ -1152,28 +1168,33 @@ fn bake_profiles(a: BakeProfilesArgs) -> Result<(), String> {
 /// `--model` of `profile`, `report` and the renders.
 /// Options for `--model`: `profile` is the default model, `paper` the paper's whole model
 /// (its extrapolation, and no internally reflected flights).
-fn model_options(model: &str, samples: u32, double: &str) -> Result<translucent::Options, String> {
-    let multiple_model = parse_model(model)?;
+fn model_options(
+    model: &str,
+    samples: u32,
+    double: translucent::DoubleModel,
+) -> Result<translucent::Options, String> {
+    Ok(options_for(parse_model(model)?, samples, double))
+}
+
+/// The kernel's options for a multiple-scattering model: the profile model with the internally
+/// reflected flights and the chosen double-scattering model, or the paper's whole model (its
+/// extrapolation, no internally reflected flights, the density table).
+fn options_for(
+    multiple_model: translucent::MultipleModel,
+    samples: u32,
+    double: translucent::DoubleModel,
+) -> translucent::Options {
     let profile = multiple_model == translucent::MultipleModel::Profile;
-    Ok(translucent::Options {
+    translucent::Options {
         samples,
         multiple_model,
         image_source: profile,
         double_model: if profile {
-            parse_double(double)?
+            double
         } else {
             translucent::DoubleModel::Table
         },
         ..Default::default()
-    })
-}
-
-/// `--double`: the kernel's double-scattering model.
-fn parse_double(s: &str) -> Result<translucent::DoubleModel, String> {
-    match s {
-        "table" => Ok(translucent::DoubleModel::Table),
-        "quadrature" => Ok(translucent::DoubleModel::Quadrature),
-        _ => Err(format!("--double: expected table or quadrature, got {s:?}")),
     }
 }
 
@@ -1189,7 +1210,7 @@ fn profile(a: ProfileArgs) -> Result<(), String> {
     use baker::{energy, radial};
     use std::fmt::Write as _;
     a.material.validate()?;
-    let opts = model_options(&a.model, a.samples, &a.double)?;
+    let opts = model_options(&a.model, a.samples, a.double.model())?;
     let p = a.material.prepared();
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let start = std::time::Instant::now();
@@ -1317,7 +1338,7 @@ fn eval(a: EvalArgs) -> Result<(), String> {
         theta_o: a.theta_o,
         phi_o: a.phi_o,
     };
-    let opts = model_options(&a.model, a.samples, &a.double)?;
+    let opts = model_options(&a.model, a.samples, a.double.model())?;
     let (d, mult) = m
         .prepared()
         .evaluate_channel(&kernel_geometry(&case), &opts, 0);
@@ -1490,7 +1511,7 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
             .collect::<Result<_, _>>()?
     };
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
-    let double_model = parse_double(&a.double)?;
+    let double_model = a.double.model();
     let resolution = if a.fine {
         energy::Resolution::BASE.doubled()
     } else {
@@ -1517,19 +1538,7 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
         let (r2, r3) = (s.analog[1], s.ge3[0]);
         let p = baker::compare::grey_unit(albedo, g, eta);
         let integrate = |model, azimuth| {
-            // The paper mode is the paper's whole model: no internally reflected flights, the
-            // density table.
-            let profile = model == translucent::MultipleModel::Profile;
-            let o = translucent::Options {
-                multiple_model: model,
-                image_source: profile,
-                double_model: if profile {
-                    double_model
-                } else {
-                    translucent::DoubleModel::Table
-                },
-                ..Default::default()
-            };
+            let o = options_for(model, translucent::Options::default().samples, double_model);
             energy::kernel_profile(&p, theta, &o, resolution, azimuth, threads)
         };
         let profile = integrate(translucent::MultipleModel::Profile, true);
