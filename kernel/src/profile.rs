@@ -225,22 +225,7 @@ impl<'a> ProfileTable<'a> {
     /// `s` nodes, at `θi` node `it` and `r` node `ir`.
     #[inline]
     fn pair_at(&self, ch: &ChannelProfile, p: usize, it: usize, ir: usize) -> [f32; CHANNELS] {
-        let nr = self.table.header().axes[4].count as usize;
-        let mut v = [0.0f32; CHANNELS];
-        // Corners of pair p: bit 1 (upper s) off and on.
-        let lo = (p & 1) | (p & 2) << 1;
-        for (corner, w) in [(lo, 1.0 - ch.s_frac), (lo | 2, ch.s_frac)] {
-            if w == 0.0 {
-                continue;
-            }
-            // `corner < 8` always; the mask lets the compiler see it (no bounds check).
-            let node = (ch.corner[corner & 7] as usize + it) * nr + ir;
-            let stored: [f32; CHANNELS] = self.table.stored_run(node * CHANNELS);
-            for (a, x) in v.iter_mut().zip(stored) {
-                *a += w * x;
-            }
-        }
-        v
+        self.pair_run(ch, p, it, ir)
     }
 
     /// `(pair_at(…, ir), pair_at(…, ir + 1))`, bit for bit: the two `r` nodes are adjacent in
@@ -253,22 +238,39 @@ impl<'a> ProfileTable<'a> {
         it: usize,
         ir: usize,
     ) -> ([f32; CHANNELS], [f32; CHANNELS]) {
+        let both: [f32; 2 * CHANNELS] = self.pair_run(ch, p, it, ir);
+        (
+            core::array::from_fn(|c| both[c]),
+            core::array::from_fn(|c| both[CHANNELS + c]),
+        )
+    }
+
+    /// The `N` stored values from `r` node `ir` on (`N / CHANNELS` consecutive nodes) at pair
+    /// `p`, `θi` node `it`, interpolated linearly over the pair's two `s` nodes.
+    #[inline]
+    fn pair_run<const N: usize>(
+        &self,
+        ch: &ChannelProfile,
+        p: usize,
+        it: usize,
+        ir: usize,
+    ) -> [f32; N] {
         let nr = self.table.header().axes[4].count as usize;
-        let (mut v, mut u) = ([0.0f32; CHANNELS], [0.0f32; CHANNELS]);
+        let mut v = [0.0f32; N];
+        // Corners of pair p: bit 1 (upper s) off and on.
         let lo = (p & 1) | (p & 2) << 1;
         for (corner, w) in [(lo, 1.0 - ch.s_frac), (lo | 2, ch.s_frac)] {
             if w == 0.0 {
                 continue;
             }
+            // `corner < 8` always; the mask lets the compiler see it (no bounds check).
             let node = (ch.corner[corner & 7] as usize + it) * nr + ir;
-            let stored: [f32; 2 * CHANNELS] = self.table.stored_run(node * CHANNELS);
-            let (first, second) = stored.split_at(CHANNELS);
-            for ((a, b), (x, y)) in v.iter_mut().zip(&mut u).zip(first.iter().zip(second)) {
+            let stored: [f32; N] = self.table.stored_run(node * CHANNELS);
+            for (a, x) in v.iter_mut().zip(stored) {
                 *a += w * x;
-                *b += w * y;
             }
         }
-        (v, u)
+        v
     }
 
     /// The stored channels of `ch` at `θi` node `it` and `r` node `ir`, interpolated over
