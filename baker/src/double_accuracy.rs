@@ -138,8 +138,18 @@ pub fn cases(n: usize, seed: u64) -> Vec<Case> {
     out
 }
 
+/// The `cases.csv` column of each kernel variant of [`variants`], in its order.
+pub const COLUMNS: [&str; 6] = [
+    "kernel",
+    "kernel_paper",
+    "kernel_256",
+    "kernel_paper_256",
+    "kernel_quadrature",
+    "kernel_quadrature_4",
+];
+
 /// How many kernel variants [`variants`] lists.
-pub const VARIANTS: usize = 6;
+pub const VARIANTS: usize = COLUMNS.len();
 
 /// The kernel variants compared: label and options (double scattering only).
 pub fn variants() -> Vec<(&'static str, Options)> {

@@ -1415,14 +1415,15 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
         let ns = nanos[k] as f64 / (20 * cases.len()) as f64;
         let _ = writeln!(md, "| {label} | {ns:.0} |");
     }
-    let mut csv = String::from(
-        "albedo,g,eta,theta_i,r,theta_s,theta_o,phi_o,exact_direct,exact_reflected,kernel,kernel_paper,kernel_256,kernel_paper_256,kernel_quadrature,kernel_quadrature_4\n",
+    let mut csv = format!(
+        "albedo,g,eta,theta_i,r,theta_s,theta_o,phi_o,exact_direct,exact_reflected,{}\n",
+        da::COLUMNS.join(",")
     );
     for r in &rows {
         let c = r.case;
-        let _ = writeln!(
+        let _ = write!(
             csv,
-            "{},{},{},{},{},{},{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            "{},{},{},{},{},{},{},{},{:e},{:e}",
             c.albedo,
             c.g,
             c.eta,
@@ -1433,14 +1434,16 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
             c.phi_o,
             r.exact.direct,
             r.exact.reflected,
-            r.kernel[0],
-            r.kernel[1],
-            r.kernel[2],
-            r.kernel[3],
-            r.kernel[4],
-            r.kernel[5]
         );
+        for k in &r.kernel {
+            let _ = write!(csv, ",{k:e}");
+        }
+        csv.push('\n');
     }
+    let quadrature = da::COLUMNS
+        .iter()
+        .position(|c| *c == "kernel_quadrature")
+        .unwrap_or(0);
     let series = |k: usize, label: &str, eta_one: bool| plot::Series {
         label: label.into(),
         color: plot::PALETTE[k + if eta_one { 0 } else { 3 }],
@@ -1469,7 +1472,7 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
                 style: plot::Style::Points(3),
                 points: rows
                     .iter()
-                    .map(|r| (r.case.g, r.kernel[4] / r.exact.total()))
+                    .map(|r| (r.case.g, r.kernel[quadrature] / r.exact.total()))
                     .collect(),
             },
         ],
