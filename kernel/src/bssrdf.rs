@@ -51,8 +51,8 @@
 //! against the table model's 3.9 % and 74 %; integrated over the surface it closes the energy
 //! of double scattering where the single lobe loses it (forward scattering near the incident
 //! axis, internal reflection: `baker energy --double quadrature`). It needs no density table,
-//! and costs about four times the table model per evaluation (`baker bench-kernel`: 42.6 µs
-//! against 10.3 µs per RGB evaluation), which is why it is not (yet) the default.
+//! and costs about four times the table model per evaluation (`baker bench-kernel`: 45.6 µs
+//! against 10.8 µs per RGB evaluation), which is why it is not (yet) the default.
 //!
 //! ## Multiple scattering
 //! Orders ≥ 3, two models ([`MultipleModel`]):
