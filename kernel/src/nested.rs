@@ -29,14 +29,17 @@
 //! sinh map around the ray's closest approach to the axis, which flattens the `1/ρ` peak),
 //! separately around `a` and `a*`.
 //!
+//! Four points of the outer integral are integrated at once, one per lane of a [`Vec4`]
+//! (SSE2 on x86_64, NEON on aarch64, plain `f32` elsewhere): every lane runs the same
+//! arithmetic as a scalar evaluation would (the four-lane exponential, Henyey–Greenstein and
+//! Fresnel give the scalar functions' bits, tested), so results are the same on every target.
+//!
 //! Measured against `baker::exact` by `baker double-accuracy` (the closing note and the README
 //! quote it). Never panics, never allocates; finite for every input the BSSRDF passes.
 
 use crate::bssrdf::{RHO_REG, SinhMap};
-use crate::fresnel::fresnel_dielectric;
 use crate::math;
-use crate::phase::henyey_greenstein;
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// Gauss–Legendre nodes per strategy of the inner integral.
 pub const INNER_NODES: u32 = 3;
@@ -214,51 +217,50 @@ fn gauss_legendre(n: u32) -> &'static [(f32, f32)] {
     GAUSS_LEGENDRE.get(start..start + n).unwrap_or(&[])
 }
 
-/// The density `1/(2w (1 + |x − c|/w)²)` (a peak of width `w` at `c` with `1/x²` tails, whose
-/// CDF inverts without transcendental functions), truncated to `[x₀, ∞)`.
-struct Peak {
-    c: f32,
-    w: f32,
+/// Four lanes of the density `1/(2w (1 + |x − c|/w)²)` (a peak of width `w` at `c` with `1/x²`
+/// tails, whose CDF inverts without transcendental functions), each truncated to its own
+/// `[x₀, ∞)`.
+struct Peak4 {
+    c: Vec4,
+    w: Vec4,
     /// CDF at `x₀`.
-    u0: f32,
-    inv_w: f32,
+    u0: Vec4,
+    inv_w: Vec4,
     /// `1/(2w)` over the mass left on `[x₀, ∞)` (0 if none).
-    k: f32,
+    k: Vec4,
 }
 
-impl Peak {
-    fn cdf(y: f32) -> f32 {
-        if y < 0.0 {
-            0.5 / (1.0 - y)
-        } else {
-            1.0 - 0.5 / (1.0 + y)
-        }
-    }
-
-    fn new(c: f32, w: f32, x0: f32) -> Self {
-        let u0 = Self::cdf((x0 - c) / w);
-        let mass = 1.0 - u0;
+impl Peak4 {
+    fn new(c: Vec4, w: Vec4, x0: Vec4) -> Self {
+        let y = (x0 - c) / w;
+        // Both branches of the CDF are computed; the one not selected may divide by zero.
+        let u0 = Vec4::select(
+            y.cmplt(Vec4::ZERO),
+            0.5 / (Vec4::ONE - y),
+            Vec4::ONE - 0.5 / (Vec4::ONE + y),
+        );
+        let mass = Vec4::ONE - u0;
         Self {
             c,
             w,
             u0,
-            inv_w: 1.0 / w,
-            k: if mass > 0.0 { 0.5 / (w * mass) } else { 0.0 },
+            inv_w: w.recip(),
+            k: Vec4::select(mass.cmpgt(Vec4::ZERO), 0.5 / (w * mass), Vec4::ZERO),
         }
     }
 
-    fn sample(&self, u: f32) -> f32 {
-        let v = self.u0 + u * (1.0 - self.u0);
-        let y = if v < 0.5 {
-            1.0 - 0.5 / v
-        } else {
-            0.5 / (1.0 - v) - 1.0
-        };
+    fn sample(&self, u: f32) -> Vec4 {
+        let v = self.u0 + u * (Vec4::ONE - self.u0);
+        let y = Vec4::select(
+            v.cmplt(Vec4::splat(0.5)),
+            Vec4::ONE - 0.5 / v,
+            0.5 / (Vec4::ONE - v) - Vec4::ONE,
+        );
         self.c + self.w * y
     }
 
-    fn pdf(&self, x: f32) -> f32 {
-        let q = 1.0 + (x - self.c).abs() * self.inv_w;
+    fn pdf(&self, x: Vec4) -> Vec4 {
+        let q = Vec4::ONE + (x - self.c).abs() * self.inv_w;
         self.k / (q * q)
     }
 }
@@ -269,94 +271,174 @@ fn inner_exponentials() -> [f32; INNER_NODES as usize] {
     core::array::from_fn(|k| nodes.get(k).map_or(0.0, |&(u, _)| -math::ln_1p(-u)))
 }
 
+/// [`decay`] of four lanes: the same arithmetic as [`math::exp_fast`] lane by lane (so the
+/// same bits), for `x ≥ −88` (what the inner integral passes: `t + ℓ ≥ 0` up to rounding).
+#[inline]
+fn decay4(x: Vec4) -> Vec4 {
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let y = clamp4(-x, -87.0, 88.0);
+    // k = round half away from zero of y log₂e, as `exp_fast` (|k| ≤ 127).
+    let k = (y * core::f32::consts::LOG2_E + Vec4::splat(0.5).copysign(y))
+        .to_array()
+        .map(|t| t as i32);
+    let kf = Vec4::from_array(k.map(|k| k as f32));
+    let f = (y - kf * LN2_HI) - kf * LN2_LO;
+    let p = Vec4::ONE
+        + f * (Vec4::ONE
+            + f * (Vec4::splat(0.5)
+                + f * (Vec4::splat(1.0 / 6.0)
+                    + f * (Vec4::splat(1.0 / 24.0)
+                        + f * (Vec4::splat(1.0 / 120.0)
+                            + f * (Vec4::splat(1.0 / 720.0) + f * (1.0 / 5040.0)))))));
+    let scale =
+        Vec4::from_array(k.map(|k| f32::from_bits(((k.clamp(-126, 127) + 127) as u32) << 23)));
+    Vec4::select(x.cmpgt(Vec4::splat(87.0)), Vec4::ZERO, p * scale)
+}
+
+/// `x` clamped to `[lo, hi]` per lane, as [`math::clamp`] for finite lanes.
+#[inline]
+fn clamp4(x: Vec4, lo: f32, hi: f32) -> Vec4 {
+    let x = Vec4::select(x.cmplt(Vec4::splat(lo)), Vec4::splat(lo), x);
+    Vec4::select(x.cmpgt(Vec4::splat(hi)), Vec4::splat(hi), x)
+}
+
+/// [`crate::phase::henyey_greenstein`] of four cosines with one `g`, the same arithmetic lane by lane.
+#[inline]
+fn henyey_greenstein4(mu: Vec4, g: f32) -> Vec4 {
+    let g = crate::phase::clamp_g(g);
+    let mu = clamp4(mu, -1.0, 1.0);
+    let den = if g >= 0.0 {
+        let a = 1.0 - g;
+        Vec4::splat(a * a) + (2.0 * g) * (Vec4::ONE - mu)
+    } else {
+        let a = 1.0 + g;
+        Vec4::splat(a * a) - (2.0 * g) * (Vec4::ONE + mu)
+    };
+    Vec4::splat((1.0 - g) * (1.0 + g) * (1.0 / (4.0 * core::f32::consts::PI))) / (den * den.sqrt())
+}
+
+/// [`crate::fresnel::fresnel_dielectric`] of four cosines with one `η`, the same arithmetic lane by lane.
+#[inline]
+fn fresnel4(cos_i: Vec4, eta: f32) -> Vec4 {
+    let eta = crate::fresnel::clamp_eta(eta);
+    if eta == 1.0 {
+        return Vec4::ZERO;
+    }
+    let c = clamp4(cos_i.abs(), 0.0, 1.0);
+    let e2m1 = (eta - 1.0) * (eta + 1.0);
+    let k2 = Vec4::splat(e2m1) + c * c;
+    let total = k2.cmple(Vec4::ZERO);
+    let k = Vec4::select(total, Vec4::ZERO, k2).sqrt();
+    let eta2 = eta * eta;
+    let ds = c + k;
+    let dp = eta2 * c + k;
+    let rs = Vec4::splat(-e2m1) / (ds * ds);
+    let rp = e2m1 * (c * c * (eta2 + 1.0) - Vec4::ONE) / (dp * dp);
+    let f = clamp4(0.5 * (rs * rs + rp * rp), 0.0, 1.0);
+    Vec4::select(total, Vec4::ONE, f)
+}
+
+/// Four points `P` (one per lane), structure of arrays.
+#[derive(Clone, Copy)]
+struct Points {
+    x: Vec4,
+    y: Vec4,
+    z: Vec4,
+}
+
+impl Points {
+    fn dot(&self, v: Vec3) -> Vec4 {
+        self.x * v.x + self.y * v.y + self.z * v.z
+    }
+}
+
 /// `I(P) = (1/ρ) ∫ e^{−t−ℓ} p(−sin ψ) p(û·up) [R(|û·n|)] dψ` around `axis` (`mirror`: the
-/// normal and `η` of the reflected flights), integrated in `x = tan(π/4 + ψ/2) ∈ [x₀, ∞)`,
-/// where `sin ψ = (x² − 1)/(x² + 1)`, `cos ψ = 2x/(x² + 1)`, `dψ = 2 dx/(1 + x²)` and
-/// `t + ℓ = z + ρx`: no trigonometric function per node.
+/// normal and `η` of the reflected flights) at four points `P` at once (one per [`Vec4`]
+/// lane), integrated in `x = tan(π/4 + ψ/2) ∈ [x₀, ∞)`, where `sin ψ = (x² − 1)/(x² + 1)`,
+/// `cos ψ = 2x/(x² + 1)`, `dψ = 2 dx/(1 + x²)` and `t + ℓ = z + ρx`: no trigonometric
+/// function per node. A lane whose value is not finite gives 0.
 fn inner(
-    p: Vec3,
+    p: Points,
     axis: Vec3,
     up: Vec3,
     g: f32,
     mirror: Option<(Vec3, f32)>,
     exps: &[f32; INNER_NODES as usize],
-) -> f32 {
+) -> Vec4 {
     let z = p.dot(axis);
-    let radial = p - axis * z;
-    let rho_true = radial.length();
-    let rho = rho_true.max(RHO_REG);
-    let rh = if rho_true > 0.0 {
-        radial / rho_true
-    } else {
-        Vec3::ZERO
+    let radial = Points {
+        x: p.x - z * axis.x,
+        y: p.y - z * axis.y,
+        z: p.z - z * axis.z,
     };
+    let rho_true = (radial.x * radial.x + radial.y * radial.y + radial.z * radial.z).sqrt();
+    let rho = rho_true.max(Vec4::splat(RHO_REG));
+    // The unit radial direction (0 on the axis) enters only through its dot products.
+    let inv_rho_true = Vec4::select(rho_true.cmpgt(Vec4::ZERO), rho_true.recip(), Vec4::ZERO);
+    let radial_dot = |v: Vec3| radial.dot(v) * inv_rho_true;
     // ψ₀ = −atan(z/ρ) (the first collision at the entry point), x₀ = tan(π/4 + ψ₀/2) without
-    // cancellation.
-    let len = math::sqrt(z * z + rho * rho);
-    let x0 = if z > 0.0 {
-        rho / (len + z)
-    } else {
-        (len - z) / rho
-    };
-    let (ca, cb) = (rh.dot(up), axis.dot(up));
-    let f = |x: f32| -> f32 {
-        let x2 = x * x;
-        let inv = 1.0 / (1.0 + x2);
-        let (s, c) = ((x2 - 1.0) * inv, 2.0 * x * inv);
-        let w = decay(z + rho * x);
-        let mut v =
-            w * henyey_greenstein(-s, g) * henyey_greenstein(ca * c - cb * s, g) * 2.0 * inv;
-        if let Some((n, eta)) = mirror {
-            let u = rh * c - axis * s;
-            v *= fresnel_dielectric(u.dot(n).abs(), 1.0 / eta);
-        }
-        v
-    };
+    // cancellation (both forms computed, one selected).
+    let len = (z * z + rho * rho).sqrt();
+    let x0 = Vec4::select(z.cmpgt(Vec4::ZERO), rho / (len + z), (len - z) / rho);
+    let (ca, cb) = (radial_dot(up), axis.dot(up));
     let gw = (1.0 - g.abs()).max(0.02);
     // The second phase function peaks where û is the unit projection (cos ψ, sin ψ) ∝ (ca, −cb)
     // of up on the meridian plane for g > 0, and at the opposite direction for g < 0; in x
     // that is cos ψ/(1 − sin ψ), or an end of the range where the peak lies behind the axis.
-    let cc = math::sqrt(ca * ca + cb * cb);
-    let peak_x = |pc: f32, ps: f32| {
-        if pc > 0.0 {
-            pc / (cc - ps).max(1e-12)
-        } else if ps < 0.0 {
-            0.0
-        } else {
-            1.0e4
-        }
+    let cc = (ca * ca + cb * cb).sqrt();
+    let peak_x = |pc: Vec4, ps: f32| {
+        let behind = if ps < 0.0 { 0.0 } else { 1.0e4 };
+        Vec4::select(
+            pc.cmpgt(Vec4::ZERO),
+            pc / (cc - ps).max(Vec4::splat(1e-12)),
+            Vec4::splat(behind),
+        )
     };
-    let spread = 0.8 * gw + math::sqrt(2.0 * (1.0 - cc).max(0.0));
-    let second = |x_peak: f32| Peak::new(x_peak, spread * 0.5 * (1.0 + x_peak * x_peak), x0);
+    let spread = 0.8 * gw + (2.0 * (Vec4::ONE - cc).max(Vec4::ZERO)).sqrt();
+    let second =
+        |x_peak: Vec4| Peak4::new(x_peak, spread * 0.5 * (Vec4::ONE + x_peak * x_peak), x0);
+    let fixed = |w: f32| Peak4::new(Vec4::ZERO, Vec4::splat(w), x0);
     // Forward (g > 0) and backward (g < 0) strategies, each weighted by how forward the
     // material is; both near g = 0 so that nothing jumps where the sign of g changes.
     let forward = 0.5 + 0.5 * math::clamp(g / 0.2, -1.0, 1.0);
-    let strategies: [(Peak, f32); 5] = [
+    let strategies: [(Peak4, f32); 5] = [
         (second(peak_x(ca, -cb)), forward),
         (second(peak_x(-ca, cb)), 1.0 - forward),
         // The first phase function's peak: forward (x = 0) or backward (x → ∞, 1/x² tail).
-        (Peak::new(0.0, 0.55 * gw, x0), forward),
-        (Peak::new(0.0, 2.0 / (1.1 * gw), x0), 1.0 - forward),
+        (fixed(0.55 * gw), forward),
+        (fixed(2.0 / (1.1 * gw)), 1.0 - forward),
         // Uniform in ψ is a Cauchy density in x; its 1/(1 + |x|)² stand-in.
-        (Peak::new(0.0, 1.0, x0), 1.0),
+        (fixed(1.0), 1.0),
     ];
-    let lam = rho.max(0.3);
-    let density = |x: f32| {
-        strategies
-            .iter()
-            .filter(|(_, c)| *c > 0.0)
-            .map(|(q, c)| c * q.pdf(x))
-            .sum::<f32>()
-            + lam * decay(lam * (x - x0))
-    };
-    let mut total = 0.0;
-    let mut add = |x: f32, weight: f32| {
-        if x >= x0 && x.is_finite() {
-            total += weight * f(x) / density(x);
-        }
-    };
+    let lam = rho.max(Vec4::splat(0.3));
+    let (rn, an) = mirror.map_or((Vec4::ZERO, 0.0), |(n, _)| (radial_dot(n), axis.dot(n)));
+    let mut total = Vec4::ZERO;
     // Balance heuristic over strategies of fractional counts c: each node of strategy j has
-    // weight c_j w_k, the density is Σ c_i p_i.
+    // weight c_j w_k, the density is Σ c_i p_i. A node outside its lane's [x₀, ∞) has weight
+    // 0 there, at x₀, where the integrand is finite.
+    let mut add = |x: Vec4, weight: f32| {
+        let keep = x.cmpge(x0) & x.is_finite_mask();
+        let x = Vec4::select(keep, x, x0);
+        let x2 = x * x;
+        let inv = (Vec4::ONE + x2).recip();
+        let (s, c) = ((x2 - Vec4::ONE) * inv, 2.0 * x * inv);
+        let mut v = decay4(z + rho * x)
+            * henyey_greenstein4(-s, g)
+            * henyey_greenstein4(ca * c - cb * s, g)
+            * 2.0
+            * inv;
+        if let Some((_, eta)) = mirror {
+            v *= fresnel4((c * rn - s * an).abs(), 1.0 / eta);
+        }
+        let mut density = lam * decay4(lam * (x - x0));
+        for (q, cq) in &strategies {
+            if *cq > 0.0 {
+                density += *cq * q.pdf(x);
+            }
+        }
+        total += Vec4::select(keep, Vec4::splat(weight), Vec4::ZERO) * v / density;
+    };
     for (&(u, wk), &e) in gauss_legendre(INNER_NODES).iter().zip(exps) {
         add(x0 + e / lam, wk);
         for (q, c) in &strategies {
@@ -366,24 +448,45 @@ fn inner(
         }
     }
     let v = total / rho;
-    if v.is_finite() { v } else { 0.0 }
+    Vec4::select(v.is_finite_mask(), v, Vec4::ZERO)
 }
 
-/// `∫₀^∞ e^{−s} I(P(s)) ds` around one axis (module docs), `n` nodes per outer strategy.
+/// Most points of the outer integral: [`MAX_OUTER_NODES`] in each of its two strategies.
+const MAX_OUTER: usize = 2 * MAX_OUTER_NODES as usize;
+
+/// `∫₀^∞ e^{−s} I(P(s)) ds` around one axis (module docs), `n` nodes per outer strategy; the
+/// points are integrated four at a time (unused lanes at `s = 0` with weight 0).
 fn outer(d: Vec3, axis: Vec3, down: Vec3, g: f32, mirror: Option<(Vec3, f32)>, n: u32) -> f32 {
     let up = -down;
     let map = SinhMap::new(d, axis, down);
     let exps = inner_exponentials();
-    let term = |s: f32| {
-        let att = decay(s);
-        inner(d + down * s, axis, up, g, mirror, &exps) * att / (att + map.pdf(s))
-    };
-    let mut total = 0.0;
-    for &(xi, wk) in gauss_legendre(n) {
-        total += wk * term(-math::ln_1p(-xi));
-        total += wk * term(map.at(xi, 1.0));
+    let mut ss = [[0.0f32; 4]; MAX_OUTER / 4];
+    let mut ws = [[0.0f32; 4]; MAX_OUTER / 4];
+    let points = gauss_legendre(n)
+        .iter()
+        .flat_map(|&(xi, wk)| [(-math::ln_1p(-xi), wk), (map.at(xi, 1.0), wk)]);
+    for (k, (s, wk)) in points.enumerate() {
+        if let Some((sv, wv)) = ss
+            .get_mut(k / 4)
+            .and_then(|l| l.get_mut(k % 4))
+            .zip(ws.get_mut(k / 4).and_then(|l| l.get_mut(k % 4)))
+        {
+            let att = decay(s);
+            (*sv, *wv) = (s, wk * att / (att + map.pdf(s)));
+        }
     }
-    total
+    let steps = (2 * gauss_legendre(n).len()).div_ceil(4);
+    let mut total = Vec4::ZERO;
+    for (sl, wl) in ss.iter().zip(&ws).take(steps) {
+        let s = Vec4::from_array(*sl);
+        let p = Points {
+            x: d.x + s * down.x,
+            y: d.y + s * down.y,
+            z: d.z + s * down.z,
+        };
+        total += Vec4::from_array(*wl) * inner(p, axis, up, g, mirror, &exps);
+    }
+    total.element_sum()
 }
 
 /// `∫₀^∞ e^{−s} [I_a + I_{a*}](P(s)) ds` (module docs) for the exit point `d` relative to the
@@ -418,6 +521,58 @@ pub(crate) fn line_integral(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fresnel::fresnel_dielectric;
+    use crate::phase::henyey_greenstein;
+
+    /// The four-lane twins give the scalar functions' bits in every lane, over sweeps that
+    /// cover their domains and edges (the clamps, total reflection, η = 1, decay's cut at 87).
+    #[test]
+    fn lanes_match_the_scalar_functions_bit_for_bit() {
+        let sweep = |lo: f32, hi: f32, n: usize| {
+            (0..n).map(move |k| lo + (hi - lo) * k as f32 / (n - 1) as f32)
+        };
+        // Four lanes at a time from an iterator (no allocation: the kernel's tests are no_std).
+        let check = |xs: &mut dyn Iterator<Item = f32>,
+                     scalar: &dyn Fn(f32) -> f32,
+                     lanes: &dyn Fn(Vec4) -> Vec4| {
+            loop {
+                let mut a = [0.0f32; 4];
+                let mut n = 0;
+                for (slot, x) in a.iter_mut().zip(&mut *xs) {
+                    *slot = x;
+                    n += 1;
+                }
+                if n == 0 {
+                    break;
+                }
+                let v = lanes(Vec4::from_array(a)).to_array();
+                for (x, y) in a.iter().zip(v).take(n) {
+                    assert_eq!(
+                        scalar(*x).to_bits(),
+                        y.to_bits(),
+                        "at {x}: {} vs {y}",
+                        scalar(*x)
+                    );
+                }
+            }
+        };
+        let edges = [-0.0, 0.0, 1e-30, 86.99999, 87.0, 87.00001];
+        check(
+            &mut sweep(-88.0, 120.0, 20_001).chain(edges),
+            &decay,
+            &decay4,
+        );
+        for g in [
+            -1.0, -0.9, -0.3, -1e-7, 0.0, 1e-7, 0.3, 0.9, 0.999, 1.0, 2.0,
+        ] {
+            let (s, l) = (|m| henyey_greenstein(m, g), |m| henyey_greenstein4(m, g));
+            check(&mut sweep(-1.5, 1.5, 3001), &s, &l);
+        }
+        for eta in [1.0 / 1.5, 1.0 / 1.3, 1.0, 1.0 + 1e-6, 1.3, 1.5, 0.0, 1e5] {
+            let (s, l) = (|c| fresnel_dielectric(c, eta), |c| fresnel4(c, eta));
+            check(&mut sweep(-1.5, 1.5, 3001), &s, &l);
+        }
+    }
 
     /// Every rule of the table: weights summing to 1, nodes increasing inside `(0, 1)`, and
     /// `∫₀¹ xᵏ dx = 1/(k + 1)` exact (to f32 rounding) up to the rule's degree `2n − 1`.
