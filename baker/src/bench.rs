@@ -50,7 +50,7 @@ pub enum Model {
     /// image source, as the paper).
     Paper,
     /// The kernel at 8 samples with the table-free double-scattering model
-    /// (`DoubleModel::Quadrature`; 8 nodes per outer strategy).
+    /// (`DoubleModel::Quadrature`, 8 samples).
     Quadrature,
     /// The kernel at 8 samples prepared from the scene blob (one `g` slice, one profile node).
     Scene,
@@ -75,7 +75,7 @@ impl Model {
             Model::DoubleOnly => "kernel, 8 samples, double only".into(),
             Model::Paper => "kernel, 8 samples, paper mode (extrapolation f(L₂))".into(),
             Model::Quadrature => {
-                "kernel, 8 nodes, quadrature double model (no density table)".into()
+                "kernel, 8 samples, quadrature double model (no density table)".into()
             }
             Model::Scene => "kernel, 8 samples, from the scene blob one.blob".into(),
             Model::OtherProfiles => "kernel, 8 samples, the --profiles table".into(),

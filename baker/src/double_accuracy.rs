@@ -145,7 +145,7 @@ pub const COLUMNS: [&str; 6] = [
     "kernel_256",
     "kernel_paper_256",
     "kernel_quadrature",
-    "kernel_quadrature_4",
+    "kernel_quadrature_16",
 ];
 
 /// How many kernel variants [`variants`] lists.
@@ -179,17 +179,17 @@ pub fn variants() -> Vec<(&'static str, Options)> {
             },
         ),
         (
-            "kernel, quadrature model (8 nodes per outer strategy)",
+            "kernel, quadrature model (8 samples)",
             Options {
                 double_model: DoubleModel::Quadrature,
                 ..base
             },
         ),
         (
-            "kernel, quadrature model (4 nodes per outer strategy)",
+            "kernel, quadrature model (16 samples)",
             Options {
                 double_model: DoubleModel::Quadrature,
-                samples: 4,
+                samples: 16,
                 ..base
             },
         ),

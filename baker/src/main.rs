@@ -1455,7 +1455,7 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
             .collect(),
     };
     let png = plot::Plot {
-        title: "Kernel double scattering / exact, 8 samples (quadrature: 8 nodes)".into(),
+        title: "Kernel double scattering / exact, 8 samples".into(),
         x_label: "g".into(),
         y_label: "kernel / exact".into(),
         x_log: false,

@@ -45,10 +45,10 @@
 //! single lobe: the first collision along the refracted incident ray, the second along the
 //! refracted outgoing ray, each arrival direction scattering with the material's own `g`, and
 //! each internally reflected flight weighted by the Fresnel reflectance of its own angle, by a
-//! fixed nested Gauss–Legendre quadrature (`crate::nested`: `samples` nodes per outer
-//! strategy, at most 16; three per inner strategy). Against the exact reference (`baker
-//! double-accuracy`, 200 geometries) its median error at 8 nodes is 0.7 % and its worst 7.7 %,
-//! against the table model's 3.9 % and 74 %; integrated over the surface it closes the energy
+//! fixed nested Gauss–Legendre quadrature (`crate::nested`: `samples` points along the ray,
+//! at most 32; three per inner strategy). Against the exact reference (`baker
+//! double-accuracy`, 200 geometries) its median error at 16 samples is 0.7 % and its worst
+//! 7.7 % (8 samples: 1.6 % and 21 %), against the table model's 3.9 % and 74 % at 8; integrated over the surface it closes the energy
 //! of double scattering where the single lobe loses it (forward scattering near the incident
 //! axis, internal reflection: `baker energy --double quadrature`). It needs no density table,
 //! and costs about four times the table model per evaluation (`baker bench-kernel`: 45.6 µs
@@ -241,7 +241,9 @@ pub enum DoubleModel {
     /// No table and no lobe: the two-collision integral itself by a fixed nested
     /// Gauss–Legendre quadrature (`crate::nested`), each arrival direction scattering with the
     /// material's `g` and each reflected flight with the Fresnel reflectance of its own angle;
-    /// `Options::samples` nodes per outer strategy (at most 16), three per inner strategy.
+    /// `Options::samples` points along the outgoing ray, split between its two strategies as
+    /// the table model splits its samples (at most 16 Gauss–Legendre nodes in each, so 32 in
+    /// all), three nodes per inner strategy.
     Quadrature,
 }
 
@@ -249,7 +251,7 @@ pub enum DoubleModel {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Options {
     /// Samples along the refracted outgoing ray per channel (0 gives zeros); with
-    /// [`DoubleModel::Quadrature`], Gauss–Legendre nodes per outer strategy (at most 16 are used).
+    /// [`DoubleModel::Quadrature`] Gauss–Legendre nodes, at most 32 are used.
     pub samples: u32,
     /// Compute multiple scattering (orders ≥ 3). Ignored (zeros) without the `multiple`
     /// feature.

@@ -24,10 +24,11 @@
 //! phase function (the arrival direction that scatters straight into `up`), one around the
 //! first one's peak (forward or backward along the axis) — forward and backward versions
 //! weighted by how forward `g` is, so nothing jumps where `g` changes sign — the exponential
-//! `e^{−ρx}`, and a stand-in for the uniform density in `ψ`. Outer integral: `n`
-//! Gauss–Legendre nodes in each of the two strategies of the table model (`e^{−s}`, and the
-//! sinh map around the ray's closest approach to the axis, which flattens the `1/ρ` peak),
-//! separately around `a` and `a*`.
+//! `e^{−ρx}`, and a stand-in for the uniform density in `ψ`. Outer integral: `n` points
+//! along the ray, split as the table model splits its samples between its two strategies
+//! (`⌈n/2⌉` Gauss–Legendre nodes in `e^{−s}`, `⌊n/2⌋` in the sinh map around the ray's closest
+//! approach to the axis, which flattens the `1/ρ` peak; balance heuristic), separately around
+//! `a` and `a*`.
 //!
 //! Four points of the outer integral are integrated at once, one per lane of a [`Vec4`]
 //! (SSE2 on x86_64, NEON on aarch64, plain `f32` elsewhere): every lane runs the same
@@ -44,8 +45,8 @@ use glam::{Vec3, Vec4};
 /// Gauss–Legendre nodes per strategy of the inner integral.
 pub const INNER_NODES: u32 = 3;
 
-/// Most Gauss–Legendre nodes per strategy of the outer integral (`Options::samples` above it
-/// uses this many).
+/// Most Gauss–Legendre nodes per strategy of the outer integral (`Options::samples` above
+/// twice this uses this many in each).
 pub const MAX_OUTER_NODES: u32 = 16;
 
 pub(crate) const GAUSS_LEGENDRE: [(f32, f32); 136] = [
@@ -454,30 +455,52 @@ fn inner(
 /// Most points of the outer integral: [`MAX_OUTER_NODES`] in each of its two strategies.
 const MAX_OUTER: usize = 2 * MAX_OUTER_NODES as usize;
 
-/// `∫₀^∞ e^{−s} I(P(s)) ds` around one axis (module docs), `n` nodes per outer strategy; the
-/// points are integrated four at a time (unused lanes at `s = 0` with weight 0).
+/// `∫₀^∞ e^{−s} I(P(s)) ds` around one axis (module docs) with `n` points along the ray (the
+/// table model's split: `⌈n/2⌉` Gauss–Legendre nodes in `e^{−s}`, `⌊n/2⌋` in the sinh map, at
+/// most [`MAX_OUTER_NODES`] each), combined by the balance heuristic; the points are
+/// integrated four at a time (unused lanes at `s = 0` with weight 0).
 fn outer(d: Vec3, axis: Vec3, down: Vec3, g: f32, mirror: Option<(Vec3, f32)>, n: u32) -> f32 {
     let up = -down;
     let map = SinhMap::new(d, axis, down);
     let exps = inner_exponentials();
+    let (n_exp, n_sinh) = (
+        n.div_ceil(2).min(MAX_OUTER_NODES),
+        (n / 2).min(MAX_OUTER_NODES),
+    );
+    let nodes = |count: u32| {
+        if count == 0 {
+            &[][..]
+        } else {
+            gauss_legendre(count)
+        }
+    };
+    // A node of a strategy with c nodes and weight w_k stands for c·w_k of the balance
+    // heuristic's sum over both strategies' densities.
+    let points = nodes(n_exp)
+        .iter()
+        .map(|&(u, wk)| (-math::ln_1p(-u), n_exp as f32 * wk))
+        .chain(
+            nodes(n_sinh)
+                .iter()
+                .map(|&(u, wk)| (map.at(u, 1.0), n_sinh as f32 * wk)),
+        );
     let mut ss = [[0.0f32; 4]; MAX_OUTER / 4];
     let mut ws = [[0.0f32; 4]; MAX_OUTER / 4];
-    let points = gauss_legendre(n)
-        .iter()
-        .flat_map(|&(xi, wk)| [(-math::ln_1p(-xi), wk), (map.at(xi, 1.0), wk)]);
-    for (k, (s, wk)) in points.enumerate() {
+    let mut count = 0;
+    for (s, w) in points {
         if let Some((sv, wv)) = ss
-            .get_mut(k / 4)
-            .and_then(|l| l.get_mut(k % 4))
-            .zip(ws.get_mut(k / 4).and_then(|l| l.get_mut(k % 4)))
+            .get_mut(count / 4)
+            .and_then(|l| l.get_mut(count % 4))
+            .zip(ws.get_mut(count / 4).and_then(|l| l.get_mut(count % 4)))
         {
             let att = decay(s);
-            (*sv, *wv) = (s, wk * att / (att + map.pdf(s)));
+            let pdf = if n_sinh == 0 { 0.0 } else { map.pdf(s) };
+            (*sv, *wv) = (s, w * att / (n_exp as f32 * att + n_sinh as f32 * pdf));
+            count += 1;
         }
     }
-    let steps = (2 * gauss_legendre(n).len()).div_ceil(4);
     let mut total = Vec4::ZERO;
-    for (sl, wl) in ss.iter().zip(&ws).take(steps) {
+    for (sl, wl) in ss.iter().zip(&ws).take(count.div_ceil(4)) {
         let s = Vec4::from_array(*sl);
         let p = Points {
             x: d.x + s * down.x,
@@ -492,8 +515,8 @@ fn outer(d: Vec3, axis: Vec3, down: Vec3, g: f32, mirror: Option<(Vec3, f32)>, n
 /// `∫₀^∞ e^{−s} [I_a + I_{a*}](P(s)) ds` (module docs) for the exit point `d` relative to the
 /// entry point, refracted incident direction `a`, `down` along the outgoing ray into the
 /// medium, outward normal `n` (all unit, reduced units); `reflected`: `Some(η)` includes
-/// `I_{a*}` (for `η ≠ 1`); `n_outer` Gauss–Legendre nodes per outer strategy (clamped to
-/// `1 ..= 16`; 0 gives 0). Finite and `≥ 0`.
+/// `I_{a*}` (for `η ≠ 1`); `n_outer` points along the ray ([`outer`]: at most 32 are used;
+/// 0 gives 0). Finite and `≥ 0`.
 pub(crate) fn line_integral(
     d: Vec3,
     a: Vec3,

@@ -3,11 +3,11 @@
 //!
 //! Tolerances. The model is the exact two-collision integral evaluated by a fixed nested
 //! Gauss–Legendre quadrature, so its error is the quadrature's: `baker double-accuracy`
-//! measures it over 200 seeded off-singular geometries at median 0.7 %, worst 7.7 % (8 nodes
-//! per outer strategy). The test takes the first 60 of the same geometries and requires the
-//! issue's goal for the median (2 %) and, for every case, 10 % (the measured worst rounded up:
-//! a regression guard, not a goal). `cargo test -p translucent-tests --test quadrature --
-//! --nocapture` prints the figures.
+//! measures it over 200 seeded off-singular geometries at median 1.6 %, worst 21.4 % with 8
+//! samples (4 nodes in each outer strategy) and 0.7 %, 7.7 % with 16. The test takes the first
+//! 60 of the same geometries and requires the goal for the median (2 %) at both, and
+//! for every case the measured worst rounded up (25 % and 10 %: regression guards, not goals).
+//! `cargo test -p translucent-tests --test quadrature -- --nocapture` prints the figures.
 
 use baker::double_accuracy::{cases, kernel_geometry, prepared};
 use baker::exact::{self, Tolerance};
@@ -28,31 +28,37 @@ fn quadrature(samples: u32) -> Options {
 
 #[test]
 fn agrees_with_the_exact_double_scattering() {
-    let mut errors: Vec<(f64, usize)> = cases(200, 2026)
+    let exact: Vec<f64> = cases(200, 2026)
         .iter()
         .take(60)
-        .enumerate()
-        .map(|(i, c)| {
-            let exact = exact::double(&c.channel(), &c.geometry(), Tolerance::FINE).total();
-            let k = f64::from(
-                prepared(c)
-                    .evaluate_channel(&kernel_geometry(c), &quadrature(8), 0)
-                    .0,
-            );
-            ((k / exact - 1.0).abs(), i)
-        })
+        .map(|c| exact::double(&c.channel(), &c.geometry(), Tolerance::FINE).total())
         .collect();
-    errors.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let median = errors[errors.len() / 2].0;
-    let worst = errors[errors.len() - 1];
-    println!(
-        "quadrature model, 8 nodes: median |err| {:.2} %, worst {:.2} % (case {})",
-        100.0 * median,
-        100.0 * worst.0,
-        worst.1
-    );
-    assert!(median <= 0.02, "median {median}");
-    assert!(worst.0 <= 0.10, "worst {worst:?}");
+    for (samples, worst_guard) in [(8, 0.25), (16, 0.10)] {
+        let mut errors: Vec<(f64, usize)> = cases(200, 2026)
+            .iter()
+            .zip(&exact)
+            .enumerate()
+            .map(|(i, (c, exact))| {
+                let k = f64::from(
+                    prepared(c)
+                        .evaluate_channel(&kernel_geometry(c), &quadrature(samples), 0)
+                        .0,
+                );
+                ((k / exact - 1.0).abs(), i)
+            })
+            .collect();
+        errors.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let median = errors[errors.len() / 2].0;
+        let worst = errors[errors.len() - 1];
+        println!(
+            "quadrature model, {samples} samples: median |err| {:.2} %, worst {:.2} % (case {})",
+            100.0 * median,
+            100.0 * worst.0,
+            worst.1
+        );
+        assert!(median <= 0.02, "{samples} samples: median {median}");
+        assert!(worst.0 <= worst_guard, "{samples} samples: worst {worst:?}");
+    }
 }
 
 fn grey(g: f32, eta: f32) -> Material {
@@ -133,12 +139,16 @@ fn finite_at_the_edges() {
             }
         }
     }
-    // No samples: zeros. Above 16 nodes per strategy: 16.
+    // No samples: zeros. Above 16 nodes in each outer strategy (32 samples): 32.
     let m = grey(0.3, 1.3);
     assert_eq!(at(&m, &base, &quadrature(0)), Evaluation::default());
     assert_eq!(
         at(&m, &base, &quadrature(1000)),
-        at(&m, &base, &quadrature(16))
+        at(&m, &base, &quadrature(32))
+    );
+    assert_ne!(
+        at(&m, &base, &quadrature(31)),
+        at(&m, &base, &quadrature(32))
     );
     // Far away the value decays to (nearly) nothing.
     let far = at(
