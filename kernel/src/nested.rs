@@ -205,10 +205,10 @@ pub(crate) const GAUSS_LEGENDRE: [(f32, f32); 136] = [
 ];
 
 /// `e^{−x}`, and 0 beyond `x = 87` (below 2e−38, where libm's subnormals are not worth its
-/// call: they were a fifth of this model's time).
+/// call: they were a fifth of this model's time): one lane of [`decay4`].
 #[inline]
 fn decay(x: f32) -> f32 {
-    if x > 87.0 { 0.0 } else { math::exp_fast(-x) }
+    decay4(Vec4::splat(x)).x
 }
 
 /// The `n` nodes and weights on `[0, 1]` (`n` clamped to `1 ..= 16`).
@@ -233,31 +233,28 @@ struct Peak4 {
 
 impl Peak4 {
     fn new(c: Vec4, w: Vec4, x0: Vec4) -> Self {
-        let y = (x0 - c) / w;
-        // Both branches of the CDF are computed; the one not selected may divide by zero.
-        let u0 = Vec4::select(
-            y.cmplt(Vec4::ZERO),
-            0.5 / (Vec4::ONE - y),
-            Vec4::ONE - 0.5 / (Vec4::ONE + y),
-        );
-        let mass = Vec4::ONE - u0;
+        let inv_w = w.recip();
+        let y = (x0 - c) * inv_w;
+        // CDF 0.5/(1 − y) below the peak, 1 − 0.5/(1 + y) above: one division for both.
+        let t = 0.5 / (Vec4::ONE + y.abs());
+        let below = y.cmplt(Vec4::ZERO);
+        let u0 = Vec4::select(below, t, Vec4::ONE - t);
+        let mass = Vec4::select(below, Vec4::ONE - t, t);
         Self {
             c,
             w,
             u0,
-            inv_w: w.recip(),
-            k: Vec4::select(mass.cmpgt(Vec4::ZERO), 0.5 / (w * mass), Vec4::ZERO),
+            inv_w,
+            k: Vec4::select(mass.cmpgt(Vec4::ZERO), 0.5 * inv_w / mass, Vec4::ZERO),
         }
     }
 
     fn sample(&self, u: f32) -> Vec4 {
         let v = self.u0 + u * (Vec4::ONE - self.u0);
-        let y = Vec4::select(
-            v.cmplt(Vec4::splat(0.5)),
-            Vec4::ONE - 0.5 / v,
-            0.5 / (Vec4::ONE - v) - Vec4::ONE,
-        );
-        self.c + self.w * y
+        // The inverse CDF, 1 − 0.5/v below the peak and 0.5/(1 − v) − 1 above: one division.
+        let below = v.cmplt(Vec4::splat(0.5));
+        let t = 0.5 / Vec4::select(below, v, Vec4::ONE - v);
+        self.c + self.w * Vec4::select(below, Vec4::ONE - t, t - Vec4::ONE)
     }
 
     fn pdf(&self, x: Vec4) -> Vec4 {
@@ -272,19 +269,21 @@ fn inner_exponentials() -> [f32; INNER_NODES as usize] {
     core::array::from_fn(|k| nodes.get(k).map_or(0.0, |&(u, _)| -math::ln_1p(-u)))
 }
 
-/// [`decay`] of four lanes: the same arithmetic as [`math::exp_fast`] lane by lane (so the
-/// same bits), for `x ≥ −88` (what the inner integral passes: `t + ℓ ≥ 0` up to rounding).
+/// [`decay`] of four lanes, for `x ≥ −88` (what the model passes: `t + ℓ ≥ 0` up to
+/// rounding), 0 beyond 87: [`math::exp_fast`]'s reduction and polynomial, with `k` rounded to
+/// nearest (even) by adding and subtracting `1.5·2²³` and `2^k` built from the bits of
+/// `k + 127 + 2²³`, so no lane leaves the float registers (`exp_fast` rounds ties away from
+/// zero, so the two can differ in the last bit where `−x log₂e` is a half-integer). Relative
+/// error against libm's `expf` below 3e−7 (tested).
 #[inline]
 fn decay4(x: Vec4) -> Vec4 {
     const LN2_HI: f32 = 0.693_145_75;
     const LN2_LO: f32 = 1.428_606_8e-6;
+    const ROUND: f32 = 12_582_912.0; // 1.5·2²³
     let y = clamp4(-x, -87.0, 88.0);
-    // k = round half away from zero of y log₂e, as `exp_fast` (|k| ≤ 127).
-    let k = (y * core::f32::consts::LOG2_E + Vec4::splat(0.5).copysign(y))
-        .to_array()
-        .map(|t| t as i32);
-    let kf = Vec4::from_array(k.map(|k| k as f32));
-    let f = (y - kf * LN2_HI) - kf * LN2_LO;
+    // |y log₂e| ≤ 127: k exact, f ∈ [−ln 2/2, ln 2/2].
+    let k = (y * core::f32::consts::LOG2_E + ROUND) - ROUND;
+    let f = (y - k * LN2_HI) - k * LN2_LO;
     let p = Vec4::ONE
         + f * (Vec4::ONE
             + f * (Vec4::splat(0.5)
@@ -292,8 +291,10 @@ fn decay4(x: Vec4) -> Vec4 {
                     + f * (Vec4::splat(1.0 / 24.0)
                         + f * (Vec4::splat(1.0 / 120.0)
                             + f * (Vec4::splat(1.0 / 720.0) + f * (1.0 / 5040.0)))))));
-    let scale =
-        Vec4::from_array(k.map(|k| f32::from_bits(((k.clamp(-126, 127) + 127) as u32) << 23)));
+    // k + 127 ∈ [1, 254] sits in the low mantissa bits of k + 127 + 2²³; shifted into the
+    // exponent field (the higher bits fall off) it is the normal number 2^k.
+    let biased = (k + (127.0 + 8_388_608.0)).to_array();
+    let scale = Vec4::from_array(biased.map(|b| f32::from_bits(b.to_bits() << 23)));
     Vec4::select(x.cmpgt(Vec4::splat(87.0)), Vec4::ZERO, p * scale)
 }
 
@@ -304,9 +305,10 @@ fn clamp4(x: Vec4, lo: f32, hi: f32) -> Vec4 {
     Vec4::select(x.cmpgt(Vec4::splat(hi)), Vec4::splat(hi), x)
 }
 
-/// [`crate::phase::henyey_greenstein`] of four cosines with one `g`, the same arithmetic lane by lane.
+/// The two parts of [`henyey_greenstein4`]: its numerator `(1 − g²)/(4π)` and the four
+/// `(1 + g² − 2gμ)^{3/2}` (so that a caller can fold the division into another).
 #[inline]
-fn henyey_greenstein4(mu: Vec4, g: f32) -> Vec4 {
+fn henyey_greenstein4_parts(mu: Vec4, g: f32) -> (f32, Vec4) {
     let g = crate::phase::clamp_g(g);
     let mu = clamp4(mu, -1.0, 1.0);
     let den = if g >= 0.0 {
@@ -316,10 +318,22 @@ fn henyey_greenstein4(mu: Vec4, g: f32) -> Vec4 {
         let a = 1.0 + g;
         Vec4::splat(a * a) - (2.0 * g) * (Vec4::ONE + mu)
     };
-    Vec4::splat((1.0 - g) * (1.0 + g) * (1.0 / (4.0 * core::f32::consts::PI))) / (den * den.sqrt())
+    (
+        (1.0 - g) * (1.0 + g) * (1.0 / (4.0 * core::f32::consts::PI)),
+        den * den.sqrt(),
+    )
 }
 
-/// [`crate::fresnel::fresnel_dielectric`] of four cosines with one `η`, the same arithmetic lane by lane.
+/// [`crate::phase::henyey_greenstein`] of four cosines with one `g`, the same arithmetic lane
+/// by lane.
+#[inline]
+fn henyey_greenstein4(mu: Vec4, g: f32) -> Vec4 {
+    let (k, den) = henyey_greenstein4_parts(mu, g);
+    Vec4::splat(k) / den
+}
+
+/// [`crate::fresnel::fresnel_dielectric`] of four cosines with one `η`, the same arithmetic
+/// lane by lane.
 #[inline]
 fn fresnel4(cos_i: Vec4, eta: f32) -> Vec4 {
     let eta = crate::fresnel::clamp_eta(eta);
@@ -424,11 +438,10 @@ fn inner(
         let x2 = x * x;
         let inv = (Vec4::ONE + x2).recip();
         let (s, c) = ((x2 - Vec4::ONE) * inv, 2.0 * x * inv);
-        let mut v = decay4(z + rho * x)
-            * henyey_greenstein4(-s, g)
-            * henyey_greenstein4(ca * c - cb * s, g)
-            * 2.0
-            * inv;
+        // The second phase function's division is folded into the last one (its
+        // denominator is at least (1 − |g|)³ > 2e−22, the density's far above underflow).
+        let (k2, den2) = henyey_greenstein4_parts(ca * c - cb * s, g);
+        let mut v = decay4(z + rho * x) * henyey_greenstein4(-s, g) * (2.0 * k2) * inv;
         if let Some((_, eta)) = mirror {
             v *= fresnel4((c * rn - s * an).abs(), 1.0 / eta);
         }
@@ -438,7 +451,7 @@ fn inner(
                 density += *cq * q.pdf(x);
             }
         }
-        total += Vec4::select(keep, Vec4::splat(weight), Vec4::ZERO) * v / density;
+        total += Vec4::select(keep, Vec4::splat(weight), Vec4::ZERO) * v / (den2 * density);
     };
     for (&(u, wk), &e) in gauss_legendre(INNER_NODES).iter().zip(exps) {
         add(x0 + e / lam, wk);
@@ -548,7 +561,7 @@ mod tests {
     use crate::phase::henyey_greenstein;
 
     /// The four-lane twins give the scalar functions' bits in every lane, over sweeps that
-    /// cover their domains and edges (the clamps, total reflection, η = 1, decay's cut at 87).
+    /// cover their domains and edges (the clamps, total reflection, η = 1); the exponential against libm.
     #[test]
     fn lanes_match_the_scalar_functions_bit_for_bit() {
         let sweep = |lo: f32, hi: f32, n: usize| {
@@ -579,12 +592,25 @@ mod tests {
                 }
             }
         };
-        let edges = [-0.0, 0.0, 1e-30, 86.99999, 87.0, 87.00001];
-        check(
-            &mut sweep(-88.0, 120.0, 20_001).chain(edges),
-            &decay,
-            &decay4,
-        );
+        // decay against libm: within 3e−7 relative up to 87, zero beyond.
+        let edges = [
+            -0.0,
+            0.0,
+            1e-30,
+            86.99999,
+            87.0,
+            87.00001,
+            1e30,
+            f32::INFINITY,
+        ];
+        for x in sweep(-88.0, 87.0, 200_001).chain(edges) {
+            let (d, e) = (decay(x), math::exp(-x));
+            if x > 87.0 {
+                assert_eq!(d, 0.0, "at {x}");
+            } else {
+                assert!(((d - e) / e).abs() <= 3e-7, "at {x}: {d} vs {e}");
+            }
+        }
         for g in [
             -1.0, -0.9, -0.3, -1e-7, 0.0, 1e-7, 0.3, 0.9, 0.999, 1.0, 2.0,
         ] {
