@@ -18,7 +18,7 @@ use crate::dipole::{BetterDipole, ClassicalDipole, Medium};
 use std::hint::black_box;
 use std::time::Instant;
 use translucent::{
-    DoubleModel, Evaluation, Geometry, Material, MultipleModel, Options, Prepared, Scene, Vec3,
+    DoubleModel, Evaluation, Geometry, Material, Options, Prepared, Scene, Vec3,
     default_coefficients, default_density, default_profiles,
 };
 
@@ -46,12 +46,12 @@ pub enum Model {
     Kernel(u32),
     /// The kernel at 8 samples, double scattering only.
     DoubleOnly,
-    /// The kernel at 8 samples with the paper's extrapolation for orders ≥ 3 (and without the
-    /// image source, as the paper).
+    /// The kernel at 8 samples in the paper's mode (`Options::paper`: the density table and one
+    /// lobe without internally reflected flights, the extrapolation for orders ≥ 3).
     Paper,
-    /// The kernel at 8 samples with the table-free double-scattering model
-    /// (`DoubleModel::Quadrature`, 8 samples).
-    Quadrature,
+    /// The kernel at 8 samples with the paper's double-scattering model (`DoubleModel::Table`,
+    /// the default before the quadrature model) and the default multiple term.
+    Table,
     /// The kernel at 8 samples prepared from the scene blob (one `g` slice, one profile node).
     Scene,
     /// The kernel at 8 samples with a profile table given at run time (`--profiles`: an older
@@ -74,9 +74,7 @@ impl Model {
             Model::Kernel(n) => format!("kernel, {n} samples (default: double + profile)"),
             Model::DoubleOnly => "kernel, 8 samples, double only".into(),
             Model::Paper => "kernel, 8 samples, paper mode (extrapolation f(L₂))".into(),
-            Model::Quadrature => {
-                "kernel, 8 samples, quadrature double model (no density table)".into()
-            }
+            Model::Table => "kernel, 8 samples, table double model (density table and lobe)".into(),
             Model::Scene => "kernel, 8 samples, from the scene blob one.blob".into(),
             Model::OtherProfiles => "kernel, 8 samples, the --profiles table".into(),
             Model::Classical32 => "classical dipole, f32 (reference)".into(),
@@ -92,7 +90,7 @@ impl Model {
             Model::Kernel(n) => Some(*n),
             Model::DoubleOnly
             | Model::Paper
-            | Model::Quadrature
+            | Model::Table
             | Model::Scene
             | Model::OtherProfiles => Some(8),
             _ => None,
@@ -248,20 +246,19 @@ pub fn run(
     let (a, b) = kernel_fns(
         &p,
         Options {
-            multiple_model: MultipleModel::Paper,
-            image_source: false,
-            ..eight
+            samples: 8,
+            ..Options::paper()
         },
     );
     models.push((Model::Paper, a, b));
     let (a, b) = kernel_fns(
         &p,
         Options {
-            double_model: DoubleModel::Quadrature,
+            double_model: DoubleModel::Table,
             ..eight
         },
     );
-    models.push((Model::Quadrature, a, b));
+    models.push((Model::Table, a, b));
     if let Some(ps) = &from_scene {
         let (a, b) = kernel_fns(ps, eight);
         models.push((Model::Scene, a, b));
@@ -418,13 +415,13 @@ mod tests {
     #[test]
     fn one_round_times_every_model() {
         let b = run(&[1, 8], 1, None, |_, _| {}).expect("no table given");
-        // Two sample counts, double only, paper, quadrature, scene, four dipoles.
+        // Two sample counts, double only, paper, table model, scene, four dipoles.
         assert_eq!(b.rows.len(), 2 + 4 + 4);
         for r in &b.rows {
             assert!(r.per_call > 0.0 && r.batch > 0.0 && r.ratio > 0.0, "{r:?}");
         }
         assert_eq!(b.get(Model::Classical32).map(|r| r.ratio), Some(1.0));
-        assert!(b.get(Model::Scene).is_some() && b.get(Model::Quadrature).is_some());
+        assert!(b.get(Model::Scene).is_some() && b.get(Model::Table).is_some());
         assert!(table(&b).contains("Goal: the default quality (8 samples)"));
     }
 }

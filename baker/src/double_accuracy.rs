@@ -141,11 +141,11 @@ pub fn cases(n: usize, seed: u64) -> Vec<Case> {
 /// The `cases.csv` column of each kernel variant of [`variants`], in its order.
 pub const COLUMNS: [&str; 6] = [
     "kernel",
+    "kernel_16",
+    "kernel_table",
     "kernel_paper",
-    "kernel_256",
+    "kernel_table_256",
     "kernel_paper_256",
-    "kernel_quadrature",
-    "kernel_quadrature_16",
 ];
 
 /// How many kernel variants [`variants`] lists.
@@ -157,18 +157,33 @@ pub fn variants() -> Vec<(&'static str, Options)> {
         multiple: false,
         ..Options::default()
     };
-    let paper = Options {
-        image_source: false,
+    let table = Options {
+        double_model: DoubleModel::Table,
         ..base
     };
+    let paper = Options {
+        multiple: false,
+        ..Options::paper()
+    };
     vec![
-        ("kernel (default: image source, 8 samples)", base),
-        ("kernel, paper's model (no image source, 8 samples)", paper),
+        ("kernel (default: quadrature model, 8 samples)", base),
         (
-            "kernel (default, 256 samples)",
+            "kernel (default, 16 samples)",
+            Options {
+                samples: 16,
+                ..base
+            },
+        ),
+        ("kernel, table model (image source, 8 samples)", table),
+        (
+            "kernel, paper's model (table, no image source, 8 samples)",
+            paper,
+        ),
+        (
+            "kernel, table model (256 samples)",
             Options {
                 samples: 256,
-                ..base
+                ..table
             },
         ),
         (
@@ -176,21 +191,6 @@ pub fn variants() -> Vec<(&'static str, Options)> {
             Options {
                 samples: 256,
                 ..paper
-            },
-        ),
-        (
-            "kernel, quadrature model (8 samples)",
-            Options {
-                double_model: DoubleModel::Quadrature,
-                ..base
-            },
-        ),
-        (
-            "kernel, quadrature model (16 samples)",
-            Options {
-                double_model: DoubleModel::Quadrature,
-                samples: 16,
-                ..base
             },
         ),
     ]

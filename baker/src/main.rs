@@ -282,10 +282,10 @@ impl PointMaterial {
 /// `--double`, shared by `profile`, `eval` and `energy`.
 #[derive(Args)]
 struct DoubleArg {
-    /// Double-scattering model of the kernel: table (the default: the density table and one
-    /// lobe per point) or quadrature (no table: the two-collision integral by nested
-    /// Gauss–Legendre quadrature); the paper mode always uses the table.
-    #[arg(long = "double", value_name = "MODEL", value_enum, default_value_t = DoubleChoice::Table)]
+    /// Double-scattering model of the kernel: quadrature (the default: no table, the
+    /// two-collision integral by nested Gauss–Legendre quadrature) or table (the paper's: the
+    /// density table and one lobe per point); the paper mode always uses the table.
+    #[arg(long = "double", value_name = "MODEL", value_enum, default_value_t = DoubleChoice::Quadrature)]
     choice: DoubleChoice,
 }
 
@@ -1184,17 +1184,16 @@ fn options_for(
     samples: u32,
     double: translucent::DoubleModel,
 ) -> translucent::Options {
-    let profile = multiple_model == translucent::MultipleModel::Profile;
-    translucent::Options {
-        samples,
-        multiple_model,
-        image_source: profile,
-        double_model: if profile {
-            double
-        } else {
-            translucent::DoubleModel::Table
+    match multiple_model {
+        translucent::MultipleModel::Profile => translucent::Options {
+            samples,
+            double_model: double,
+            ..Default::default()
         },
-        ..Default::default()
+        translucent::MultipleModel::Paper => translucent::Options {
+            samples,
+            ..translucent::Options::paper()
+        },
     }
 }
 
@@ -1440,19 +1439,20 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
         }
         csv.push('\n');
     }
-    let quadrature = da::COLUMNS
-        .iter()
-        .position(|c| *c == "kernel_quadrature")
-        .unwrap_or(0);
-    let series = |k: usize, label: &str, eta_one: bool| plot::Series {
-        label: label.into(),
-        color: plot::PALETTE[k + if eta_one { 0 } else { 3 }],
-        style: plot::Style::Points(3),
-        points: rows
-            .iter()
-            .filter(|r| (r.case.eta == 1.0) == eta_one)
-            .map(|r| (r.case.g, r.kernel[k] / r.exact.total()))
-            .collect(),
+    let column = |name: &str| da::COLUMNS.iter().position(|c| *c == name).unwrap_or(0);
+    // Points of one variant (cases.csv column `name`) for η = 1, η > 1 or all (`None`).
+    let series = |name: &str, color: usize, label: &str, eta_one: Option<bool>| {
+        let k = column(name);
+        plot::Series {
+            label: label.into(),
+            color: plot::PALETTE[color],
+            style: plot::Style::Points(3),
+            points: rows
+                .iter()
+                .filter(|r| eta_one.is_none_or(|one| (r.case.eta == 1.0) == one))
+                .map(|r| (r.case.g, r.kernel[k] / r.exact.total()))
+                .collect(),
+        }
     };
     let png = plot::Plot {
         title: "Kernel double scattering / exact, 8 samples".into(),
@@ -1463,18 +1463,10 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
         x_range: Some((-0.5, 1.0)),
         y_range: Some((0.3, 3.0)),
         series: vec![
-            series(0, "default, eta = 1", true),
-            series(0, "default, eta > 1", false),
-            series(1, "paper's model, eta > 1", false),
-            plot::Series {
-                label: "quadrature model, all eta".into(),
-                color: plot::PALETTE[2],
-                style: plot::Style::Points(3),
-                points: rows
-                    .iter()
-                    .map(|r| (r.case.g, r.kernel[quadrature] / r.exact.total()))
-                    .collect(),
-            },
+            series("kernel_table", 0, "table model, eta = 1", Some(true)),
+            series("kernel_table", 3, "table model, eta > 1", Some(false)),
+            series("kernel_paper", 1, "paper's model, eta > 1", Some(false)),
+            series("kernel", 2, "default (quadrature), all eta", None),
         ],
     }
     .png(720, 480)?;

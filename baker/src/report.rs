@@ -130,11 +130,11 @@ pub struct Row {
     pub noise: [f64; 3],
     /// Kernel per sample count: (n, double, ≥ 2, total).
     pub kernel: Vec<(u32, Err3, Err3, Err3)>,
-    /// Kernel at 8 samples without the image-source term, the paper's double scattering (η ≠ 1
-    /// only): double, ≥ 2.
-    pub image: Option<(Err3, Err3)>,
+    /// Kernel at 8 samples with the paper's double scattering (the density table and one lobe,
+    /// no internally reflected flights) and the default multiple term: double, ≥ 2.
+    pub paper_double: (Err3, Err3),
     /// Double scattering against the exact reference ([`exact_double_errors`], noise-free):
-    /// the default kernel (image source on) and the paper's model (off).
+    /// the default kernel (quadrature model) and the paper's model.
     pub exact_double: (Err3, Err3),
     /// Classical dipole: ≥ 2, total.
     pub classical: (Err3, Err3),
@@ -262,8 +262,8 @@ pub(crate) fn measures(grid: &Grid, a: &sim::AngleResult) -> Vec<f64> {
         .collect()
 }
 
-/// Double scattering of the kernel (8 samples; image source on, and off: the paper's model)
-/// against the exact reference ([`crate::exact`]) on the report's grid, noise-free: both at one
+/// Double scattering of the kernel (8 samples; the default quadrature model, and the paper's:
+/// density table and lobe without internally reflected flights) against the exact reference ([`crate::exact`]) on the report's grid, noise-free: both at one
 /// point per bin — the detector centre, the bucket's centre in `θo` and a quarter bucket off its
 /// centre in `φo` (bucket centres include the plane of incidence, where in-plane detectors meet
 /// the singular set) — weighted by the bins' measures `m`.
@@ -286,8 +286,7 @@ pub fn exact_double_errors(
         },
         KOptions {
             multiple: false,
-            image_source: false,
-            ..Default::default()
+            ..KOptions::paper()
         },
     );
     // One job per detector; its values in bin order (direction buckets are the fastest index
@@ -395,25 +394,14 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                     err(&m, &with_single(&k2), &total),
                 ));
             }
-            let image = (c.material.eta != 1.0).then(|| {
+            let paper_double = {
                 let (kd, k2) = on_grid(&KOptions {
-                    samples: 8,
-                    multiple: true,
-                    image_source: false,
-                    ..Default::default()
+                    multiple_model: MultipleModel::Profile,
+                    ..KOptions::paper()
                 });
                 (err(&m, &kd, l2), err(&m, &k2, &ge2))
-            });
-            let paper = err(
-                &m,
-                &on_grid(&KOptions {
-                    multiple_model: MultipleModel::Paper,
-                    image_source: false,
-                    ..Default::default()
-                })
-                .1,
-                &ge2,
-            );
+            };
+            let paper = err(&m, &on_grid(&KOptions::paper()).1, &ge2);
             let no_tilt = err(
                 &m,
                 &on_grid(&KOptions {
@@ -427,11 +415,10 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                 energy::exit_direction_distances(&prepared, a.theta_i_deg, a, o_threads);
             let cos_i = a.theta_i_deg.to_radians().cos();
             let radial = |model| {
-                // The paper mode is the paper's whole model: no internally reflected flights.
-                let o = KOptions {
-                    multiple_model: model,
-                    image_source: model == MultipleModel::Profile,
-                    ..Default::default()
+                // The paper mode is the paper's whole model (`Options::paper`).
+                let o = match model {
+                    MultipleModel::Profile => KOptions::default(),
+                    MultipleModel::Paper => KOptions::paper(),
                 };
                 energy::kernel_profile(
                     &prepared,
@@ -484,7 +471,7 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                     noise(&m, &sd_total, &total),
                 ],
                 kernel,
-                image,
+                paper_double,
                 exact_double: exact_double_errors(
                     &prepared,
                     c.material,
@@ -718,15 +705,15 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String,
     write_atomic(&out.join("errors.csv"), csv.as_bytes()).map_err(|e| e.to_string())?;
     let _ = writeln!(
         md,
-        "\n## The image-source term (η > 1; kernel, 8 samples; on by default, off is the paper's model)\n\n\
-         Against the simulator's bins (noisy: its own noise floor in the last column) and, noise-free, \
+        "\n## Double scattering: the default (quadrature model) against the paper's (density table and one lobe, no internally reflected flights; kernel, 8 samples, default multiple term)\n\n\
+         Against the simulator's bins (noisy: its own noise floor in the noise column) and, noise-free, \
          against the exact double scattering of `baker::exact` at one point per bin \
          (`report::exact_double_errors`); ∫ = error of the integral over the grid.\n\n\
-         | case | θi | double without | double with | ≥2 without | ≥2 with | noise double | exact: double without | exact: double with | exact: ∫ without | exact: ∫ with |\n|---|---|---|---|---|---|---|---|---|---|---|"
+         | case | θi | double paper's | double default | ≥2 paper's | ≥2 default | noise double | exact: double paper's | exact: double default | exact: ∫ paper's | exact: ∫ default |\n|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    for r in rows.iter().filter(|r| r.image.is_some()) {
+    for r in &rows {
         let k8 = r.kernel.iter().find(|k| k.0 == 8).unwrap_or(&r.kernel[0]);
-        let (d, g2) = r.image.unwrap_or_default();
+        let (d, g2) = r.paper_double;
         let (ew, eo) = r.exact_double;
         let _ = writeln!(
             md,

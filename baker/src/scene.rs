@@ -627,11 +627,11 @@ fn model_error(
 ) -> (usize, (f64, f64)) {
     use crate::reference64::{self, Channel64, Geometry64, Resolution};
     use translucent::{Geometry, Options, Vec3};
+    // The table model without image source: what `reference64` computes in f64.
     let opts = Options {
         samples: 256,
         multiple: false,
-        image_source: false,
-        ..Default::default()
+        ..Options::paper()
     };
     let ch = Channel64 {
         sigma_t: 1.0,

@@ -38,7 +38,7 @@ typedef struct TlPrepared TlPrepared;
 typedef struct TlScene TlScene;
 
 // What to compute (the kernel's `Options`; flags are 0 or not 0). [`tl_options_default`]
-// gives the kernel's defaults.
+// gives the kernel's defaults, [`tl_options_paper`] the paper's method.
 typedef struct TlOptions {
   // Samples along the refracted outgoing ray per channel (0 gives zeros).
   uint32_t samples;
@@ -50,8 +50,9 @@ typedef struct TlOptions {
   uint8_t image_source;
   // The exit tilt of the profile model.
   uint8_t exit_tilt;
-  // Double scattering by the table-free quadrature model instead of the density table
-  // (the kernel's `DoubleModel::Quadrature`).
+  // Double scattering by the table-free quadrature model (the kernel's
+  // `DoubleModel::Quadrature`, the default); 0: the paper's density table and one lobe
+  // per point (`DoubleModel::Table`).
   uint8_t double_quadrature;
 } TlOptions;
 
@@ -134,9 +135,15 @@ const char *tl_status_message(enum TlStatus status);
 // `len` is null or valid for one write.
 const uint8_t *tl_default_table_provenance(uint32_t which, size_t *len);
 
-// The kernel's default options (8 samples, multiple scattering by the tabulated profiles,
-// image source and exit tilt on).
+// The kernel's default options (8 samples, double scattering by the quadrature model with the
+// internally reflected flights, multiple scattering by the tabulated profiles with the exit
+// tilt).
 struct TlOptions tl_options_default(void);
+
+// The paper's method, for comparison (the kernel's `Options::paper`: 8 samples, the density
+// table and one lobe per point without internally reflected flights, the extrapolation for
+// multiple scattering).
+struct TlOptions tl_options_paper(void);
 
 // Prepares `material` with the embedded default tables, refusing parameters outside their
 // physical domain ([`TlStatus::BadMaterial`]); on success writes a new `TlPrepared*` to

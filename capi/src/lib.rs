@@ -95,7 +95,7 @@ pub struct TlGeometry {
 }
 
 /// What to compute (the kernel's `Options`; flags are 0 or not 0). [`tl_options_default`]
-/// gives the kernel's defaults.
+/// gives the kernel's defaults, [`tl_options_paper`] the paper's method.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TlOptions {
@@ -109,8 +109,9 @@ pub struct TlOptions {
     pub image_source: u8,
     /// The exit tilt of the profile model.
     pub exit_tilt: u8,
-    /// Double scattering by the table-free quadrature model instead of the density table
-    /// (the kernel's `DoubleModel::Quadrature`).
+    /// Double scattering by the table-free quadrature model (the kernel's
+    /// `DoubleModel::Quadrature`, the default); 0: the paper's density table and one lobe
+    /// per point (`DoubleModel::Table`).
     pub double_quadrature: u8,
 }
 
@@ -269,11 +270,7 @@ pub unsafe extern "C" fn tl_default_table_provenance(which: u32, len: *mut usize
     }
 }
 
-/// The kernel's default options (8 samples, multiple scattering by the tabulated profiles,
-/// image source and exit tilt on).
-#[unsafe(no_mangle)]
-pub extern "C" fn tl_options_default() -> TlOptions {
-    let o = Options::default();
+fn options_to_c(o: Options) -> TlOptions {
     TlOptions {
         samples: o.samples,
         multiple: u8::from(o.multiple),
@@ -282,6 +279,22 @@ pub extern "C" fn tl_options_default() -> TlOptions {
         exit_tilt: u8::from(o.exit_tilt),
         double_quadrature: u8::from(o.double_model == DoubleModel::Quadrature),
     }
+}
+
+/// The kernel's default options (8 samples, double scattering by the quadrature model with the
+/// internally reflected flights, multiple scattering by the tabulated profiles with the exit
+/// tilt).
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_options_default() -> TlOptions {
+    options_to_c(Options::default())
+}
+
+/// The paper's method, for comparison (the kernel's `Options::paper`: 8 samples, the density
+/// table and one lobe per point without internally reflected flights, the extrapolation for
+/// multiple scattering).
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_options_paper() -> TlOptions {
+    options_to_c(Options::paper())
 }
 
 /// Prepares `material` with the embedded default tables, refusing parameters outside their

@@ -84,6 +84,15 @@ fn evaluation_is_the_kernels_bit_for_bit_singly_and_in_batches() {
             r.multiple.map(f32::to_bits)
         );
         assert_eq!(e, many[i]);
+        // The paper's method through tl_options_paper, bit for bit with Options::paper.
+        let mut e = TlEvaluation::default();
+        assert_eq!(
+            unsafe { tl_evaluate(p, g, &tl_options_paper(), &mut e) },
+            TlStatus::Ok
+        );
+        let r = k.evaluate(w, &Options::paper());
+        assert_eq!(e.double_scattering, r.double);
+        assert_eq!(e.multiple_scattering, r.multiple);
         let mut t = TlEvaluation::default();
         let albedo = [0.5, 0.9, 0.99];
         assert_eq!(

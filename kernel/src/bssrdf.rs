@@ -1,5 +1,7 @@
-//! The BSSRDF a renderer calls: double scattering integrated from the density table along the
-//! refracted outgoing ray (the paper's eq. 8), and multiple scattering extrapolated from it.
+//! The BSSRDF a renderer calls: double scattering (by default the two-collision integral itself,
+//! [`DoubleModel::Quadrature`]; or the paper's density table and lobe integrated along the
+//! refracted outgoing ray, its eq. 8) and multiple scattering (by default the simulator's
+//! tabulated exit profile; or the paper's extrapolation from double scattering).
 //!
 //! ## Units and conventions
 //! - Positions in scene units; `σt` in 1/scene-unit per channel. Inside, everything runs in
@@ -11,7 +13,7 @@
 //!   `ωi·n < 0`); `ωo` the propagation direction of the outgoing light (`ωo·n > 0`); `n` the
 //!   unit outward normal of the locally flat surface through `xi` and `xo`.
 //!
-//! ## Double scattering
+//! ## Double scattering: the paper's model, [`DoubleModel::Table`]
 //! `S₂ = σt² · T(θi) · α² · T(θo)/η² · ∫₀^∞ c₃(P(s)) · p_P(ω′o) · e^{−s} ds`, with `ω′o` the
 //! refracted outgoing direction inside, `P(s) = xo − s ω′o` (reduced units), `c₃ = d₂/(2πρ)`
 //! the table's density per volume in the frame of the refracted incident ray, and `p_P` the HG
@@ -40,7 +42,7 @@
 //! 10–60 % of `S₂` there). It costs a second table lookup per sample.
 //! [`Options::image_source`] `= false` gives the paper's model.
 //!
-//! ## Double scattering without a table: [`DoubleModel::Quadrature`]
+//! ## Double scattering without a table: [`DoubleModel::Quadrature`] (the default)
 //! The same `S₂` with the two-collision integral itself in place of the density table and its
 //! single lobe: the first collision along the refracted incident ray, the second along the
 //! refracted outgoing ray, each arrival direction scattering with the material's own `g`, and
@@ -48,12 +50,14 @@
 //! fixed nested Gauss–Legendre quadrature (`crate::nested`: `samples` points along the ray,
 //! at most 32; three per inner strategy). Against the exact reference (`baker
 //! double-accuracy`, 200 geometries) its median error at 16 samples is 0.7 % and its worst
-//! 7.7 % (8 samples: 1.6 % and 21 %), against the table model's 3.9 % and 74 % at 8; integrated over the surface it closes the energy
-//! of double scattering where the single lobe loses it (forward scattering near the incident
-//! axis, internal reflection: `baker energy --double quadrature`). It needs no density table,
-//! and costs about four times the table model per evaluation (`baker bench-kernel`: 45.6 µs
-//! against 10.8 µs per RGB evaluation), which is why it is not (yet) the default.
-//!
+//! 7.7 %, at the default 8 samples 1.6 % and 21 % — against the table model's 3.9 % and 74 % at
+//! 8 samples (and 2.3 % and 81 % at 256: the lobe's error, not the sampling's). Integrated over
+//! the surface it closes the energy of double scattering where the single lobe loses it
+//! (forward scattering near the incident axis, internal reflection; `baker energy`: `R₂`
+//! 0.97–1.01 of the simulator where the table model gives 0.71–1.03), at about the table
+//! model's cost (`baker bench-kernel`), and it needs no density table. The table model stays
+//! for comparison and for [`Options::paper`].
+
 //! ## Multiple scattering
 //! Orders ≥ 3, two models ([`MultipleModel`]):
 //! - **Profile** (the default): the simulator's exit profile of orders ≥ 3 from the profile
@@ -235,15 +239,16 @@ pub enum MultipleModel {
 pub enum DoubleModel {
     /// The paper's: the second-collision density table and one Henyey–Greenstein lobe per point
     /// (its mean arrival direction), integrated along the refracted outgoing ray with
-    /// `Options::samples` samples; internally reflected flights by the image source.
-    #[default]
+    /// `Options::samples` samples; internally reflected flights by the image source. The
+    /// default before the quadrature model; kept for comparison ([`Options::paper`]).
     Table,
     /// No table and no lobe: the two-collision integral itself by a fixed nested
     /// Gauss–Legendre quadrature (`crate::nested`), each arrival direction scattering with the
     /// material's `g` and each reflected flight with the Fresnel reflectance of its own angle;
     /// `Options::samples` points along the outgoing ray, split between its two strategies as
     /// the table model splits its samples (at most 16 Gauss–Legendre nodes in each, so 32 in
-    /// all), three nodes per inner strategy.
+    /// all), three nodes per inner strategy. The default.
+    #[default]
     Quadrature,
 }
 
@@ -259,17 +264,34 @@ pub struct Options {
     /// Which model: the tabulated profile (default) or the paper's extrapolation (which needs
     /// the double-scattering integral).
     pub multiple_model: MultipleModel,
-    /// The internally reflected flights for `η ≠ 1` by the image source (module docs; on by
-    /// default, `false` is the paper's model); doubles the lookups where `η ≠ 1`. Ignored
-    /// without the `image-source` feature.
+    /// The internally reflected flights for `η ≠ 1` (on by default, `false` is the paper's
+    /// model): the quadrature model's mirror-image axis, or the table model's image source
+    /// (module docs); doubles the work where `η ≠ 1`. Ignored without the `image-source`
+    /// feature.
     pub image_source: bool,
     /// The tilt of the exit direction away from the entry point in the profile model
     /// ([`MultipleModel::Profile`], module docs; on by default). `false` leaves the exit
     /// direction a function of `θo` alone, as before the tilt was tabulated; the energy is the
     /// same either way.
     pub exit_tilt: bool,
-    /// Which double-scattering model ([`DoubleModel`]; the table by default).
+    /// Which double-scattering model ([`DoubleModel`]; the quadrature by default).
     pub double_model: DoubleModel,
+}
+
+impl Options {
+    /// The paper's method, for comparison: double scattering from the density table and one
+    /// lobe per point without the internally reflected flights, multiple scattering by the
+    /// extrapolation `f(L₂)`, 8 samples.
+    pub const fn paper() -> Self {
+        Self {
+            samples: 8,
+            multiple: true,
+            multiple_model: MultipleModel::Paper,
+            image_source: false,
+            exit_tilt: true,
+            double_model: DoubleModel::Table,
+        }
+    }
 }
 
 impl Default for Options {
@@ -280,7 +302,7 @@ impl Default for Options {
             multiple_model: MultipleModel::Profile,
             image_source: true,
             exit_tilt: true,
-            double_model: DoubleModel::Table,
+            double_model: DoubleModel::Quadrature,
         }
     }
 }

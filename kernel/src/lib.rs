@@ -2,11 +2,15 @@
 //!
 //! Double- and multiple-scattering BSSRDF of homogeneous translucent materials (milk, marble,
 //! jade, wax, skin), after Holzschuch & Gascuel, "Double and multiple-scattering effects in
-//! translucent materials": light leaving after exactly two scattering events comes from a compact
-//! precomputed density. Higher orders come by default from exit profiles tabulated from a Monte
-//! Carlo simulation (energy, radial and azimuthal shape, exit direction: [`profile`]); the
+//! translucent materials". Light leaving after exactly two scattering events is by default the
+//! two-collision integral itself, internal reflection included, by a fixed nested quadrature
+//! ([`DoubleModel::Quadrature`]); the paper's compact precomputed density with one lobe per
+//! point, which misses up to 29 % of it for forward scattering, stays available
+//! ([`DoubleModel::Table`]). Higher orders come by default from exit profiles tabulated from a
+//! Monte Carlo simulation (energy, radial and azimuthal shape, exit direction: [`profile`]); the
 //! paper's extrapolation from double scattering, which loses light (it carries 2–93 % of orders
-//! ≥ 3 at albedo ≥ 0.8, `baker energy`), stays available as [`MultipleModel::Paper`] for comparison.
+//! ≥ 3 at albedo ≥ 0.8, `baker energy`), stays available as [`MultipleModel::Paper`]. The
+//! paper's whole method is [`Options::paper`].
 //!
 //! `#![no_std]`, no allocation, no `unsafe`, and no function panics.
 //!
@@ -41,7 +45,7 @@
 //!         wo: Vec3::new(0.0, 0.3, 0.954),  // leaving the surface
 //!         n: Vec3::Z,
 //!     },
-//!     &Options::default(), // 8 samples, double + tabulated multiple scattering
+//!     &Options::default(), // 8 samples, quadrature double + tabulated multiple scattering
 //! );
 //! let rgb = s.orders_ge2(); // 1/(mm²·sr) per unit incident power
 //! assert!(rgb.iter().all(|x| x.is_finite() && *x > 0.0));

@@ -5,7 +5,8 @@
 use baker::{compare, correlation, sim};
 use translucent::extrapolate::default_coefficients;
 use translucent::{
-    Evaluation, Geometry, Material, Options, Prepared, Vec3, default_density, default_profiles,
+    DoubleModel, Evaluation, Geometry, Material, Options, Prepared, Vec3, default_density,
+    default_profiles,
 };
 
 fn prepared(albedo: f32, g: f32, eta: f32, sigma_t: [f32; 3]) -> Prepared<'static> {
@@ -27,8 +28,9 @@ fn prepared(albedo: f32, g: f32, eta: f32, sigma_t: [f32; 3]) -> Prepared<'stati
 fn double_scattering_matches_the_simulator_at_eta_one() {
     // η = 1: the half-space is convex, so the table integrated along the refracted ray is the
     // exact double scattering up to the HG fit of the lobe (and the table's interpolation,
-    // ~0.5 %). The model allowance is 3 % on the energy-weighted sum over the grid; the
-    // statistical part is 4 standard errors of that sum.
+    // ~0.5 %), and the quadrature model is it up to its quadrature. The model allowance is 3 %
+    // on the energy-weighted sum over the grid; the statistical part is 4 standard errors of
+    // that sum.
     let grid = sim::grid::Grid {
         r: vec![0.2, 0.6, 1.0, 2.0],
         theta_s_deg: vec![0.0, 90.0, 180.0],
@@ -55,36 +57,43 @@ fn double_scattering_matches_the_simulator_at_eta_one() {
         let out = sim::run(&cfg, |_, _, _| {}).unwrap();
         let bins = correlation::bins(&grid, &out.angles[0]);
         let p = prepared(0.5, g as f32, 1.0, [1.0; 3]);
-        let k = compare::kernel_bins(
-            &p,
-            &grid,
-            theta_i,
-            &Options {
-                samples: 16,
-                multiple: false,
-                image_source: false,
-                ..Options::default()
-            },
-        );
-        let (mut sk, mut ss, mut var) = (0.0, 0.0, 0.0);
-        for (b, kv) in bins.iter().zip(&k) {
-            sk += b.measure * kv[0];
-            ss += b.measure * b.x;
-            var += (b.measure * b.sx).powi(2);
+        for double_model in [DoubleModel::Quadrature, DoubleModel::Table] {
+            let k = compare::kernel_bins(
+                &p,
+                &grid,
+                theta_i,
+                &Options {
+                    samples: 16,
+                    multiple: false,
+                    image_source: false,
+                    double_model,
+                    ..Options::default()
+                },
+            );
+            let (mut sk, mut ss, mut var) = (0.0, 0.0, 0.0);
+            for (b, kv) in bins.iter().zip(&k) {
+                sk += b.measure * kv[0];
+                ss += b.measure * b.x;
+                var += (b.measure * b.sx).powi(2);
+            }
+            let ratio = sk / ss;
+            let sigma = var.sqrt() / ss;
+            println!(
+                "g = {g}, θi = {theta_i}, {double_model:?}: kernel / simulator = {ratio:.4} ± {sigma:.4}"
+            );
+            assert!(
+                (ratio - 1.0).abs() < 0.03 + 4.0 * sigma,
+                "{double_model:?}: {ratio} ± {sigma}"
+            );
         }
-        let ratio = sk / ss;
-        let sigma = var.sqrt() / ss;
-        println!("g = {g}, θi = {theta_i}: kernel / simulator = {ratio:.4} ± {sigma:.4}");
-        assert!(
-            (ratio - 1.0).abs() < 0.03 + 4.0 * sigma,
-            "{ratio} ± {sigma}"
-        );
     }
 }
 
 #[test]
 fn the_line_integral_converges_in_the_sample_count() {
-    // Against 1024 samples, including a ray that crosses the incident axis (log singularity).
+    // The table model against 1024 samples, including a ray that crosses the incident axis (log
+    // singularity). (The quadrature model uses at most 32; `tests/tests/quadrature.rs` measures
+    // it against the exact reference.)
     let p = prepared(0.9, 0.3, 1.3, [1.0; 3]);
     let wi = Vec3::new(0.5, 0.0, -0.866);
     for (xo, wo) in [
@@ -106,6 +115,7 @@ fn the_line_integral_converges_in_the_sample_count() {
                     samples: n,
                     multiple: false,
                     image_source: false,
+                    double_model: DoubleModel::Table,
                     ..Options::default()
                 },
             )
@@ -476,9 +486,6 @@ fn batches_and_per_query_albedo_match_the_scalar_calls_bit_for_bit() {
             }
         })
         .collect();
-    let opts = Options::default();
-    let mut out = vec![Evaluation::default(); geos.len() + 3];
-    assert_eq!(p.evaluate_many(&geos, &opts, &mut out), geos.len());
     let other = [0.5, 0.99, 0.2];
     let q = Prepared::new(
         &Material { albedo: other, ..m },
@@ -486,15 +493,25 @@ fn batches_and_per_query_albedo_match_the_scalar_calls_bit_for_bit() {
         &tables.1,
         &tables.2,
     );
-    for (g, e) in geos.iter().zip(&out) {
-        let want = p.evaluate(g, &opts);
-        assert_eq!(*e, want);
-        assert_eq!(p.evaluate_with_albedo(g, &opts, m.albedo), want);
-        assert_eq!(
-            p.evaluate_with_albedo(g, &opts, other),
-            q.evaluate(g, &opts)
-        );
+    let mut out = vec![Evaluation::default(); geos.len() + 3];
+    // Both double-scattering models (the default quadrature, the table).
+    for double_model in [DoubleModel::Quadrature, DoubleModel::Table] {
+        let opts = Options {
+            double_model,
+            ..Options::default()
+        };
+        assert_eq!(p.evaluate_many(&geos, &opts, &mut out), geos.len());
+        for (g, e) in geos.iter().zip(&out) {
+            let want = p.evaluate(g, &opts);
+            assert_eq!(*e, want);
+            assert_eq!(p.evaluate_with_albedo(g, &opts, m.albedo), want);
+            assert_eq!(
+                p.evaluate_with_albedo(g, &opts, other),
+                q.evaluate(g, &opts)
+            );
+        }
     }
+    let opts = Options::default();
     assert_eq!(p.evaluate_many(&geos[..2], &opts, &mut out[..1]), 1);
     // Sanitised like `new`: NaN → 0 gives zeros, as a black channel does.
     let e = p.evaluate_with_albedo(&geos[7], &opts, [f32::NAN, 0.0, 2.0]);
