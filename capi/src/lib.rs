@@ -207,7 +207,7 @@ fn to_material(m: &TlMaterial) -> Material {
 
 fn scene_status(e: SceneError) -> TlStatus {
     match e {
-        SceneError::UnknownMaterial => TlStatus::UnknownMaterial,
+        SceneError::UnknownMaterial(_) => TlStatus::UnknownMaterial,
         SceneError::IndexOutOfRange(_) => TlStatus::IndexOutOfRange,
         SceneError::BadUnit => TlStatus::BadUnit,
         _ => TlStatus::BadScene,

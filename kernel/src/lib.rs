@@ -151,5 +151,5 @@ pub use profile::default_profiles;
 pub use profile::{ChannelProfile, ExitProfile, ProfileTable};
 pub use refract::{refract, refract_cos};
 #[cfg(feature = "double")]
-pub use scene::{Scene, SceneError, SceneMaterial};
+pub use scene::{AskedName, Scene, SceneError, SceneMaterial};
 pub use table::{Table, TableError};

@@ -58,6 +58,70 @@ pub const MAX_MATERIALS: u32 = 256;
 /// Most tables in one blob: a density table and three profile tables per material.
 pub const MAX_TABLES: u32 = 4 * MAX_MATERIALS;
 
+/// A material name as a caller asked for it, kept inline (no allocation) so that
+/// [`SceneError::UnknownMaterial`] can say which: its first [`NAME_LEN`] bytes, cut at a
+/// character boundary, and whether it was longer (no blob name is).
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct AskedName {
+    bytes: [u8; NAME_LEN],
+    len: u8,
+    truncated: bool,
+}
+
+impl AskedName {
+    /// `name`, cut to at most [`NAME_LEN`] bytes at a character boundary.
+    pub fn new(name: &str) -> Self {
+        let mut len = name.len().min(NAME_LEN);
+        while !name.is_char_boundary(len) {
+            len -= 1;
+        }
+        let mut bytes = [0u8; NAME_LEN];
+        for (b, c) in bytes.iter_mut().zip(name.bytes().take(len)) {
+            *b = c;
+        }
+        Self {
+            bytes,
+            len: len as u8,
+            truncated: len < name.len(),
+        }
+    }
+
+    /// The name (its first [`NAME_LEN`] bytes if [`AskedName::truncated`]).
+    pub fn as_str(&self) -> &str {
+        self.bytes
+            .get(..usize::from(self.len))
+            .and_then(|b| core::str::from_utf8(b).ok())
+            .unwrap_or("")
+    }
+
+    /// Whether the name asked for was longer than [`NAME_LEN`] bytes.
+    pub fn truncated(&self) -> bool {
+        self.truncated
+    }
+}
+
+impl core::fmt::Debug for AskedName {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "{:?}{}",
+            self.as_str(),
+            if self.truncated { "…" } else { "" }
+        )
+    }
+}
+
+impl core::fmt::Display for AskedName {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "{}{}",
+            self.as_str(),
+            if self.truncated { "…" } else { "" }
+        )
+    }
+}
+
 /// Why bytes are not a valid scene blob, or a lookup failed. `Copy`, `const`-friendly.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SceneError {
@@ -109,8 +173,9 @@ pub enum SceneError {
         /// What is wrong with it.
         error: TableError,
     },
-    /// No material of that name in the blob.
-    UnknownMaterial,
+    /// No material of that name in the blob (the name asked for; [`Scene::names`] lists
+    /// those there are).
+    UnknownMaterial(AskedName),
     /// A material index at or beyond the material count.
     IndexOutOfRange(u32),
     /// A caller's unit ([`Scene::prepare_in_unit`]) that is not a finite positive length.
@@ -150,7 +215,7 @@ impl core::fmt::Display for SceneError {
                 write!(f, "material {i}: bad profile table index or node")
             }
             Self::Table { index, error } => write!(f, "table {index}: {error}"),
-            Self::UnknownMaterial => write!(f, "no material of that name in the scene"),
+            Self::UnknownMaterial(name) => write!(f, "no material named \"{name}\" in the scene"),
             Self::IndexOutOfRange(i) => write!(f, "material index {i} out of range"),
             Self::BadUnit => f.write_str("the caller's unit must be a finite positive length"),
         }
@@ -503,7 +568,7 @@ impl<'a> Scene<'a> {
     pub fn find(&self, name: &str) -> Result<usize, SceneError> {
         (0..self.len())
             .find(|&i| name_of(self.bytes, record_at(self.tables, i)) == Some(name))
-            .ok_or(SceneError::UnknownMaterial)
+            .ok_or(SceneError::UnknownMaterial(AskedName::new(name)))
     }
 
     /// Material `i`, or [`SceneError::IndexOutOfRange`].

@@ -5,7 +5,7 @@
 use baker::bake::{self, DensityGrid};
 use baker::coefficients::Fit;
 use baker::scene::{self, SceneSpec};
-use translucent::scene::SceneError;
+use translucent::scene::{AskedName, SceneError};
 use translucent::table::Mapping;
 use translucent::{Extrapolation, Geometry, Options, Prepared, Scene, Vec3};
 
@@ -233,11 +233,27 @@ fn a_blob_holds_one_table_per_g_and_each_materials_own_fit() {
 fn unknown_materials_fail_at_preparation() {
     let (_, bytes) = small_blob();
     let s = Scene::try_from_bytes(&bytes).unwrap();
-    assert_eq!(s.find("marble").err(), Some(SceneError::UnknownMaterial));
-    assert_eq!(
-        s.prepare_named("marble").err(),
-        Some(SceneError::UnknownMaterial)
+    let unknown = |name: &str| Some(SceneError::UnknownMaterial(AskedName::new(name)));
+    assert_eq!(s.find("marble").err(), unknown("marble"));
+    assert_eq!(s.prepare_named("marble").err(), unknown("marble"));
+    // The error says which name was asked for.
+    let e = s.find("marble").unwrap_err();
+    assert_eq!(e.to_string(), "no material named \"marble\" in the scene");
+    // A name longer than any in a blob is kept to NAME_LEN bytes, cut at a character boundary
+    // (31 ASCII bytes and a two-byte character: the character would end at byte 33).
+    let long = format!("{}é and more", "x".repeat(31));
+    let Err(SceneError::UnknownMaterial(n)) = s.find(&long) else {
+        panic!("{long} found")
+    };
+    assert_eq!((n.as_str(), n.truncated()), ("x".repeat(31).as_str(), true));
+    assert!(
+        s.find(&long)
+            .unwrap_err()
+            .to_string()
+            .contains("x…\" in the scene")
     );
+    let n = AskedName::new("é");
+    assert_eq!((n.as_str(), n.truncated()), ("é", false));
     assert_eq!(s.prepare(3).err(), Some(SceneError::IndexOutOfRange(3)));
     assert_eq!(
         s.material(usize::MAX).err(),
