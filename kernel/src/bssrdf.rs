@@ -148,6 +148,71 @@ impl Material {
         Self::from_coefficients(sigma_a, sigma_s_reduced.map(|s| s * k), g, eta)
     }
 
+    /// From the parameters artists and engines use: the surface albedo (the diffuse
+    /// reflectance at normal incidence a renderer should show, per channel, all scattering
+    /// orders, the surface's specular reflection excluded) and the mean free path `1/σt`
+    /// (scene units, per channel), with `g` and `η` — pbrt's `SubsurfaceFromDiffuse`
+    /// convention. Each channel's single-scattering albedo is found by inverting the model's
+    /// own effective albedo ([`crate::albedo::reflectance`]: single and double scattering by
+    /// their plane-parallel integrals, orders ≥ 3 from `profiles`, the table the evaluation
+    /// reads) by bisection in `√(1 − α)` (24 steps, `α` to ~1e−7 near 1); a few milliseconds.
+    ///
+    /// Errors: [`MaterialError::SigmaT`] for a mean free path that is not finite and positive
+    /// (with `1/mfp`), [`MaterialError::G`], [`MaterialError::Eta`] as [`Material::check`],
+    /// and [`MaterialError::SurfaceAlbedo`] for a surface albedo outside `[0, max]`, `max` the
+    /// channel's reflectance at `α = 1` (a material cannot be brighter than one that does not
+    /// absorb). Never panics.
+    pub fn from_surface_albedo(
+        surface_albedo: [f32; 3],
+        mean_free_path: [f32; 3],
+        g: f32,
+        eta: f32,
+        profiles: &ProfileTable<'_>,
+    ) -> Result<Self, MaterialError> {
+        let mut m = Self {
+            sigma_t: mean_free_path.map(|l| 1.0 / l),
+            albedo: [1.0; 3],
+            g,
+            eta,
+        };
+        for (c, &l) in mean_free_path.iter().enumerate() {
+            if !(l.is_finite() && l > 0.0) {
+                return Err(MaterialError::SigmaT {
+                    channel: c as u8,
+                    value: 1.0 / l,
+                });
+            }
+        }
+        m.check()?;
+        let parts = crate::albedo::Parts::new(g, eta);
+        for (c, &target) in surface_albedo.iter().enumerate() {
+            let rho = |a: f32| parts.reflectance(a, profiles).total();
+            let max = rho(1.0);
+            if !(0.0..=max).contains(&target) {
+                return Err(MaterialError::SurfaceAlbedo {
+                    channel: c as u8,
+                    value: target,
+                    max,
+                });
+            }
+            // ρ falls as s = √(1 − α) rises.
+            let (mut lo, mut hi) = (0.0f32, 1.0f32);
+            for _ in 0..24 {
+                let mid = 0.5 * (lo + hi);
+                if rho(1.0 - mid * mid) > target {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let s = 0.5 * (lo + hi);
+            if let Some(a) = m.albedo.get_mut(c) {
+                *a = if target == 0.0 { 0.0 } else { 1.0 - s * s };
+            }
+        }
+        Ok(m)
+    }
+
     /// The first parameter outside its physical domain, as a typed error: `σt` finite and
     /// `> 0`, `α ∈ [0, 1]` (per channel, in channel order), `g ∈ (−1, 1)`, `η` finite and
     /// `> 0`; NaN is outside every domain. [`Prepared::try_new`] runs it; [`Prepared::new`]
@@ -200,6 +265,15 @@ pub enum MaterialError {
     G(f32),
     /// `η` not finite or not positive.
     Eta(f32),
+    /// A surface albedo ([`Material::from_surface_albedo`]) outside `[0, max]`.
+    SurfaceAlbedo {
+        /// Channel, 0–2.
+        channel: u8,
+        /// The value given.
+        value: f32,
+        /// The channel's reflectance at `α = 1`, the brightest it can be.
+        max: f32,
+    },
 }
 
 impl core::fmt::Display for MaterialError {
@@ -215,6 +289,15 @@ impl core::fmt::Display for MaterialError {
             ),
             Self::G(g) => write!(f, "g is {g}: it must lie in (-1, 1)"),
             Self::Eta(e) => write!(f, "eta is {e}: it must be finite and positive"),
+            Self::SurfaceAlbedo {
+                channel,
+                value,
+                max,
+            } => write!(
+                f,
+                "surface albedo of channel {channel} is {value}: it must lie in [0, {max}] \
+                 (the reflectance of a non-absorbing material with this g and eta)"
+            ),
         }
     }
 }
@@ -580,6 +663,20 @@ impl<'a> Prepared<'a> {
             [false; 3],
             [None; 3],
         )
+    }
+
+    /// The effective albedo of each channel: its diffuse reflectance at normal incidence per
+    /// order ([`crate::albedo`]; `orders_ge2()` is what [`Prepared::evaluate`] integrates to
+    /// over the surface and the hemisphere, `total()` includes single scattering, which the
+    /// renderer adds). `None` for a channel without a profile table
+    /// ([`Prepared::from_parts`]). A few hundred microseconds; never panics.
+    pub fn effective_albedo(&self) -> [Option<crate::albedo::Reflectance>; 3] {
+        let parts = crate::albedo::Parts::new(self.g, self.eta);
+        [0, 1, 2].map(|c| {
+            let (table, _) = self.profiles.get(c)?.as_ref()?;
+            let albedo = math::sqrt(*self.albedo2.get(c)?);
+            Some(parts.reflectance(albedo, table))
+        })
     }
 
     /// Whether the material lay inside the validated ranges.

@@ -112,6 +112,8 @@
 #![forbid(unsafe_code)]
 
 #[cfg(feature = "double")]
+pub mod albedo;
+#[cfg(feature = "double")]
 pub mod bssrdf;
 #[cfg(feature = "double")]
 pub mod density;
@@ -128,6 +130,8 @@ pub mod refract;
 pub mod scene;
 pub mod table;
 
+#[cfg(feature = "double")]
+pub use albedo::{Reflectance, reflectance};
 #[cfg(feature = "double")]
 pub use bssrdf::{
     DoubleModel, Evaluation, Geometry, Material, MaterialError, MultipleModel, Options, Prepared,

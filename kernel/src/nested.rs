@@ -212,7 +212,7 @@ fn decay(x: f32) -> f32 {
 }
 
 /// The `n` nodes and weights on `[0, 1]` (`n` clamped to `1 ..= 16`).
-fn gauss_legendre(n: u32) -> &'static [(f32, f32)] {
+pub(crate) fn gauss_legendre(n: u32) -> &'static [(f32, f32)] {
     let n = n.clamp(1, MAX_OUTER_NODES) as usize;
     let start = n * (n - 1) / 2;
     GAUSS_LEGENDRE.get(start..start + n).unwrap_or(&[])
