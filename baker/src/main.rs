@@ -79,6 +79,11 @@ enum Command {
     /// in rounds of one run; prints ratios to the f32 classical dipole and the speed goal
     /// (also part of `report`)
     BenchKernel(BenchKernelArgs),
+    /// The effective albedo (diffuse reflectance at normal incidence per order:
+    /// `translucent::albedo`) of materials, against the simulator's analog escapes, and the
+    /// inversion of surface albedos into single-scattering albedos
+    /// (`Material::from_surface_albedo`), with their cost.
+    Albedo(AlbedoArgs),
 }
 
 #[derive(Args)]
@@ -385,6 +390,22 @@ struct DoubleAccuracyArgs {
 }
 
 #[derive(Args)]
+struct AlbedoArgs {
+    /// Materials as albedo,g,eta (repeatable); default: six across the validated range.
+    #[arg(long)]
+    material: Vec<String>,
+    /// Reference photons per material (0: no simulation).
+    #[arg(long, default_value_t = 200_000)]
+    photons: u64,
+    /// Surface albedos to invert (comma-separated), with each material's g and eta.
+    #[arg(long, value_delimiter = ',', default_value = "0.05,0.2,0.5,0.8")]
+    surface: Vec<f32>,
+    /// Worker threads of the simulator.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
 struct EnergyArgs {
     /// Reference photons per material.
     #[arg(long, default_value_t = 200_000)]
@@ -563,11 +584,123 @@ fn main() {
         Command::BakeScene(a) => bake_scene(a),
         Command::SceneReport(a) => scene_report(a),
         Command::BenchKernel(a) => bench_kernel(a),
+        Command::Albedo(a) => albedo(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");
         std::process::exit(2);
     }
+}
+
+fn albedo(a: AlbedoArgs) -> Result<(), String> {
+    use translucent::{Material, default_profiles, reflectance};
+    let list: Vec<[f64; 3]> = if a.material.is_empty() {
+        vec![
+            [0.9, 0.0, 1.0],
+            [0.95, 0.3, 1.3],
+            [0.8, -0.3, 1.5],
+            [0.99, 0.7, 1.2],
+            [0.999, 0.9, 1.4],
+            [0.6, 0.95, 1.5],
+        ]
+    } else {
+        a.material
+            .iter()
+            .map(|m| {
+                let v: Vec<f64> = m.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+                <[f64; 3]>::try_from(v)
+                    .map_err(|_| format!("--material {m:?}: expected albedo,g,eta"))
+            })
+            .collect::<Result<_, _>>()?
+    };
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let profiles = default_profiles();
+    println!(
+        "Diffuse reflectance at normal incidence per order, per unit incident power (`translucent::albedo`), \
+         against the simulator's analog escapes ({} photons, seed 11; ratio ± 1σ).\n",
+        a.photons
+    );
+    println!(
+        "| α, g, η | R₁ | R₂ | R≥3 | total | R₁ / sim | R₂ / sim | R≥3 / sim | µs per call |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    for &[albedo, g, eta] in &list {
+        let t = std::time::Instant::now();
+        let reps = 20;
+        let mut r = reflectance(albedo as f32, g as f32, eta as f32, &profiles);
+        for _ in 1..reps {
+            r = std::hint::black_box(reflectance(albedo as f32, g as f32, eta as f32, &profiles));
+        }
+        let us = t.elapsed().as_secs_f64() * 1e6 / reps as f64;
+        let ratios = if a.photons > 0 {
+            let cfg = sim::Config {
+                material: sim::Material { albedo, g, eta },
+                theta_i_deg: vec![0.0],
+                grid: None,
+                photons: a.photons,
+                seed: 11,
+                orders: 3,
+                max_order: 1_000_000,
+                skip_attenuation: 0.0,
+                threads,
+            };
+            let out = sim::run(&cfg, |_, _, _| {})?;
+            let s = &out.angles[0];
+            [
+                (r.single, s.analog[0]),
+                (r.double, s.analog[1]),
+                (r.multiple, s.ge3[0]),
+            ]
+            .map(|(m, e)| {
+                format!(
+                    "{:.4} ± {:.4}",
+                    f64::from(m) / e.value,
+                    f64::from(m) * e.stderr / (e.value * e.value)
+                )
+            })
+        } else {
+            ["–".to_string(), "–".to_string(), "–".to_string()]
+        };
+        println!(
+            "| {albedo}, {g}, {eta} | {:.5} | {:.5} | {:.5} | {:.5} | {} | {} | {} | {us:.0} |",
+            r.single,
+            r.double,
+            r.multiple,
+            r.total(),
+            ratios[0],
+            ratios[1],
+            ratios[2]
+        );
+    }
+    println!(
+        "\nSurface albedo → single-scattering albedo (`Material::from_surface_albedo`, mean free path 1) → effective albedo again.\n"
+    );
+    println!(
+        "| g, η | surface albedo | α | effective albedo | ms per material (3 channels) |\n|---|---|---|---|---|"
+    );
+    for &[_, g, eta] in &list {
+        for &target in &a.surface {
+            let t = std::time::Instant::now();
+            let m = Material::from_surface_albedo(
+                [target; 3],
+                [1.0; 3],
+                g as f32,
+                eta as f32,
+                &profiles,
+            );
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            match m {
+                Ok(m) => {
+                    let back = reflectance(m.albedo[0], g as f32, eta as f32, &profiles).total();
+                    println!(
+                        "| {g}, {eta} | {target} | {:.6} | {back:.6} | {ms:.1} |",
+                        m.albedo[0]
+                    );
+                }
+                Err(e) => println!("| {g}, {eta} | {target} | – | {e} | {ms:.1} |"),
+            }
+        }
+    }
+    Ok(())
 }
 
 fn bench_kernel(a: BenchKernelArgs) -> Result<(), String> {

@@ -22,7 +22,7 @@
 //!   table and lookup [`crate::Prepared::evaluate`] uses (`∫ E(r) 2πr dr`, in `ln r`).
 //!
 //! `tests/tests/albedo.rs` measures each against the simulator's analog escapes. Never panics,
-//! never allocates; a few hundred microseconds per channel.
+//! never allocates; `reflectance` costs about a millisecond (`baker albedo` prints it).
 
 use crate::fresnel::fresnel_dielectric;
 use crate::math;
@@ -209,11 +209,12 @@ fn single_double(g: f32, eta: f32, fine: u32) -> (f32, f32) {
 }
 
 /// `R≥3` per unit power *entering*: `∫ E(r) 2πr dr` of the profile table at normal incidence
-/// for `(g, α, η)`, in `ln r` over `[10⁻⁴, 10⁴]` mean free paths (a midpoint rule of 512 nodes;
-/// `E` is piecewise smooth in `ln r`).
+/// for `(g, α, η)`, in `ln r` over `[10⁻⁴, 10⁴]` mean free paths (a midpoint rule of 256 nodes:
+/// within 1.4e−4 of 4096 nodes for the materials of the module's tests; `E` is piecewise
+/// smooth in `ln r`).
 fn multiple_entering(profiles: &ProfileTable<'_>, g: f32, albedo: f32, eta: f32) -> f32 {
     let ch = profiles.prepare(g, albedo, eta);
-    const N: u32 = 512;
+    const N: u32 = 256;
     let (lo, hi) = (math::ln(1e-4), math::ln(1e4));
     let h = (hi - lo) / N as f32;
     let mut total = 0.0;

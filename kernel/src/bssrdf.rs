@@ -155,7 +155,9 @@ impl Material {
     /// convention. Each channel's single-scattering albedo is found by inverting the model's
     /// own effective albedo ([`crate::albedo::reflectance`]: single and double scattering by
     /// their plane-parallel integrals, orders ≥ 3 from `profiles`, the table the evaluation
-    /// reads) by bisection in `√(1 − α)` (24 steps, `α` to ~1e−7 near 1); a few milliseconds.
+    /// reads) in `√(1 − α)` by regula falsi, to 1e−6 in the reflectance where `f32` resolves
+    /// it (near `α = 1` the resolution of `α` limits the round trip to a few 1e−5). Costs a few
+    /// milliseconds per material (`baker albedo` prints the round trips and the times).
     ///
     /// Errors: [`MaterialError::SigmaT`] for a mean free path that is not finite and positive
     /// (with `1/mfp`), [`MaterialError::G`], [`MaterialError::Eta`] as [`Material::check`],
@@ -195,17 +197,28 @@ impl Material {
                     max,
                 });
             }
-            // ρ falls as s = √(1 − α) rises.
-            let (mut lo, mut hi) = (0.0f32, 1.0f32);
-            for _ in 0..24 {
-                let mid = 0.5 * (lo + hi);
-                if rho(1.0 - mid * mid) > target {
-                    lo = mid;
+            // ρ falls as s = √(1 − α) rises: f(s) = ρ − target from f(0) ≥ 0 to f(1) ≤ 0,
+            // by regula falsi with the Illinois halving (a few evaluations), stopping at 1e−6.
+            let f = |s: f32| rho(1.0 - s * s) - target;
+            let (mut lo, mut f_lo, mut hi, mut f_hi) = (0.0f32, max - target, 1.0f32, -target);
+            let mut s = 1.0;
+            for _ in 0..40 {
+                if f_lo - f_hi <= 0.0 {
+                    break;
+                }
+                s = math::clamp(lo + f_lo * (hi - lo) / (f_lo - f_hi), lo, hi);
+                let fs = f(s);
+                if fs.abs() <= 1e-6 {
+                    break;
+                }
+                if fs > 0.0 {
+                    (lo, f_lo) = (s, fs);
+                    f_hi *= 0.5;
                 } else {
-                    hi = mid;
+                    (hi, f_hi) = (s, fs);
+                    f_lo *= 0.5;
                 }
             }
-            let s = 0.5 * (lo + hi);
             if let Some(a) = m.albedo.get_mut(c) {
                 *a = if target == 0.0 { 0.0 } else { 1.0 - s * s };
             }
