@@ -131,6 +131,28 @@ int main(int argc, char **argv) {
   tl_scene_free(scene); /* q keeps the bytes it reads alive */
   run("scene", q);
 
+  /* From what an artist sets: a skin-like surface colour and mean free paths (mm); the
+     material's effective albedo gives the colour back. */
+  float surface[3] = {0.48f, 0.22f, 0.12f}, mfp[3] = {1.2f, 0.6f, 0.3f};
+  TlMaterial skin;
+  check(tl_material_from_surface_albedo(surface, mfp, 0.0f, 1.4f, &skin) == TL_STATUS_OK,
+        "tl_material_from_surface_albedo");
+  TlPrepared *sp = NULL;
+  check(tl_prepare_default(&skin, &sp) == TL_STATUS_OK, "prepare the artist material");
+  TlReflectance rho[3];
+  check(tl_prepared_effective_albedo(sp, rho) == TL_STATUS_OK, "tl_prepared_effective_albedo");
+  for (int c = 0; c < 3; c++) {
+    float total = rho[c].single_scattering + rho[c].double_scattering + rho[c].multiple_scattering;
+    check(fabsf(total - surface[c]) < 1e-4f, "effective albedo round trip");
+  }
+  tl_prepared_free(sp);
+  float too_bright[3] = {0.48f, 1.5f, 0.12f};
+  check(tl_material_from_surface_albedo(too_bright, mfp, 0.0f, 1.4f, &skin) ==
+            TL_STATUS_BAD_SURFACE_ALBEDO,
+        "BAD_SURFACE_ALBEDO");
+  check(tl_material_from_surface_albedo(surface, mfp, 0.0f, -1.0f, &skin) == TL_STATUS_BAD_MATERIAL,
+        "BAD_MATERIAL from surface albedo");
+
   /* Every error code. */
   TlEvaluation e;
   TlOptions opts = tl_options_default();
@@ -163,7 +185,7 @@ int main(int argc, char **argv) {
   check(tl_scene_prepare(s2, 1000, 0.0f, &none) == TL_STATUS_INDEX_OUT_OF_RANGE,
         "INDEX_OUT_OF_RANGE");
   check(tl_scene_prepare(s2, 0, -1.0f, &none) == TL_STATUS_BAD_UNIT, "BAD_UNIT");
-  for (int s = 0; s <= TL_STATUS_BAD_NAME; s++)
+  for (int s = 0; s <= TL_STATUS_BAD_SURFACE_ALBEDO; s++)
     check(strlen(tl_status_message((TlStatus)s)) > 0, "tl_status_message");
   tl_scene_free(s2);
   tl_prepared_free(p);

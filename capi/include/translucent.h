@@ -29,6 +29,9 @@ typedef enum TlStatus {
   TL_STATUS_BAD_UNIT = 6,
   // A name that is not valid UTF-8.
   TL_STATUS_BAD_NAME = 7,
+  // A surface albedo outside what the material can reflect (negative, NaN, or above the
+  // reflectance of a non-absorbing material with its `g` and `η`).
+  TL_STATUS_BAD_SURFACE_ALBEDO = 8,
 } TlStatus;
 
 // A prepared material (opaque): owns what it reads.
@@ -67,6 +70,17 @@ typedef struct TlMaterial {
   // `n_inside / n_outside`.
   float eta;
 } TlMaterial;
+
+// The diffuse reflectance of one channel at normal incidence per order, per unit incident
+// power (the kernel's `albedo::Reflectance`; [`tl_prepared_effective_albedo`]).
+typedef struct TlReflectance {
+  // Exactly one scattering event.
+  float single_scattering;
+  // Exactly two.
+  float double_scattering;
+  // Three or more.
+  float multiple_scattering;
+} TlReflectance;
 
 // Where the material lies relative to the tables (the kernel's `Validity`; flags 0 or 1).
 typedef struct TlValidity {
@@ -152,6 +166,32 @@ struct TlOptions tl_options_paper(void);
 // # Safety
 // `material` is null or points to a `TlMaterial`; `out` is null or valid for one write.
 enum TlStatus tl_prepare_default(const struct TlMaterial *material, struct TlPrepared **out);
+
+// The material whose diffuse reflectance at normal incidence is `surface_albedo` (3 floats,
+// all orders, the surface's specular reflection excluded) with mean free paths
+// `mean_free_path` (3 floats, `1/σt` in scene units), `g` and `eta`: the kernel's
+// `Material::from_surface_albedo` on the embedded default tables. Writes it to `out`;
+// [`TlStatus::BadMaterial`] for a mean free path, `g` or `η` outside their domains,
+// [`TlStatus::BadSurfaceAlbedo`] for an unreachable surface albedo. A few milliseconds.
+//
+// # Safety
+// `surface_albedo` and `mean_free_path` are null or point to 3 floats; `out` is null or valid
+// for one write.
+enum TlStatus tl_material_from_surface_albedo(const float *surface_albedo,
+                                              const float *mean_free_path,
+                                              float g,
+                                              float eta,
+                                              struct TlMaterial *out);
+
+// Writes the effective albedo of `prepared` (each channel's diffuse reflectance at normal
+// incidence per order: the kernel's `Prepared::effective_albedo`) to `out` (3 entries).
+// Every material this library prepares has a profile table per channel. A few hundred
+// microseconds.
+//
+// # Safety
+// `prepared` is null or a live `TlPrepared*`; `out` is null or valid for 3 writes.
+enum TlStatus tl_prepared_effective_albedo(const struct TlPrepared *prepared,
+                                           struct TlReflectance *out);
 
 // Frees a prepared material (null is ignored).
 //

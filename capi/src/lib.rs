@@ -24,8 +24,8 @@
 use std::ffi::{CStr, c_char};
 use std::sync::Arc;
 use translucent::{
-    DoubleModel, Evaluation, Geometry, Material, MultipleModel, Options, Prepared, Scene,
-    SceneError, Vec3, default_coefficients, default_density, default_profiles,
+    DoubleModel, Evaluation, Geometry, Material, MaterialError, MultipleModel, Options, Prepared,
+    Scene, SceneError, Vec3, default_coefficients, default_density, default_profiles,
 };
 
 /// What a call did.
@@ -50,6 +50,9 @@ pub enum TlStatus {
     BadUnit = 6,
     /// A name that is not valid UTF-8.
     BadName = 7,
+    /// A surface albedo outside what the material can reflect (negative, NaN, or above the
+    /// reflectance of a non-absorbing material with its `g` and `η`).
+    BadSurfaceAlbedo = 8,
 }
 
 /// A vector (`x, y, z`).
@@ -76,6 +79,19 @@ pub struct TlMaterial {
     pub g: f32,
     /// `n_inside / n_outside`.
     pub eta: f32,
+}
+
+/// The diffuse reflectance of one channel at normal incidence per order, per unit incident
+/// power (the kernel's `albedo::Reflectance`; [`tl_prepared_effective_albedo`]).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TlReflectance {
+    /// Exactly one scattering event.
+    pub single_scattering: f32,
+    /// Exactly two.
+    pub double_scattering: f32,
+    /// Three or more.
+    pub multiple_scattering: f32,
 }
 
 /// A point pair and directions on a locally flat surface (the kernel's `Geometry`).
@@ -241,6 +257,9 @@ pub extern "C" fn tl_status_message(status: TlStatus) -> *const c_char {
         TlStatus::IndexOutOfRange => "material index beyond the scene's materials\0",
         TlStatus::BadUnit => "the scene unit must be finite and positive\0",
         TlStatus::BadName => "the name is not valid UTF-8\0",
+        TlStatus::BadSurfaceAlbedo => {
+            "the surface albedo is outside what the material can reflect (0 to the reflectance at albedo 1)\0"
+        }
     };
     s.as_ptr().cast()
 }
@@ -324,6 +343,79 @@ pub unsafe extern "C" fn tl_prepare_default(
         }
         Err(_) => TlStatus::BadMaterial,
     }
+}
+
+/// The material whose diffuse reflectance at normal incidence is `surface_albedo` (3 floats,
+/// all orders, the surface's specular reflection excluded) with mean free paths
+/// `mean_free_path` (3 floats, `1/σt` in scene units), `g` and `eta`: the kernel's
+/// `Material::from_surface_albedo` on the embedded default tables. Writes it to `out`;
+/// [`TlStatus::BadMaterial`] for a mean free path, `g` or `η` outside their domains,
+/// [`TlStatus::BadSurfaceAlbedo`] for an unreachable surface albedo. A few milliseconds.
+///
+/// # Safety
+/// `surface_albedo` and `mean_free_path` are null or point to 3 floats; `out` is null or valid
+/// for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_material_from_surface_albedo(
+    surface_albedo: *const f32,
+    mean_free_path: *const f32,
+    g: f32,
+    eta: f32,
+    out: *mut TlMaterial,
+) -> TlStatus {
+    // SAFETY: the caller guarantees each pointer is null or valid for its length; null is
+    // checked by `as_ref`/`as_mut` (the arrays are read as `[f32; 3]`).
+    let (Some(s), Some(l), Some(out)) = (unsafe {
+        (
+            surface_albedo.cast::<[f32; 3]>().as_ref(),
+            mean_free_path.cast::<[f32; 3]>().as_ref(),
+            out.as_mut(),
+        )
+    }) else {
+        return TlStatus::NullPointer;
+    };
+    match Material::from_surface_albedo(*s, *l, g, eta, &default_profiles()) {
+        Ok(m) => {
+            *out = TlMaterial {
+                sigma_t: m.sigma_t,
+                albedo: m.albedo,
+                g: m.g,
+                eta: m.eta,
+            };
+            TlStatus::Ok
+        }
+        Err(MaterialError::SurfaceAlbedo { .. }) => TlStatus::BadSurfaceAlbedo,
+        Err(_) => TlStatus::BadMaterial,
+    }
+}
+
+/// Writes the effective albedo of `prepared` (each channel's diffuse reflectance at normal
+/// incidence per order: the kernel's `Prepared::effective_albedo`) to `out` (3 entries).
+/// Every material this library prepares has a profile table per channel. A few hundred
+/// microseconds.
+///
+/// # Safety
+/// `prepared` is null or a live `TlPrepared*`; `out` is null or valid for 3 writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_prepared_effective_albedo(
+    prepared: *const TlPrepared,
+    out: *mut TlReflectance,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(p), Some(out)) =
+        (unsafe { (prepared.as_ref(), out.cast::<[TlReflectance; 3]>().as_mut()) })
+    else {
+        return TlStatus::NullPointer;
+    };
+    *out = p.prepared.effective_albedo().map(|r| {
+        let r = r.unwrap_or_default();
+        TlReflectance {
+            single_scattering: r.single,
+            double_scattering: r.double,
+            multiple_scattering: r.multiple,
+        }
+    });
+    TlStatus::Ok
 }
 
 /// Frees a prepared material (null is ignored).

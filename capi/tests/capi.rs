@@ -183,7 +183,7 @@ fn every_error_code_and_no_crash_on_null_or_bad_bytes() {
                 .all(|x| x.is_finite() && *x >= 0.0)
         );
         tl_prepared_free(p);
-        for k in 0..8 {
+        for k in 0..9 {
             let msg = std::ffi::CStr::from_ptr(tl_status_message(std::mem::transmute::<
                 i32,
                 TlStatus,
@@ -196,6 +196,74 @@ fn every_error_code_and_no_crash_on_null_or_bad_bytes() {
         assert_eq!(
             std::ffi::CStr::from_ptr(tl_version()).to_str().unwrap(),
             env!("CARGO_PKG_VERSION")
+        );
+    }
+}
+
+#[test]
+fn artist_materials_and_effective_albedo_are_the_kernels() {
+    let (surface, mfp) = ([0.48f32, 0.22, 0.12], [1.2f32, 0.6, 0.3]);
+    let mut m = TlMaterial::default();
+    unsafe {
+        assert_eq!(
+            tl_material_from_surface_albedo(surface.as_ptr(), mfp.as_ptr(), 0.0, 1.4, &mut m),
+            TlStatus::Ok
+        );
+    }
+    let k = Material::from_surface_albedo(surface, mfp, 0.0, 1.4, &default_profiles()).unwrap();
+    assert_eq!(
+        (m.sigma_t, m.albedo, m.g, m.eta),
+        (k.sigma_t, k.albedo, k.g, k.eta)
+    );
+    let mut p = null_mut();
+    let mut rho = [TlReflectance::default(); 3];
+    unsafe {
+        assert_eq!(tl_prepare_default(&m, &mut p), TlStatus::Ok);
+        assert_eq!(
+            tl_prepared_effective_albedo(p, rho.as_mut_ptr()),
+            TlStatus::Ok
+        );
+        assert_eq!(
+            tl_prepared_effective_albedo(null(), rho.as_mut_ptr()),
+            TlStatus::NullPointer
+        );
+        assert_eq!(
+            tl_prepared_effective_albedo(p, null_mut()),
+            TlStatus::NullPointer
+        );
+        tl_prepared_free(p);
+    }
+    let want = Prepared::new(
+        &k,
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    )
+    .effective_albedo();
+    for (r, w) in rho.iter().zip(want) {
+        let w = w.unwrap();
+        assert_eq!(
+            (
+                r.single_scattering,
+                r.double_scattering,
+                r.multiple_scattering
+            ),
+            (w.single, w.double, w.multiple)
+        );
+    }
+    let bright = [0.48f32, 1.5, 0.12];
+    unsafe {
+        assert_eq!(
+            tl_material_from_surface_albedo(bright.as_ptr(), mfp.as_ptr(), 0.0, 1.4, &mut m),
+            TlStatus::BadSurfaceAlbedo
+        );
+        assert_eq!(
+            tl_material_from_surface_albedo(surface.as_ptr(), mfp.as_ptr(), f32::NAN, 1.4, &mut m),
+            TlStatus::BadMaterial
+        );
+        assert_eq!(
+            tl_material_from_surface_albedo(null(), mfp.as_ptr(), 0.0, 1.4, &mut m),
+            TlStatus::NullPointer
         );
     }
 }
