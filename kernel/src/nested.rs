@@ -31,9 +31,10 @@
 //! `a` and `a*`.
 //!
 //! Four points of the outer integral are integrated at once, one per lane of a [`Vec4`]
-//! (SSE2 on x86_64, NEON on aarch64, plain `f32` elsewhere): every lane runs the same
-//! arithmetic as a scalar evaluation would (the four-lane exponential, Henyey–Greenstein and
-//! Fresnel give the scalar functions' bits, tested), so results are the same on every target.
+//! (SSE2 on x86_64, NEON on aarch64, plain `f32` elsewhere): every lane runs the same IEEE
+//! arithmetic whatever the target, so results are the same on every target (the four-lane
+//! Henyey–Greenstein and Fresnel give the scalar functions' bits; the exponential is this
+//! module's own, tested against libm).
 //!
 //! Measured against `baker::exact` by `baker double-accuracy` (the closing note and the README
 //! quote it). Never panics, never allocates; finite for every input the BSSRDF passes.
