@@ -592,6 +592,20 @@ fn main() {
     }
 }
 
+/// `--material` values of `N` comma-separated numbers (`fields` names them in the error).
+fn parse_materials<const N: usize>(
+    given: &[String],
+    fields: &str,
+) -> Result<Vec<[f64; N]>, String> {
+    given
+        .iter()
+        .map(|m| {
+            let v: Vec<f64> = m.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+            <[f64; N]>::try_from(v).map_err(|_| format!("--material {m:?}: expected {fields}"))
+        })
+        .collect()
+}
+
 fn albedo(a: AlbedoArgs) -> Result<(), String> {
     use translucent::{Material, default_profiles, reflectance};
     let list: Vec<[f64; 3]> = if a.material.is_empty() {
@@ -604,14 +618,7 @@ fn albedo(a: AlbedoArgs) -> Result<(), String> {
             [0.6, 0.95, 1.5],
         ]
     } else {
-        a.material
-            .iter()
-            .map(|m| {
-                let v: Vec<f64> = m.split(',').filter_map(|x| x.trim().parse().ok()).collect();
-                <[f64; 3]>::try_from(v)
-                    .map_err(|_| format!("--material {m:?}: expected albedo,g,eta"))
-            })
-            .collect::<Result<_, _>>()?
+        parse_materials(&a.material, "albedo,g,eta")?
     };
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let profiles = default_profiles();
@@ -1629,14 +1636,7 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
             [0.999, 0.9, 1.4, 0.0],
         ]
     } else {
-        a.material
-            .iter()
-            .map(|m| {
-                let v: Vec<f64> = m.split(',').filter_map(|x| x.trim().parse().ok()).collect();
-                <[f64; 4]>::try_from(v)
-                    .map_err(|_| format!("--material {m:?}: expected albedo,g,eta,theta_i"))
-            })
-            .collect::<Result<_, _>>()?
+        parse_materials(&a.material, "albedo,g,eta,theta_i")?
     };
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let double_model = a.double.model();

@@ -87,7 +87,10 @@
 //! What a path tracer needs beyond this: sampling `xo` around `xi` (e.g. a radial profile of the
 //! double + multiple term; not provided yet — a renderer can use the dipole's profile, and
 //! [`sample_distance`] for points along the refracted ray), and the pdf of its own
-//! light-sampling. Everything the kernel evaluates is deterministic given its inputs.
+//! light-sampling. [`Prepared::effective_albedo`] gives each channel's reflectance per order
+//! (to normalise such a pdf or pick a channel), and [`Material::from_surface_albedo`] builds a
+//! material from a surface colour and mean free paths ([`albedo`]). Everything the kernel
+//! evaluates is deterministic given its inputs.
 //!
 //! ## Scenes
 //! A scene blob from `baker bake-scene` holds only what a handful of materials need: one density
@@ -98,7 +101,8 @@
 //! the blob is an error there, never at evaluation.
 //!
 //! ## Features
-//! All default: `double` (density tables, BSSRDF, scenes), `multiple` (multiple scattering in
+//! All default: `double` (density tables, the BSSRDF with both double models, the effective
+//! albedo, scenes), `multiple` (multiple scattering in
 //! [`Prepared::evaluate`]), `image-source`, `runtime-loading` (the `try_from_bytes`
 //! validators), `default-tables` (embeds `tables/`). Not default: `embed-scene`. With none, the
 //! kernel is the optical primitives, the table format and the extrapolation.
