@@ -17,7 +17,8 @@
 //!   internally before the second collision), `G = μo²/((1 + μo)(μo + |μ′|))` going down and
 //!   `μo/((1 + μo)(1 + μ′))` going up. The outer integral is taken in the first phase
 //!   function's own CDF (so its peak costs nothing), in panels that end where `G` and `R`
-//!   change form; the inner one in a logarithmic map around `μo = |μ′|`, where `P` peaks.
+//!   change form (`μ′ = 0`, `μ′ = μc`), nodes clustered logarithmically towards those ends; the
+//!   inner one in a logarithmic map around `μo = |μ′|`, where `P` peaks.
 //! - **multiple** (`R≥3`): the profile table's exit flux integrated over the surface, the same
 //!   table and lookup [`crate::Prepared::evaluate`] uses (`∫ E(r) 2πr dr`, in `ln r`).
 //!
@@ -116,7 +117,8 @@ fn composite(n: u32, f: &impl Fn(f32) -> f32) -> f32 {
 
 /// `∫ f` over `[lo, hi]` with `n` Gauss–Legendre nodes in a logarithmic map from `lo`
 /// (`x = lo + w (e^{tL} − 1)`, `L = ln(1 + (hi − lo)/w)`), which resolves a peak of width `w`
-/// at `lo`; `lo > hi` integrates from `lo` down to `hi` the same way (the sign handled).
+/// at `lo`: the integral over the interval between `lo` and `hi` (either may be the larger),
+/// nodes clustered at `lo`.
 fn log_panel(lo: f32, hi: f32, w: f32, n: u32, f: &impl Fn(f32) -> f32) -> f32 {
     let span = (hi - lo).abs();
     if span == 0.0 || span.is_nan() {
@@ -246,6 +248,11 @@ impl Parts {
             single,
             double,
         }
+    }
+
+    /// `R₂` per unit power entering, for `albedo`.
+    pub(crate) fn double_entering(&self, albedo: f32) -> f32 {
+        albedo * albedo * self.double
     }
 
     pub(crate) fn reflectance(&self, albedo: f32, profiles: &ProfileTable<'_>) -> Reflectance {

@@ -692,6 +692,22 @@ impl<'a> Prepared<'a> {
         })
     }
 
+    /// The distribution of exit distances of `channel` for choosing `xo` around `xi`
+    /// ([`crate::sampling`]: orders ≥ 2 at normal incidence, in scene units), or `None` for a
+    /// channel beyond 2 or without a profile table. About 200 profile lookups; never panics.
+    pub fn radial_sampler(&self, channel: usize) -> Option<crate::sampling::RadialSampler> {
+        let (table, ch) = self.profiles.get(channel)?.as_ref()?;
+        let albedo = math::sqrt(*self.albedo2.get(channel)?);
+        let parts = crate::albedo::Parts::new(self.g, self.eta);
+        Some(crate::sampling::RadialSampler::new(
+            *self.sigma_t.get(channel)?,
+            albedo,
+            &parts,
+            table,
+            ch,
+        ))
+    }
+
     /// Whether the material lay inside the validated ranges.
     pub fn validity(&self) -> Validity {
         self.validity

@@ -131,6 +131,8 @@ pub mod phase;
 pub mod profile;
 pub mod refract;
 #[cfg(feature = "double")]
+pub mod sampling;
+#[cfg(feature = "double")]
 pub mod scene;
 pub mod table;
 

@@ -57,7 +57,7 @@ fn the_blob_named_at_build_time_is_the_one_embedded() {
         }
         assert_eq!(
             lines[names.len()],
-            "unknown: no material of that name in the scene"
+            "unknown: no material named \"not-in-the-scene\" in the scene"
         );
     }
     let o = probe(None, &one);
