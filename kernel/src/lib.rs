@@ -84,11 +84,13 @@
 //! assert!(single > 0.0 && single.is_finite());
 //! ```
 //!
-//! What a path tracer needs beyond this: sampling `xo` around `xi` (e.g. a radial profile of the
-//! double + multiple term; not provided yet — a renderer can use the dipole's profile, and
-//! [`sample_distance`] for points along the refracted ray), and the pdf of its own
+//! What a path tracer needs beyond this: sampling `xo` around `xi` —
+//! [`Prepared::radial_sampler`] gives each channel's distribution of exit distances (orders ≥ 2
+//! at normal incidence, with its pdf and quantiles: [`sampling`]; the azimuth is left uniform,
+//! and the probe-ray workflow against the renderer's geometry is the renderer's), with
+//! [`sample_distance`] for points along the refracted ray — and the pdf of its own
 //! light-sampling. [`Prepared::effective_albedo`] gives each channel's reflectance per order
-//! (to normalise such a pdf or pick a channel), and [`Material::from_surface_albedo`] builds a
+//! (to normalise a pdf or pick a channel), and [`Material::from_surface_albedo`] builds a
 //! material from a surface colour and mean free paths ([`albedo`]). Everything the kernel
 //! evaluates is deterministic given its inputs.
 //!
