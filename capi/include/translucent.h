@@ -57,6 +57,10 @@ typedef struct TlOptions {
   // `DoubleModel::Quadrature`, the default); 0: the paper's density table and one lobe
   // per point (`DoubleModel::Table`).
   uint8_t double_quadrature;
+  // A Cranley–Patterson rotation of the samples along the ray (the kernel's
+  // `Options::rotation`): a fresh uniform value in `[0, 1)` per call for renderers that
+  // average many evaluations; negative or NaN: none (the fixed nodes, the default).
+  float rotation;
 } TlOptions;
 
 // A homogeneous material (the kernel's `Material`).

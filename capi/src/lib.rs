@@ -113,7 +113,7 @@ pub struct TlGeometry {
 /// What to compute (the kernel's `Options`; flags are 0 or not 0). [`tl_options_default`]
 /// gives the kernel's defaults, [`tl_options_paper`] the paper's method.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TlOptions {
     /// Samples along the refracted outgoing ray per channel (0 gives zeros).
     pub samples: u32,
@@ -129,6 +129,10 @@ pub struct TlOptions {
     /// `DoubleModel::Quadrature`, the default); 0: the paper's density table and one lobe
     /// per point (`DoubleModel::Table`).
     pub double_quadrature: u8,
+    /// A Cranley–Patterson rotation of the samples along the ray (the kernel's
+    /// `Options::rotation`): a fresh uniform value in `[0, 1)` per call for renderers that
+    /// average many evaluations; negative or NaN: none (the fixed nodes, the default).
+    pub rotation: f32,
 }
 
 /// One evaluation per channel, 1/(scene-unit²·sr) per unit incident power.
@@ -202,6 +206,7 @@ fn to_options(o: &TlOptions) -> Options {
         } else {
             DoubleModel::Table
         },
+        rotation: (o.rotation >= 0.0).then_some(o.rotation),
     }
 }
 
@@ -297,6 +302,7 @@ fn options_to_c(o: Options) -> TlOptions {
         image_source: u8::from(o.image_source),
         exit_tilt: u8::from(o.exit_tilt),
         double_quadrature: u8::from(o.double_model == DoubleModel::Quadrature),
+        rotation: o.rotation.unwrap_or(-1.0),
     }
 }
 

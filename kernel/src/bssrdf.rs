@@ -349,7 +349,7 @@ pub enum DoubleModel {
 }
 
 /// What to compute.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
     /// Samples along the refracted outgoing ray per channel (0 gives zeros); with
     /// [`DoubleModel::Quadrature`] Gauss–Legendre nodes, at most 32 are used.
@@ -372,6 +372,15 @@ pub struct Options {
     pub exit_tilt: bool,
     /// Which double-scattering model ([`DoubleModel`]; the quadrature by default).
     pub double_model: DoubleModel,
+    /// A Cranley–Patterson rotation of the samples along the ray, for renderers that average
+    /// many evaluations (progressive rendering): `None` (default) uses the fixed nodes, whose
+    /// error is the same at every call; `Some(ξ)`, a fresh uniform `ξ ∈ [0, 1)` per call,
+    /// shifts the stratified samples of both outer strategies to `(k + ξ)/n` — also the
+    /// quadrature model's, whose outer nodes become these stratified points with weight `1/n`
+    /// (its inner integral keeps its fixed rule) — so that the average over independent `ξ`
+    /// converges to the integral instead of the fixed nodes' value
+    /// (`tests/tests/rotation.rs`). `ξ` is taken modulo 1; NaN is 0.5.
+    pub rotation: Option<f32>,
 }
 
 impl Options {
@@ -386,6 +395,7 @@ impl Options {
             image_source: false,
             exit_tilt: true,
             double_model: DoubleModel::Table,
+            rotation: None,
         }
     }
 }
@@ -399,7 +409,18 @@ impl Default for Options {
             image_source: true,
             exit_tilt: true,
             double_model: DoubleModel::Quadrature,
+            rotation: None,
         }
+    }
+}
+
+/// The offset `ξ` of a stratified sample `(k + ξ)/n` in `[0, 1)`: 0.5 without a rotation
+/// (the midpoints) and for NaN, else `ξ` modulo 1, kept below 1 so that no sample lands on
+/// the end of its strategy's range.
+pub(crate) fn stratum_offset(rotation: Option<f32>) -> f32 {
+    match rotation {
+        Some(x) if x.is_finite() => math::clamp(x - libm::floorf(x), 0.0, 1.0 - f32::EPSILON),
+        _ => 0.5,
     }
 }
 
@@ -881,7 +902,7 @@ impl<'a> Prepared<'a> {
         let image = cfg!(feature = "image-source") && opts.image_source && self.eta != 1.0;
         if opts.double_model == DoubleModel::Quadrature {
             let reflected = image.then_some(self.eta);
-            return crate::nested::line_integral(d, ri, down, n, self.g, reflected, samples);
+            return crate::nested::line_integral(d, ri, down, n, self.g, reflected, opts);
         }
         let up = -down;
         let map = SinhMap::new(d, ri, down);
@@ -942,14 +963,15 @@ impl<'a> Prepared<'a> {
             integrand(s) / (n_exp as f32 * math::exp_fast(-s) + n_sinh as f32 * pdf_sinh(s))
         };
         let mut total = 0.0f32;
+        let offset = stratum_offset(opts.rotation);
         // Strategy 1: stratified e^{−s}, s = −ln(1 − ξ).
         for k in 0..n_exp {
-            let xi = (k as f32 + 0.5) / n_exp as f32;
+            let xi = (k as f32 + offset) / n_exp as f32;
             total += term(-math::ln_1p(-xi));
         }
         // Strategy 2: stratified sinh map around the closest approach.
         for k in 0..n_sinh {
-            total += term(map.at(k as f32 + 0.5, n_sinh as f32));
+            total += term(map.at(k as f32 + offset, n_sinh as f32));
         }
         total
     }

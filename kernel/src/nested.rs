@@ -473,7 +473,15 @@ const MAX_OUTER: usize = 2 * MAX_OUTER_NODES as usize;
 /// table model's split: `⌈n/2⌉` Gauss–Legendre nodes in `e^{−s}`, `⌊n/2⌋` in the sinh map, at
 /// most [`MAX_OUTER_NODES`] each), combined by the balance heuristic; the points are
 /// integrated four at a time (unused lanes at `s = 0` with weight 0).
-fn outer(d: Vec3, axis: Vec3, down: Vec3, g: f32, mirror: Option<(Vec3, f32)>, n: u32) -> f32 {
+fn outer(
+    d: Vec3,
+    axis: Vec3,
+    down: Vec3,
+    g: f32,
+    mirror: Option<(Vec3, f32)>,
+    n: u32,
+    rotation: Option<f32>,
+) -> f32 {
     let up = -down;
     let map = SinhMap::new(d, axis, down);
     let exps = inner_exponentials();
@@ -481,20 +489,35 @@ fn outer(d: Vec3, axis: Vec3, down: Vec3, g: f32, mirror: Option<(Vec3, f32)>, n
         n.div_ceil(2).min(MAX_OUTER_NODES),
         (n / 2).min(MAX_OUTER_NODES),
     );
-    let nodes = |count: u32| {
+    // Gauss–Legendre nodes, or with a rotation the stratified points (k + ξ)/count of weight
+    // 1/count.
+    let offset = crate::bssrdf::stratum_offset(rotation);
+    let stratified = |count: u32| -> [(f32, f32); MAX_OUTER_NODES as usize] {
+        core::array::from_fn(|k| ((k as f32 + offset) / count as f32, 1.0 / count as f32))
+    };
+    let rotated = rotation.is_some();
+    let unused = [(0.0, 0.0); MAX_OUTER_NODES as usize];
+    let (exp_nodes, sinh_nodes) = if rotated {
+        (stratified(n_exp), stratified(n_sinh))
+    } else {
+        (unused, unused)
+    };
+    fn nodes(count: u32, rotated: bool, strat: &[(f32, f32)]) -> &[(f32, f32)] {
         if count == 0 {
-            &[][..]
+            &[]
+        } else if rotated {
+            strat.get(..count as usize).unwrap_or(&[])
         } else {
             gauss_legendre(count)
         }
-    };
+    }
     // A node of a strategy with c nodes and weight w_k stands for c·w_k of the balance
     // heuristic's sum over both strategies' densities.
-    let points = nodes(n_exp)
+    let points = nodes(n_exp, rotated, &exp_nodes)
         .iter()
         .map(|&(u, wk)| (-math::ln_1p(-u), n_exp as f32 * wk))
         .chain(
-            nodes(n_sinh)
+            nodes(n_sinh, rotated, &sinh_nodes)
                 .iter()
                 .map(|&(u, wk)| (map.at(u, 1.0), n_sinh as f32 * wk)),
         );
@@ -529,8 +552,9 @@ fn outer(d: Vec3, axis: Vec3, down: Vec3, g: f32, mirror: Option<(Vec3, f32)>, n
 /// `∫₀^∞ e^{−s} [I_a + I_{a*}](P(s)) ds` (module docs) for the exit point `d` relative to the
 /// entry point, refracted incident direction `a`, `down` along the outgoing ray into the
 /// medium, outward normal `n` (all unit, reduced units); `reflected`: `Some(η)` includes
-/// `I_{a*}` (for `η ≠ 1`); `n_outer` points along the ray ([`outer`]: at most 32 are used;
-/// 0 gives 0). Finite and `≥ 0`.
+/// `I_{a*}` (for `η ≠ 1`); `opts.samples` points along the ray ([`outer`]: at most 32 are
+/// used; 0 gives 0), at Gauss–Legendre nodes or, with `opts.rotation`, at stratified points.
+/// Finite and `≥ 0`.
 pub(crate) fn line_integral(
     d: Vec3,
     a: Vec3,
@@ -538,15 +562,16 @@ pub(crate) fn line_integral(
     n: Vec3,
     g: f32,
     reflected: Option<f32>,
-    n_outer: u32,
+    opts: &crate::Options,
 ) -> f32 {
+    let (n_outer, rotation) = (opts.samples, opts.rotation);
     if n_outer == 0 {
         return 0.0;
     }
-    let mut total = outer(d, a, down, g, None, n_outer);
+    let mut total = outer(d, a, down, g, None, n_outer, rotation);
     if let Some(eta) = reflected {
         let a_star = a - n * (2.0 * a.dot(n));
-        total += outer(d, a_star, down, g, Some((n, eta)), n_outer);
+        total += outer(d, a_star, down, g, Some((n, eta)), n_outer, rotation);
     }
     if total.is_finite() {
         total.max(0.0)

@@ -74,6 +74,7 @@ fn kernel(m: &Material, geo: &Geometry, samples: u32) -> (Evaluation, Validity) 
         image_source: false,
         exit_tilt: false,
         double_model: translucent::DoubleModel::Table,
+        rotation: None,
     };
     (p.evaluate(geo, &opts), p.validity())
 }

@@ -49,6 +49,8 @@ pub extern "C" fn _start() -> ! {
         // Behind black_box: both double-scattering models are linked (and, in no-panic,
         // proven free of panic paths).
         double_model: translucent::DoubleModel::Quadrature,
+        // Behind black_box too: the rotated and the fixed nodes are both linked.
+        rotation: Some(0.3),
     });
     loop {
         let geo: Geometry = black_box(Geometry {

@@ -191,6 +191,7 @@ pub fn bssrdf(data: &[u8]) {
         } else {
             DoubleModel::Table
         },
+        rotation: (b(93) & 32 == 32).then(|| f(94)),
     };
     let e = p.evaluate(&geo, &opts);
     for x in e.double.iter().chain(&e.multiple) {
