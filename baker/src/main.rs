@@ -639,17 +639,13 @@ fn albedo(a: AlbedoArgs) -> Result<(), String> {
         }
         let us = t.elapsed().as_secs_f64() * 1e6 / reps as f64;
         let ratios = if a.photons > 0 {
-            let cfg = sim::Config {
-                material: sim::Material { albedo, g, eta },
-                theta_i_deg: vec![0.0],
-                grid: None,
-                photons: a.photons,
-                seed: 11,
-                orders: 3,
-                max_order: 1_000_000,
-                skip_attenuation: 0.0,
+            let cfg = sim::Config::totals(
+                sim::Material { albedo, g, eta },
+                0.0,
+                a.photons,
+                11,
                 threads,
-            };
+            );
             let out = sim::run(&cfg, |_, _, _| {})?;
             let s = &out.angles[0];
             [
@@ -1650,17 +1646,13 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for [albedo, g, eta, theta] in list {
-        let cfg = sim::Config {
-            material: sim::Material { albedo, g, eta },
-            theta_i_deg: vec![theta],
-            grid: None,
-            photons: a.photons,
-            seed: 7,
-            orders: 3,
-            max_order: 1_000_000,
-            skip_attenuation: 0.0,
+        let cfg = sim::Config::totals(
+            sim::Material { albedo, g, eta },
+            theta,
+            a.photons,
+            7,
             threads,
-        };
+        );
         let out = sim::run(&cfg, |_, _, _| {})?;
         let s = &out.angles[0];
         let (r2, r3) = (s.analog[1], s.ge3[0]);

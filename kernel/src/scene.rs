@@ -100,25 +100,22 @@ impl AskedName {
     }
 }
 
+impl AskedName {
+    /// `…` after a truncated name.
+    fn mark(&self) -> &'static str {
+        if self.truncated { "…" } else { "" }
+    }
+}
+
 impl core::fmt::Debug for AskedName {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(
-            f,
-            "{:?}{}",
-            self.as_str(),
-            if self.truncated { "…" } else { "" }
-        )
+        write!(f, "{:?}{}", self.as_str(), self.mark())
     }
 }
 
 impl core::fmt::Display for AskedName {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(
-            f,
-            "{}{}",
-            self.as_str(),
-            if self.truncated { "…" } else { "" }
-        )
+        write!(f, "{}{}", self.as_str(), self.mark())
     }
 }
 

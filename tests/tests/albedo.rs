@@ -16,17 +16,7 @@ use translucent::{
 };
 
 fn simulate(albedo: f64, g: f64, eta: f64, photons: u64) -> [sim::Estimate; 3] {
-    let cfg = sim::Config {
-        material: sim::Material { albedo, g, eta },
-        theta_i_deg: vec![0.0],
-        grid: None,
-        photons,
-        seed: 11,
-        orders: 3,
-        max_order: 1_000_000,
-        skip_attenuation: 0.0,
-        threads: 2,
-    };
+    let cfg = sim::Config::totals(sim::Material { albedo, g, eta }, 0.0, photons, 11, 2);
     let out = sim::run(&cfg, |_, _, _| {}).unwrap();
     let s = &out.angles[0];
     [s.analog[0], s.analog[1], s.ge3[0]]

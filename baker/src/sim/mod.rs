@@ -72,6 +72,29 @@ impl Config {
         }
     }
 
+    /// The analog totals and profiles of one incidence angle without a detector grid, every
+    /// walk followed to the end (up to 10⁶ collisions): what the energy closure and the
+    /// effective albedo compare with.
+    pub fn totals(
+        material: Material,
+        theta_i_deg: f64,
+        photons: u64,
+        seed: u64,
+        threads: usize,
+    ) -> Self {
+        Self {
+            material,
+            theta_i_deg: vec![theta_i_deg],
+            grid: None,
+            photons,
+            seed,
+            orders: 3,
+            max_order: 1_000_000,
+            skip_attenuation: 0.0,
+            threads,
+        }
+    }
+
     /// Check every field; the message names the bad one.
     pub fn validate(&self) -> Result<(), String> {
         let m = &self.material;
