@@ -263,10 +263,11 @@ pub(crate) fn measures(grid: &Grid, a: &sim::AngleResult) -> Vec<f64> {
 }
 
 /// Double scattering of the kernel (8 samples; the default quadrature model, and the paper's:
-/// density table and lobe without internally reflected flights) against the exact reference ([`crate::exact`]) on the report's grid, noise-free: both at one
-/// point per bin — the detector centre, the bucket's centre in `θo` and a quarter bucket off its
-/// centre in `φo` (bucket centres include the plane of incidence, where in-plane detectors meet
-/// the singular set) — weighted by the bins' measures `m`.
+/// density table and lobe without internally reflected flights) against the exact reference
+/// ([`crate::exact`]) on the report's grid, noise-free: both at one point per bin — the
+/// detector centre, the bucket's centre in `θo` and a quarter bucket off its centre in `φo`
+/// (bucket centres include the plane of incidence, where in-plane detectors meet the singular
+/// set) — weighted by the bins' measures `m`.
 pub fn exact_double_errors(
     p: &Prepared<'_>,
     mat: sim::Material,

@@ -587,7 +587,8 @@ mod tests {
     use crate::phase::henyey_greenstein;
 
     /// The four-lane twins give the scalar functions' bits in every lane, over sweeps that
-    /// cover their domains and edges (the clamps, total reflection, η = 1); the exponential against libm.
+    /// cover their domains and edges (the clamps, total reflection, η = 1); the exponential
+    /// against libm.
     #[test]
     fn lanes_match_the_scalar_functions_bit_for_bit() {
         let sweep = |lo: f32, hi: f32, n: usize| {
