@@ -729,6 +729,49 @@ impl<'a> Prepared<'a> {
         ))
     }
 
+    /// Single scattering at `xo` towards `ωo` for light arriving along `ωi`, per channel, as a
+    /// BRDF: `f₁ = α · T(θi) · T(θo) · p(ω′i · ω′o) / (η² (μ′i + μ′o))`, 1/sr, with `ω′i`,
+    /// `ω′o` the refracted propagation directions inside, `μ′` their cosines with the normal
+    /// and `p` the Henyey–Greenstein phase function of the material's `g`. It is the
+    /// integral of the single-scattering BSSRDF over the entry points, `∫ S₁(xi, ωi; xo, ωo)
+    /// dA(xi)` — the same units as [`Prepared::evaluate`] integrated over the surface: the
+    /// radiance leaving `xo` is `f₁ · E` for an irradiance `E` on the surface (power per unit
+    /// area, `cos θi` included) that is uniform over the few mean free paths around `xo` where
+    /// single scattering enters. (`S₁` itself is a distribution concentrated where the
+    /// refracted rays from `xi` and towards `xo` meet, which no sampling of `xi` hits, so it is
+    /// its own component: add it at `xo` like a BRDF lobe, or march the refracted ray with the
+    /// renderer's own lights, the crate-level recipe, where the light varies on that scale.)
+    /// It depends on the directions only: `σt` cancels and `xi`, `xo` are not read. Its
+    /// integral `∫ f₁ cos θo dωo` at normal incidence is [`crate::Reflectance::single`].
+    ///
+    /// Edges as [`Prepared::evaluate`]: directions are normalised, zero or non-finite ones and
+    /// `ωi` not into or `ωo` not out of the surface give zeros, as does total internal
+    /// reflection; finite and non-negative for every input. Never panics.
+    pub fn single_scattering(&self, geo: &Geometry) -> [f32; 3] {
+        let (n, wi, wo) = (
+            unit_or_zero(geo.n),
+            unit_or_zero(geo.wi),
+            unit_or_zero(geo.wo),
+        );
+        let (cos_i, cos_o) = (-wi.dot(n), wo.dot(n));
+        if !(cos_i > 0.0 && cos_o > 0.0) {
+            return [0.0; 3];
+        }
+        let (Some(ri), Some(down)) = (refract(wi, n, self.eta), refract(-wo, n, self.eta)) else {
+            return [0.0; 3];
+        };
+        let (mu_i, mu_o) = (-ri.dot(n), -down.dot(n));
+        let t = (1.0 - fresnel_dielectric(cos_i, self.eta))
+            * (1.0 - fresnel_dielectric(cos_o, self.eta))
+            / (self.eta * self.eta);
+        let phase = crate::phase::henyey_greenstein(-ri.dot(down), self.g);
+        let f = t * phase / (mu_i + mu_o);
+        if !(f.is_finite() && f > 0.0) {
+            return [0.0; 3];
+        }
+        self.albedo2.map(|a2| clean(math::sqrt(a2) * f))
+    }
+
     /// Whether the material lay inside the validated ranges.
     pub fn validity(&self) -> Validity {
         self.validity

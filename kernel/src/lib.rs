@@ -52,36 +52,48 @@
 //! assert!(p.validity().profiles);
 //! ```
 //!
-//! ## Single scattering, with the renderer's own lights
-//! Single scattering is a line integral the renderer does itself, with its lights: march along
-//! the refracted outgoing ray, attenuate, refract the light in, apply the phase function and the
-//! two Fresnel transmissions. For a distant light along `wl` (propagation direction, into the
-//! surface) seen from `xo` along `wo`, with `σt`, `α`, `g`, `η` (one channel):
+//! ## Single scattering
+//! Light that scatters once leaves where the refracted rays from `xi` and towards `xo` meet —
+//! a distribution no sampling of `xi` hits — so it is its own component, integrated over the
+//! entry points: [`Prepared::single_scattering`] is the BRDF `f₁` (1/sr) with which it leaves
+//! `xo` under an irradiance uniform over a few mean free paths (a distant or a large light).
+//! Where the light varies on that scale (shadow edges, a small local light), march the
+//! refracted outgoing ray with the renderer's own lights: attenuate, refract the light in,
+//! apply the phase function and the two Fresnel transmissions. For a distant light along `wl`
+//! (propagation direction) seen along `wo`, the march equals the closed form:
 //!
 //! ```
-//! use translucent::{fresnel_dielectric, henyey_greenstein, refract, sample_distance, Vec3};
+//! use translucent::{default_coefficients, default_density, default_profiles};
+//! use translucent::{fresnel_dielectric, henyey_greenstein, refract, sample_distance};
+//! use translucent::{Geometry, Material, Prepared, Vec3};
 //!
-//! let (sigma_t, albedo, g, eta) = (1.0f32, 0.95, 0.3, 1.3);
+//! let (sigma_t, albedo, g, eta) = (2.0f32, 0.95, 0.3, 1.3);
+//! let m = Material { sigma_t: [sigma_t; 3], albedo: [albedo; 3], g, eta };
+//! let p = Prepared::new(&m, &default_density(), &default_coefficients(), &default_profiles());
 //! let n = Vec3::Z;
-//! let wl = Vec3::new(0.6, 0.0, -0.8); // light direction
+//! let wl = Vec3::new(0.6, 0.0, -0.8); // the light's propagation direction
 //! let wo = Vec3::new(0.0, 0.6, 0.8); // towards the eye
 //! // Refracted directions inside: the light's, and the one that exits along wo.
 //! let li = refract(wl, n, eta).expect("light enters");
 //! let lo = -refract(-wo, n, eta).expect("eye ray enters");
 //! let t = (1.0 - fresnel_dielectric(-wl.z, eta)) * (1.0 - fresnel_dielectric(wo.z, eta)) / (eta * eta);
 //! let phase = henyey_greenstein(li.dot(lo), g);
+//! // Irradiance E on the surface: E/|li.z| per unit area across the refracted beam inside.
+//! let beam = 1.0 / -li.z;
+//! let samples = 64;
 //! let mut sum = 0.0;
-//! let samples = 16;
 //! for k in 0..samples {
-//!     // Depth along the eye ray by the attenuation, with its pdf.
+//!     // Distance along the eye ray by the attenuation, with its pdf.
 //!     let (s, pdf) = sample_distance((k as f32 + 0.5) / samples as f32, sigma_t);
 //!     let depth = s * lo.z; // below the surface
 //!     let s_light = depth / -li.z; // path of the light from the surface down to the point
-//!     let value = sigma_t * albedo * phase * (-sigma_t * (s + s_light)).exp() * t;
+//!     let value = sigma_t * albedo * phase * beam * (-sigma_t * (s + s_light)).exp() * t;
 //!     sum += value / pdf;
 //! }
-//! let single = sum / samples as f32; // radiance per unit irradiance (normal to the light)
-//! assert!(single > 0.0 && single.is_finite());
+//! let marched = sum / samples as f32; // radiance per unit irradiance on the surface
+//! let geo = Geometry { xi: Vec3::ZERO, wi: wl, xo: Vec3::ZERO, wo, n };
+//! let f1 = p.single_scattering(&geo)[0];
+//! assert!((marched / f1 - 1.0).abs() < 1e-3, "{marched} {f1}");
 //! ```
 //!
 //! What a path tracer needs beyond this: sampling `xo` around `xi` —
