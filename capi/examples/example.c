@@ -153,6 +153,24 @@ int main(int argc, char **argv) {
   check(tl_material_from_surface_albedo(surface, mfp, 0.0f, -1.0f, &skin) == TL_STATUS_BAD_MATERIAL,
         "BAD_MATERIAL from surface albedo");
 
+  /* Single scattering as a BRDF at the exit point, and a pair on a curved surface. */
+  {
+    TlGeometry q1 = {{0.0f, 0.0f, 0.0f}, {0.5f, 0.0f, -0.866f}, {1.0f, 0.5f, 0.0f},
+                     {0.0f, 0.3f, 0.954f}, {0.0f, 0.0f, 1.0f}};
+    float f1[3];
+    check(tl_single_scattering(p, &q1, f1) == TL_STATUS_OK && f1[0] >= 0.0f && isfinite(f1[0]),
+          "tl_single_scattering");
+    TlVec3 no = {0.1f, 0.0f, 0.995f};
+    TlGeometry curved;
+    check(tl_geometry_from_two_normals(q1.xi, q1.n, q1.wi, q1.xo, no, q1.wo, &curved) ==
+              TL_STATUS_OK,
+          "tl_geometry_from_two_normals");
+    TlEvaluation ec;
+    TlOptions o = tl_options_default();
+    check(tl_evaluate(p, &curved, &o, &ec) == TL_STATUS_OK && isfinite(ec.double_scattering[0]),
+          "evaluate a curved pair");
+  }
+
   /* Every error code. */
   TlEvaluation e;
   TlOptions opts = tl_options_default();

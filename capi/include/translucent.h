@@ -232,6 +232,34 @@ enum TlStatus tl_evaluate_with_albedo(const struct TlPrepared *prepared,
                                       const float *albedo,
                                       struct TlEvaluation *out);
 
+// Single scattering at the geometry's exit point as a BRDF per channel, 1/sr (the kernel's
+// `Prepared::single_scattering`: the radiance leaving `xo` per unit irradiance on the surface,
+// uniform over a few mean free paths; only the directions and the normal are read), written to
+// `out` (three floats). Finite and non-negative for every input. Allocates nothing.
+//
+// # Safety
+// `prepared` is null or a live `TlPrepared*`; `geometry` is null or points to a
+// `TlGeometry`; `out` is null or valid for three float writes.
+enum TlStatus tl_single_scattering(const struct TlPrepared *prepared,
+                                   const struct TlGeometry *geometry,
+                                   float *out);
+
+// A geometry for a point pair on a curved surface, each point with its own outward normal
+// (the kernel's `Geometry::from_two_normals`: the plane through `xi` with the mean normal,
+// each direction keeping its angle to its own point's normal, `xo` moved onto the plane at
+// its chord distance), written to `out`. Never fails on values (non-finite ones give a
+// geometry that evaluates to zeros).
+//
+// # Safety
+// `out` is null or valid for one write.
+enum TlStatus tl_geometry_from_two_normals(struct TlVec3 xi,
+                                           struct TlVec3 ni,
+                                           struct TlVec3 wi,
+                                           struct TlVec3 xo,
+                                           struct TlVec3 no,
+                                           struct TlVec3 wo,
+                                           struct TlGeometry *out);
+
 // Evaluates `prepared` at `count` geometries, writing `count` results: the same values as
 // `count` calls of [`tl_evaluate`], bit for bit. `count = 0` does nothing (the arrays may then
 // be null). Allocates nothing.

@@ -180,6 +180,14 @@ fn to_vec3(v: TlVec3) -> Vec3 {
     Vec3::new(v.x, v.y, v.z)
 }
 
+fn from_vec3(v: Vec3) -> TlVec3 {
+    TlVec3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
+}
+
 fn to_geometry(g: &TlGeometry) -> Geometry {
     Geometry {
         xi: to_vec3(g.xi),
@@ -530,6 +538,74 @@ pub unsafe extern "C" fn tl_evaluate_with_albedo(
             p.evaluate_with_albedo(g, o, a)
         })
     }
+}
+
+/// Single scattering at the geometry's exit point as a BRDF per channel, 1/sr (the kernel's
+/// `Prepared::single_scattering`: the radiance leaving `xo` per unit irradiance on the surface,
+/// uniform over a few mean free paths; only the directions and the normal are read), written to
+/// `out` (three floats). Finite and non-negative for every input. Allocates nothing.
+///
+/// # Safety
+/// `prepared` is null or a live `TlPrepared*`; `geometry` is null or points to a
+/// `TlGeometry`; `out` is null or valid for three float writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_single_scattering(
+    prepared: *const TlPrepared,
+    geometry: *const TlGeometry,
+    out: *mut f32,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(p), Some(g), Some(out)) = (unsafe {
+        (
+            prepared.as_ref(),
+            geometry.as_ref(),
+            out.cast::<[f32; 3]>().as_mut(),
+        )
+    }) else {
+        return TlStatus::NullPointer;
+    };
+    *out = p.prepared.single_scattering(&to_geometry(g));
+    TlStatus::Ok
+}
+
+/// A geometry for a point pair on a curved surface, each point with its own outward normal
+/// (the kernel's `Geometry::from_two_normals`: the plane through `xi` with the mean normal,
+/// each direction keeping its angle to its own point's normal, `xo` moved onto the plane at
+/// its chord distance), written to `out`. Never fails on values (non-finite ones give a
+/// geometry that evaluates to zeros).
+///
+/// # Safety
+/// `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_geometry_from_two_normals(
+    xi: TlVec3,
+    ni: TlVec3,
+    wi: TlVec3,
+    xo: TlVec3,
+    no: TlVec3,
+    wo: TlVec3,
+    out: *mut TlGeometry,
+) -> TlStatus {
+    // SAFETY: as documented; `as_mut` checks null.
+    let Some(out) = (unsafe { out.as_mut() }) else {
+        return TlStatus::NullPointer;
+    };
+    let g = Geometry::from_two_normals(
+        to_vec3(xi),
+        to_vec3(ni),
+        to_vec3(wi),
+        to_vec3(xo),
+        to_vec3(no),
+        to_vec3(wo),
+    );
+    *out = TlGeometry {
+        xi: from_vec3(g.xi),
+        wi: from_vec3(g.wi),
+        xo: from_vec3(g.xo),
+        wo: from_vec3(g.wo),
+        n: from_vec3(g.n),
+    };
+    TlStatus::Ok
 }
 
 /// Evaluates `prepared` at `count` geometries, writing `count` results: the same values as

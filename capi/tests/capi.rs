@@ -280,3 +280,80 @@ fn handles_are_send_and_sync() {
         std::mem::size_of::<TlScene>()
     );
 }
+
+#[test]
+fn single_scattering_and_curved_pairs_are_the_kernels() {
+    let mut p = null_mut();
+    assert_eq!(unsafe { tl_prepare_default(&fig1(), &mut p) }, TlStatus::Ok);
+    let m = fig1();
+    let k = Prepared::new(
+        &Material {
+            sigma_t: m.sigma_t,
+            albedo: m.albedo,
+            g: m.g,
+            eta: m.eta,
+        },
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    );
+    let t = |v: Vec3| TlVec3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    };
+    for i in 1..16 {
+        let (tg, g) = geometry(i);
+        let mut out = [0.0f32; 3];
+        assert_eq!(
+            unsafe { tl_single_scattering(p, &tg, out.as_mut_ptr()) },
+            TlStatus::Ok
+        );
+        assert_eq!(
+            out.map(f32::to_bits),
+            k.single_scattering(&g).map(f32::to_bits)
+        );
+        let no = Vec3::new(0.1 * i as f32, -0.2, 1.0);
+        let mut c = tg;
+        assert_eq!(
+            unsafe {
+                tl_geometry_from_two_normals(tg.xi, tg.n, tg.wi, tg.xo, t(no), tg.wo, &mut c)
+            },
+            TlStatus::Ok
+        );
+        let want = Geometry::from_two_normals(g.xi, g.n, g.wi, g.xo, no, g.wo);
+        for (a, b) in [
+            (c.xi, want.xi),
+            (c.wi, want.wi),
+            (c.xo, want.xo),
+            (c.wo, want.wo),
+            (c.n, want.n),
+        ] {
+            assert_eq!(
+                [a.x, a.y, a.z].map(f32::to_bits),
+                b.to_array().map(f32::to_bits)
+            );
+        }
+    }
+    let (tg, _) = geometry(3);
+    let mut out = [0.0f32; 3];
+    unsafe {
+        assert_eq!(
+            tl_single_scattering(null(), &tg, out.as_mut_ptr()),
+            TlStatus::NullPointer
+        );
+        assert_eq!(
+            tl_single_scattering(p, null(), out.as_mut_ptr()),
+            TlStatus::NullPointer
+        );
+        assert_eq!(
+            tl_single_scattering(p, &tg, null_mut()),
+            TlStatus::NullPointer
+        );
+        assert_eq!(
+            tl_geometry_from_two_normals(tg.xi, tg.n, tg.wi, tg.xo, tg.n, tg.wo, null_mut()),
+            TlStatus::NullPointer
+        );
+        tl_prepared_free(p);
+    }
+}

@@ -486,7 +486,10 @@ pub struct Prepared<'a> {
     validity: Validity,
 }
 
-/// A point pair and directions on a locally flat surface (see the module docs).
+/// A point pair and directions on a locally flat surface (see the module docs). `xo` is meant
+/// to lie on the plane through `xi` normal to `n` ([`Geometry::off_plane`] says how far it
+/// does not); for a pair on curved geometry, each point with its own normal, use
+/// [`Geometry::from_two_normals`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Geometry {
     /// Entry point.
@@ -522,6 +525,78 @@ impl Geometry {
             n,
         }
     }
+}
+
+impl Geometry {
+    /// A geometry for a point pair on a curved surface, each point with its own unit outward
+    /// normal (`ni` at `xi`, `no` at `xo`: a probe hit has its own). The model is the BSSRDF
+    /// of a flat surface; this maps the pair onto one, by a documented rule:
+    /// - the surface is the plane through `xi` with the mean normal `n = (ni + no)/|ni + no|`
+    ///   (`ni` if the normals are opposite, or if either is zero or not finite);
+    /// - `wi` is rotated by the rotation taking `ni` to `n`, `wo` by the one taking `no` to `n`
+    ///   (about `ni × n` and `no × n`), so each direction keeps its angle to its own point's
+    ///   normal: the Fresnel transmissions and refraction angles are those at each point;
+    /// - `xo` is moved onto that plane at its chord distance from `xi`, in the direction of the
+    ///   chord projected on the plane (`xo′ = xi + |d| d_h/|d_h|`, `d = xo − xi`); a chord
+    ///   along `n` (no horizontal part) keeps only its length, along the plane's first tangent.
+    ///
+    /// With `ni = no` and `xo` on the plane through `xi` the result is the planar geometry (up
+    /// to rounding). Directions need not be unit. What the rule cannot repair is the flat-surface
+    /// assumption itself: on a surface curved within a few mean free paths, or across a thin
+    /// part, light the model sends through the medium below the plane would in truth leave or
+    /// cross it. Never panics: non-finite inputs give a geometry that [`Prepared::evaluate`]
+    /// turns into zeros.
+    pub fn from_two_normals(xi: Vec3, ni: Vec3, wi: Vec3, xo: Vec3, no: Vec3, wo: Vec3) -> Self {
+        let (ni, no) = (unit_or_zero(ni), unit_or_zero(no));
+        let sum = unit_or_zero(ni + no);
+        let n = if no == Vec3::ZERO || sum == Vec3::ZERO {
+            ni
+        } else {
+            sum
+        };
+        let d = xo - xi;
+        let dh = d - n * d.dot(n);
+        let length = d.length();
+        let along = if dh.length_squared() > 0.0 && dh.is_finite() {
+            dh.normalize_or_zero()
+        } else {
+            crate::frame::Frame::from_normal(n).t
+        };
+        Self {
+            xi,
+            wi: rotate_between(ni, n, wi),
+            xo: xi + along * length,
+            wo: rotate_between(no, n, wo),
+            n,
+        }
+    }
+
+    /// The height of `xo` above the plane through `xi` normal to `n`, `(xo − xi) · n` with `n`
+    /// normalised (scene units; NaN for a zero or non-finite normal). [`Prepared::evaluate`]
+    /// takes `xo` as given: off the plane, the outgoing ray starts at that height (above the
+    /// surface it enters the medium later, below it earlier), which changes values by tens of
+    /// percent at half a mean free path; a renderer whose exit points come from probe hits on
+    /// curved geometry should build the geometry with [`Geometry::from_two_normals`], which
+    /// makes this zero. Never panics.
+    pub fn off_plane(&self) -> f32 {
+        let n = unit_or_zero(self.n);
+        if n == Vec3::ZERO {
+            return f32::NAN;
+        }
+        (self.xo - self.xi).dot(n)
+    }
+}
+
+/// `v` rotated by the rotation taking the unit vector `a` to the unit vector `b` (about
+/// `a × b`), for `a · b > −1`; `v` itself where `a` or `b` is zero or they are opposite.
+fn rotate_between(a: Vec3, b: Vec3, v: Vec3) -> Vec3 {
+    let c = a.dot(b);
+    if a == Vec3::ZERO || b == Vec3::ZERO || c.is_nan() || c <= -0.999_999 {
+        return v;
+    }
+    let k = a.cross(b);
+    let kv = k.cross(v);
+    v + kv + k.cross(kv) / (1.0 + c)
 }
 
 /// The exit direction's horizontal part `h = ωo − n (ωo · n)` against the unit vectors of the
