@@ -847,6 +847,19 @@ impl<'a> Prepared<'a> {
         self.albedo2.map(|a2| clean(math::sqrt(a2) * f))
     }
 
+    /// The exit-point sampler of the probe-ray workflow ([`crate::sampling::ProbeSampler`]),
+    /// each channel's probes within the radius holding `fraction` of its radial distribution
+    /// (clamped to `[0.5, 1]`; NaN → 0.999). About 600 profile lookups; never panics.
+    pub fn probe_sampler(&self, fraction: f32) -> crate::sampling::ProbeSampler<'_, 'a> {
+        crate::sampling::ProbeSampler::new(self, fraction)
+    }
+
+    /// The profile table and cell of channel `c`, its `σt` (crate-internal, for the samplers).
+    pub(crate) fn channel(&self, c: usize) -> Option<(&ProfileTable<'a>, &ChannelProfile, f32)> {
+        let (t, ch) = self.profiles.get(c)?.as_ref()?;
+        Some((t, ch, *self.sigma_t.get(c)?))
+    }
+
     /// Whether the material lay inside the validated ranges.
     pub fn validity(&self) -> Validity {
         self.validity

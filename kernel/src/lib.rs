@@ -96,15 +96,72 @@
 //! assert!((marched / f1 - 1.0).abs() < 1e-3, "{marched} {f1}");
 //! ```
 //!
-//! What a path tracer needs beyond this: sampling `xo` around `xi` —
-//! [`Prepared::radial_sampler`] gives each channel's distribution of exit distances (orders ≥ 2
-//! at normal incidence, with its pdf and quantiles: [`sampling`]; the azimuth is left uniform,
-//! and the probe-ray workflow against the renderer's geometry is the renderer's), with
-//! [`sample_distance`] for points along the refracted ray — and the pdf of its own
-//! light-sampling. [`Prepared::effective_albedo`] gives each channel's reflectance per order
-//! (to normalise a pdf or pick a channel), and [`Material::from_surface_albedo`] builds a
-//! material from a surface colour and mean free paths ([`albedo`]). Everything the kernel
-//! evaluates is deterministic given its inputs.
+//! ## In a path tracer
+//! Exit points come from probe segments intersected with the renderer's geometry
+//! ([`Prepared::probe_sampler`], [`sampling`]: the axis, channel, radius and azimuth chosen by
+//! the model's own profile, with the combined pdf per unit area of the hit); a hit's own normal
+//! goes into [`Geometry::from_two_normals`]. The loop below is a renderer's, on a plane (its
+//! "intersection" is one line): it estimates the energy that orders ≥ 2 return for light
+//! arriving along the normal, `∫∫ S cos θo dωo dA`, which is the effective albedo
+//! [`Prepared::effective_albedo`] gives — up to the estimate's noise and the model's own
+//! energy closure (orders ≥ 2 within about 1 % of the tables' integral, `baker energy`).
+//!
+//! ```
+//! use translucent::{default_coefficients, default_density, default_profiles};
+//! use translucent::{Geometry, Material, Options, Prepared, Vec3};
+//!
+//! let m = Material { sigma_t: [0.5, 1.0, 2.0], albedo: [0.99, 0.95, 0.8], g: 0.3, eta: 1.3 };
+//! let p = Prepared::new(&m, &default_density(), &default_coefficients(), &default_profiles());
+//! let sampler = p.probe_sampler(0.999);
+//! let (xi, n, wi) = (Vec3::ZERO, Vec3::Z, -Vec3::Z);
+//! let mut rng = 0x2545_f491_u32; // any generator of uniform numbers in [0, 1)
+//! let mut u = move || {
+//!     rng ^= rng << 13; rng ^= rng >> 17; rng ^= rng << 5;
+//!     (rng >> 8) as f32 / 16_777_216.0
+//! };
+//! let samples = 20_000;
+//! let (mut sum, mut sum2) = ([0.0f64; 3], [0.0f64; 3]);
+//! for _ in 0..samples {
+//!     let mut value = [0.0f32; 3];
+//!     if let Some(probe) = sampler.probe(xi, n, wi, [u(), u(), u(), u()]) {
+//!         // The renderer's intersection of the segment with its surface (here: z = 0).
+//!         let (a, b) = (probe.start.z, probe.end.z);
+//!         if a * b <= 0.0 && a != b {
+//!             let xo = probe.start + (probe.end - probe.start) * (a / (a - b));
+//!             let pdf_xo = sampler.pdf(xi, n, wi, xo, n);
+//!             // A cosine-weighted exit direction, pdf cos θo / π.
+//!             let (r, phi) = (u().sqrt(), std::f32::consts::TAU * u());
+//!             let wo = Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - r * r).sqrt());
+//!             let geo = Geometry::from_two_normals(xi, n, wi, xo, n, wo);
+//!             let s = p.evaluate(&geo, &Options::default()).orders_ge2();
+//!             if pdf_xo > 0.0 {
+//!                 value = s.map(|s| s * std::f32::consts::PI / pdf_xo);
+//!             }
+//!         }
+//!     }
+//!     for c in 0..3 {
+//!         sum[c] += f64::from(value[c]);
+//!         sum2[c] += f64::from(value[c]).powi(2);
+//!     }
+//! }
+//! let rho = p.effective_albedo();
+//! for c in 0..3 {
+//!     let mean = sum[c] / samples as f64;
+//!     let stderr = ((sum2[c] / samples as f64 - mean * mean) / samples as f64).sqrt();
+//!     let want = f64::from(rho[c].unwrap().orders_ge2());
+//!     // Four standard errors, plus the model's 1 % closure.
+//!     assert!((mean - want).abs() <= 4.0 * stderr + 0.01 * want, "{c}: {mean} ± {stderr} vs {want}");
+//! }
+//! ```
+//!
+//! Single scattering is added by [`Prepared::single_scattering`] (above);
+//! [`Prepared::radial_sampler`] gives a channel's radial distribution alone, with its quantiles,
+//! and [`sample_distance`] points along a refracted ray. [`Prepared::effective_albedo`] gives
+//! each channel's reflectance per order (to normalise a pdf or pick a channel), and
+//! [`Material::from_surface_albedo`] builds a material from a surface colour and mean free
+//! paths ([`albedo`]). Everything the kernel evaluates is deterministic given its inputs;
+//! [`Options::rotation`] turns its samples along the ray into an unbiased estimate for
+//! renderers that average evaluations.
 //!
 //! ## Scenes
 //! A scene blob from `baker bake-scene` holds only what a handful of materials need: one density

@@ -12,12 +12,38 @@
 //! the disc), so `sample`, `pdf` and `radius_for_fraction` agree exactly with each other.
 //!
 //! Radii and pdfs are in scene units (the material's `σt` divides and multiplies). The
-//! distribution is radial only: the azimuthal asymmetry at oblique incidence is not sampled.
-//! Never panics, never allocates.
+//! [`RadialSampler`] is radial only; the azimuth at oblique incidence is [`ProbeSampler`]'s.
+//!
+//! ## The probe-ray workflow
+//! On real geometry the exit point is found by intersecting a *probe segment* with the
+//! surface, as pbrt-v4's BSSRDF does: [`ProbeSampler::probe`] picks an axis of the frame at
+//! `xi` (the normal with probability ½, each tangent ¼: [`AXIS_PROBABILITY`]), a channel
+//! (uniformly among those with a profile table), a radius from that channel's
+//! [`RadialSampler`] truncated to its `r_max`, and an azimuth around the axis; the segment is
+//! the chord through the sphere of radius `r_max` around `xi`, parallel to the axis, at that
+//! radius and azimuth. The renderer intersects it with the object's surface; for a hit `xo`
+//! with normal `no`, [`ProbeSampler::pdf`] is the density per unit area of `xo` combined over
+//! the three axes and the channels (`Σ_axis Σ_channel P · p_disc · |no · axis|`), the one
+//! the estimator divides by (if the segment hits the surface `k` times, pick one uniformly
+//! and divide its pdf by `k`). Probes along the tangents find the surface where it curves
+//! away from the plane of `xi`; on a flat surface they miss it, which the combined pdf
+//! accounts for (it integrates to ½ over a plane through `xi`).
+//!
+//! Around the normal, the azimuth `φ` from the beam's horizontal direction follows the
+//! model: a quarter of the samples uniform, the rest in proportion to the profile's
+//! azimuthal factor `A(φ; θi, r)` of orders ≥ 3 ([`crate::ExitProfile::azimuth`], the factor
+//! [`crate::Prepared::evaluate`] applies) at the sampled radius, piecewise constant over
+//! [`AZIMUTH_BINS`] bins of `|φ|`; the uniform share keeps the density positive wherever double
+//! scattering, whose asymmetry is not tabulated, leaves light. Around a tangent the azimuth is
+//! uniform. Sampling and pdf agree exactly (`tests/tests/sampling.rs` checks hit counts against
+//! the pdf's integrals on flat and tilted planes). Never panics, never allocates.
 
 use crate::albedo::Parts;
+use crate::bssrdf::Prepared;
+use crate::frame::Frame;
 use crate::math;
 use crate::profile::{ChannelProfile, ProfileTable};
+use glam::Vec3;
 
 /// Logarithmic bins of the radial distribution, from [`R_MIN`] to [`R_MAX`].
 pub const BINS: usize = 48;
@@ -160,4 +186,286 @@ impl RadialSampler {
     pub fn radius_for_fraction(&self, fraction: f32) -> f32 {
         self.sample(fraction).r
     }
+}
+
+/// Probability of probing along the first tangent, the second tangent and the normal.
+pub const AXIS_PROBABILITY: [f32; 3] = [0.25, 0.25, 0.5];
+/// Bins of `|φ|` over `[0, π]` of the azimuth density around the normal (module docs).
+pub const AZIMUTH_BINS: usize = 16;
+/// The share of azimuths around the normal drawn uniformly.
+const UNIFORM_AZIMUTH: f32 = 0.25;
+
+/// Exit-point sampling by probe segments for a path tracer (module docs): per channel a
+/// [`RadialSampler`] and its `r_max`, borrowing the prepared material for the azimuthal
+/// profile. Built by [`Prepared::probe_sampler`]; 632 bytes on 64-bit targets.
+#[derive(Clone, Copy, Debug)]
+pub struct ProbeSampler<'p, 'a> {
+    prepared: &'p Prepared<'a>,
+    radial: [RadialSampler; 3],
+    /// Channels with a profile table (the others are never chosen).
+    active: [bool; 3],
+    /// Probability of a sampled radius within `r_max`: the truncation.
+    fraction: f32,
+    /// Per channel, scene units.
+    r_max: [f32; 3],
+}
+
+/// A probe segment (module docs): the renderer intersects `start → end` with its surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Probe {
+    /// Start of the segment (world space).
+    pub start: Vec3,
+    /// End of the segment.
+    pub end: Vec3,
+    /// The frame axis it is parallel to: 0 and 1 the tangents, 2 the normal.
+    pub axis: usize,
+    /// The channel whose distribution chose it.
+    pub channel: usize,
+    /// Its distance from the axis through `xi`, scene units.
+    pub r: f32,
+}
+
+/// The frame at `xi` whose first tangent is the beam's horizontal direction (the profile's
+/// `x̂`), or any tangent at normal incidence.
+fn beam_frame(n: Vec3, wi: Vec3) -> Frame {
+    let f = Frame::from_normal(n);
+    let n = f.n;
+    let h = wi - n * wi.dot(n);
+    let len = h.length();
+    if len > 1e-6 && len.is_finite() {
+        let t = h / len;
+        Frame {
+            t,
+            b: n.cross(t),
+            n,
+        }
+    } else {
+        f
+    }
+}
+
+impl<'p, 'a> ProbeSampler<'p, 'a> {
+    pub(crate) fn new(prepared: &'p Prepared<'a>, fraction: f32) -> Self {
+        let fraction = if fraction.is_nan() {
+            0.999
+        } else {
+            math::clamp(fraction, 0.5, 1.0)
+        };
+        let mut radial = [RadialSampler {
+            cdf: [1.0; BINS + 1],
+            sigma_t: 1.0,
+        }; 3];
+        let mut active = [false; 3];
+        let mut r_max = [0.0; 3];
+        for c in 0..3 {
+            if let (Some(s), Some(slot), Some(a), Some(m)) = (
+                prepared.radial_sampler(c),
+                radial.get_mut(c),
+                active.get_mut(c),
+                r_max.get_mut(c),
+            ) {
+                *slot = s;
+                *a = true;
+                *m = s.radius_for_fraction(fraction);
+            }
+        }
+        Self {
+            prepared,
+            radial,
+            active,
+            fraction,
+            r_max,
+        }
+    }
+
+    /// The radius within which `channel`'s probes lie (scene units; 0 for a channel without a
+    /// profile table or beyond 2).
+    pub fn r_max(&self, channel: usize) -> f32 {
+        self.r_max.get(channel).copied().unwrap_or(0.0)
+    }
+
+    fn active_count(&self) -> usize {
+        self.active.iter().filter(|&&a| a).count()
+    }
+
+    /// The azimuth density around the normal at radius `r` (scene units) of `channel`, per
+    /// radian over `(−π, π]`: per-bin values of `|φ|` (module docs), or `None` where it is
+    /// uniform.
+    fn azimuth_bins(
+        &self,
+        channel: usize,
+        theta_i_deg: f32,
+        r: f32,
+    ) -> Option<[f32; AZIMUTH_BINS]> {
+        let (table, ch, sigma_t) = self.prepared.channel(channel)?;
+        let profile = table.at(ch, theta_i_deg, r * sigma_t);
+        let width = core::f32::consts::PI / AZIMUTH_BINS as f32;
+        let mut bins = [0.0f32; AZIMUTH_BINS];
+        let mut total = 0.0;
+        for (k, b) in bins.iter_mut().enumerate() {
+            *b = profile.azimuth(math::sin_cos((k as f32 + 0.5) * width).1);
+            total += *b;
+        }
+        // Density per radian over the full circle (both signs of φ).
+        let norm = 2.0 * total * width;
+        if !(norm > 0.0 && norm.is_finite()) {
+            return None;
+        }
+        let uniform = UNIFORM_AZIMUTH / (2.0 * core::f32::consts::PI);
+        for b in &mut bins {
+            *b = uniform + (1.0 - UNIFORM_AZIMUTH) * *b / norm;
+        }
+        Some(bins)
+    }
+
+    /// A probe for entry point `xi` with outward normal `n` and incident propagation direction
+    /// `wi`, from four uniform numbers: `u[0]` the axis, `u[1]` the channel, `u[2]` the radius,
+    /// `u[3]` the azimuth (each clamped to `[0, 1)`; NaN → 0). `None` when no channel has a
+    /// profile table. Never panics.
+    pub fn probe(&self, xi: Vec3, n: Vec3, wi: Vec3, u: [f32; 4]) -> Option<Probe> {
+        let [ua, uc, ur, up] = u.map(|x| {
+            if x.is_nan() {
+                0.0
+            } else {
+                math::clamp(x, 0.0, 1.0 - f32::EPSILON)
+            }
+        });
+        let count = self.active_count();
+        if count == 0 {
+            return None;
+        }
+        let axis = if ua < AXIS_PROBABILITY[0] {
+            0
+        } else if ua < AXIS_PROBABILITY[0] + AXIS_PROBABILITY[1] {
+            1
+        } else {
+            2
+        };
+        let pick = ((uc * count as f32) as usize).min(count - 1);
+        let channel = (0..3)
+            .filter(|&c| self.active.get(c) == Some(&true))
+            .nth(pick)?;
+        let radial = self.radial.get(channel)?;
+        let r = radial.sample(ur * self.fraction).r;
+        let r_max = self.r_max(channel).max(r);
+        let frame = beam_frame(n, wi);
+        let (ea, eu, ev) = match axis {
+            0 => (frame.t, frame.b, frame.n),
+            1 => (frame.b, frame.n, frame.t),
+            _ => (frame.n, frame.t, frame.b),
+        };
+        let phi = if axis == 2 {
+            let theta_i = math::acos(math::clamp(-wi.normalize_or_zero().dot(frame.n), -1.0, 1.0))
+                .to_degrees();
+            sample_azimuth(self.azimuth_bins(channel, theta_i, r), up)
+        } else {
+            (2.0 * up - 1.0) * core::f32::consts::PI
+        };
+        let half = math::sqrt((r_max * r_max - r * r).max(0.0));
+        let (sin, cos) = math::sin_cos(phi);
+        let centre = xi + (eu * cos + ev * sin) * r;
+        Some(Probe {
+            start: centre - ea * half,
+            end: centre + ea * half,
+            axis,
+            channel,
+            r,
+        })
+    }
+
+    /// The density per unit area of the exit point `xo` (with outward normal `no` there) that
+    /// [`ProbeSampler::probe`] and an intersection produce for the same `xi`, `n`, `wi`,
+    /// combined over the axes and channels (module docs), 1/scene-unit². 0 for points no
+    /// probe reaches (beyond every channel's `r_max`) and for non-finite input. Never panics.
+    pub fn pdf(&self, xi: Vec3, n: Vec3, wi: Vec3, xo: Vec3, no: Vec3) -> f32 {
+        let count = self.active_count();
+        if count == 0 {
+            return 0.0;
+        }
+        let frame = beam_frame(n, wi);
+        let d = frame.to_local(xo - xi);
+        let nl = frame.to_local(no.normalize_or_zero());
+        if !(d.is_finite() && nl.is_finite()) {
+            return 0.0;
+        }
+        let theta_i =
+            math::acos(math::clamp(-wi.normalize_or_zero().dot(frame.n), -1.0, 1.0)).to_degrees();
+        let dist2 = d.length_squared();
+        let radii = [
+            math::sqrt(d.y * d.y + d.z * d.z),
+            math::sqrt(d.z * d.z + d.x * d.x),
+            math::sqrt(d.x * d.x + d.y * d.y),
+        ];
+        let cosines = [nl.x.abs(), nl.y.abs(), nl.z.abs()];
+        let mut total = 0.0;
+        for c in 0..3 {
+            let (Some(&true), Some(radial), Some(&r_max)) =
+                (self.active.get(c), self.radial.get(c), self.r_max.get(c))
+            else {
+                continue;
+            };
+            if dist2 > r_max * r_max {
+                continue;
+            }
+            for (axis, ((&r, &cos), &p_axis)) in radii
+                .iter()
+                .zip(&cosines)
+                .zip(&AXIS_PROBABILITY)
+                .enumerate()
+            {
+                if r.is_nan() || r <= 0.0 || cos == 0.0 {
+                    continue;
+                }
+                let p_r = radial.pdf(r) / self.fraction;
+                let p_phi = if axis == 2 {
+                    let phi = math::atan2(d.y, d.x);
+                    azimuth_density(self.azimuth_bins(c, theta_i, r), phi)
+                } else {
+                    1.0 / (2.0 * core::f32::consts::PI)
+                };
+                total += p_axis * p_r * p_phi / r * cos;
+            }
+        }
+        let p = total / count as f32;
+        if p.is_finite() { p } else { 0.0 }
+    }
+}
+
+/// The azimuth for `u ∈ [0, 1)` from the bin densities (`None`: uniform), `φ ∈ (−π, π]`.
+fn sample_azimuth(bins: Option<[f32; AZIMUTH_BINS]>, u: f32) -> f32 {
+    let pi = core::f32::consts::PI;
+    let Some(bins) = bins else {
+        return (2.0 * u - 1.0) * pi;
+    };
+    // The sign of φ by the first half of u, |φ| by the rest (the density is even in φ).
+    let (sign, v) = if u < 0.5 {
+        (-1.0, 2.0 * u)
+    } else {
+        (1.0, 2.0 * u - 1.0)
+    };
+    let width = pi / AZIMUTH_BINS as f32;
+    // Each bin's probability within a half: 2 · density · width.
+    let mut acc = 0.0;
+    for (k, &b) in bins.iter().enumerate() {
+        let p = 2.0 * b * width;
+        if v < acc + p || k == AZIMUTH_BINS - 1 {
+            let t = if p > 0.0 {
+                math::clamp((v - acc) / p, 0.0, 1.0)
+            } else {
+                0.5
+            };
+            return sign * (k as f32 + t) * width;
+        }
+        acc += p;
+    }
+    0.0
+}
+
+/// The density per radian of `φ` under the bin densities (`None`: uniform).
+fn azimuth_density(bins: Option<[f32; AZIMUTH_BINS]>, phi: f32) -> f32 {
+    let Some(bins) = bins else {
+        return 1.0 / (2.0 * core::f32::consts::PI);
+    };
+    let k = (phi.abs() / core::f32::consts::PI * AZIMUTH_BINS as f32) as usize;
+    bins.get(k.min(AZIMUTH_BINS - 1)).copied().unwrap_or(0.0)
 }
