@@ -118,6 +118,28 @@ int main(int argc, char** argv) {
                "UNKNOWN_MATERIAL as an exception");
   expect_error([&] { scene.prepare(99); }, TL_STATUS_INDEX_OUT_OF_RANGE,
                "INDEX_OUT_OF_RANGE as an exception");
+  // Exit points by probe segments on the plane z = 0, and the pieces a path tracer adds.
+  {
+    translucent::ProbeSampler sampler(p);
+    const TlVec3 xi = {0.0f, 0.0f, 0.0f}, n = {0.0f, 0.0f, 1.0f}, wi = {0.0f, 0.0f, -1.0f};
+    int hits = 0;
+    for (int k = 0; k < 64; k++) {
+      const float u[4] = {(k % 4) / 4.0f + 0.1f, 0.3f, (k / 4) / 16.0f + 0.01f, 0.7f};
+      TlProbe probe = sampler.sample(xi, n, wi, u);
+      const float a = probe.start.z, b = probe.end.z;
+      if (a * b <= 0.0f && a != b) {
+        const float t = a / (a - b);
+        const TlVec3 xo = {probe.start.x + t * (probe.end.x - probe.start.x),
+                           probe.start.y + t * (probe.end.y - probe.start.y), 0.0f};
+        hits += sampler.pdf(xi, n, wi, xo, n) > 0.0f;
+      }
+    }
+    check(hits == 32, "probes along the normal hit the plane with a positive pdf");
+    check(sampler.r_max(0) > 0.0f && sampler.r_max(3) == 0.0f, "ProbeSampler::r_max");
+    TlGeometry g = {{0, 0, 0}, {0.5f, 0.0f, -0.866f}, {1, 0, 0}, {0.0f, 0.3f, 0.954f}, {0, 0, 1}};
+    check(p.single_scattering(g)[0] > 0.0f, "Prepared::single_scattering");
+    check(p.effective_albedo()[0].multiple_scattering > 0.0f, "Prepared::effective_albedo");
+  }
   translucent::Prepared moved = std::move(p);
   check(moved.get() != nullptr && p.get() == nullptr, "move leaves the source empty");
   if (failures) std::fprintf(stderr, "%d checks failed\n", failures);

@@ -32,10 +32,16 @@ typedef enum TlStatus {
   // A surface albedo outside what the material can reflect (negative, NaN, or above the
   // reflectance of a non-absorbing material with its `g` and `η`).
   TL_STATUS_BAD_SURFACE_ALBEDO = 8,
+  // The material has no profile table to sample exit points from.
+  TL_STATUS_NO_PROFILE = 9,
 } TlStatus;
 
 // A prepared material (opaque): owns what it reads.
 typedef struct TlPrepared TlPrepared;
+
+// An exit-point sampler of the probe-ray workflow (opaque; the kernel's
+// `sampling::ProbeSampler`): owns what it reads, independent of the `TlPrepared` it came from.
+typedef struct TlProbeSampler TlProbeSampler;
 
 // A scene blob loaded from bytes (opaque): owns a copy of them.
 typedef struct TlScene TlScene;
@@ -133,6 +139,20 @@ typedef struct TlEvaluation {
   // Three or more.
   float multiple_scattering[3];
 } TlEvaluation;
+
+// A probe segment to intersect with the surface (the kernel's `sampling::Probe`).
+typedef struct TlProbe {
+  // Start of the segment.
+  struct TlVec3 start;
+  // End of the segment.
+  struct TlVec3 end;
+  // The frame axis it is parallel to: 0 and 1 the tangents, 2 the normal.
+  uint32_t axis;
+  // The channel whose distribution chose it.
+  uint32_t channel;
+  // Its distance from the axis through the entry point, scene units.
+  float r;
+} TlProbe;
 
 #ifdef __cplusplus
 extern "C" {
@@ -259,6 +279,60 @@ enum TlStatus tl_geometry_from_two_normals(struct TlVec3 xi,
                                            struct TlVec3 no,
                                            struct TlVec3 wo,
                                            struct TlGeometry *out);
+
+// Builds the probe-ray exit-point sampler of `prepared` into `*out` (free it with
+// [`tl_probe_sampler_free`]): per channel a radial distribution truncated at the radius
+// holding `fraction` of it (clamped to [0.5, 1]; NaN: 0.999) and the azimuthal profile (the
+// kernel's `Prepared::probe_sampler`). About 600 profile lookups; allocates the sampler.
+// `*out` is left null on failure.
+//
+// # Safety
+// `prepared` is null or a live `TlPrepared*`; `out` is null or valid for one write.
+enum TlStatus tl_probe_sampler_new(const struct TlPrepared *prepared,
+                                   float fraction,
+                                   struct TlProbeSampler **out);
+
+// Frees a probe sampler (null is ignored).
+//
+// # Safety
+// `sampler` is null or a pointer returned by this library and not yet freed.
+void tl_probe_sampler_free(struct TlProbeSampler *sampler);
+
+// A probe segment for the entry point `xi` with outward normal `n` and incident propagation
+// direction `wi`, from four uniform numbers `u` in [0, 1) (axis, channel, radius, azimuth),
+// written to `out`. [`TlStatus::NoProfile`] (and a zero `out`) when no channel has a profile
+// table. Allocates nothing.
+//
+// # Safety
+// `sampler` is null or a live `TlProbeSampler*`; `u` is null or points to four readable
+// floats; `out` is null or valid for one write.
+enum TlStatus tl_probe_sample(const struct TlProbeSampler *sampler,
+                              struct TlVec3 xi,
+                              struct TlVec3 n,
+                              struct TlVec3 wi,
+                              const float *u,
+                              struct TlProbe *out);
+
+// The density per unit area of the exit point `xo` (outward normal `no` there) that
+// [`tl_probe_sample`] and an intersection produce for the same `xi`, `n`, `wi`, combined over
+// the axes and channels, 1/scene-unit² (0 for a null sampler, points beyond every channel's
+// reach and non-finite input). Allocates nothing.
+//
+// # Safety
+// `sampler` is null or a live `TlProbeSampler*`.
+float tl_probe_pdf(const struct TlProbeSampler *sampler,
+                   struct TlVec3 xi,
+                   struct TlVec3 n,
+                   struct TlVec3 wi,
+                   struct TlVec3 xo,
+                   struct TlVec3 no);
+
+// The radius within which `channel`'s probes lie, scene units (0 for a null sampler, a
+// channel beyond 2 or one without a profile table).
+//
+// # Safety
+// `sampler` is null or a live `TlProbeSampler*`.
+float tl_probe_r_max(const struct TlProbeSampler *sampler, uint32_t channel);
 
 // Evaluates `prepared` at `count` geometries, writing `count` results: the same values as
 // `count` calls of [`tl_evaluate`], bit for bit. `count = 0` does nothing (the arrays may then

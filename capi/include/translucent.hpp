@@ -6,6 +6,7 @@
 
 #include "translucent.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -81,12 +82,59 @@ class Prepared {
     return v;
   }
 
+  // Single scattering at the exit point as a BRDF per channel, 1/sr.
+  std::array<float, 3> single_scattering(const TlGeometry& g) const {
+    std::array<float, 3> out{};
+    check(tl_single_scattering(p_, &g, out.data()));
+    return out;
+  }
+
+  // Each channel's reflectance per order at normal incidence.
+  std::array<TlReflectance, 3> effective_albedo() const {
+    std::array<TlReflectance, 3> out{};
+    check(tl_prepared_effective_albedo(p_, out.data()));
+    return out;
+  }
+
   const TlPrepared* get() const noexcept { return p_; }
 
  private:
   friend class Scene;
   explicit Prepared(TlPrepared* p) : p_(p) {}
   TlPrepared* p_;
+};
+
+// The probe-ray exit-point sampler of a material; owns what it reads (may outlive it).
+class ProbeSampler {
+ public:
+  explicit ProbeSampler(const Prepared& p, float fraction = 0.999f) {
+    check(tl_probe_sampler_new(p.get(), fraction, &s_));
+  }
+  ProbeSampler(ProbeSampler&& o) noexcept : s_(o.s_) { o.s_ = nullptr; }
+  ProbeSampler& operator=(ProbeSampler&& o) noexcept {
+    if (this != &o) {
+      tl_probe_sampler_free(s_);
+      s_ = o.s_;
+      o.s_ = nullptr;
+    }
+    return *this;
+  }
+  ProbeSampler(const ProbeSampler&) = delete;
+  ProbeSampler& operator=(const ProbeSampler&) = delete;
+  ~ProbeSampler() { tl_probe_sampler_free(s_); }
+
+  TlProbe sample(TlVec3 xi, TlVec3 n, TlVec3 wi, const float u[4]) const {
+    TlProbe out;
+    check(tl_probe_sample(s_, xi, n, wi, u, &out));
+    return out;
+  }
+  float pdf(TlVec3 xi, TlVec3 n, TlVec3 wi, TlVec3 xo, TlVec3 no) const noexcept {
+    return tl_probe_pdf(s_, xi, n, wi, xo, no);
+  }
+  float r_max(std::uint32_t channel) const noexcept { return tl_probe_r_max(s_, channel); }
+
+ private:
+  TlProbeSampler* s_ = nullptr;
 };
 
 // A scene blob loaded from bytes (copied: the caller's buffer may go at once).

@@ -53,6 +53,8 @@ pub enum TlStatus {
     /// A surface albedo outside what the material can reflect (negative, NaN, or above the
     /// reflectance of a non-absorbing material with its `g` and `η`).
     BadSurfaceAlbedo = 8,
+    /// The material has no profile table to sample exit points from.
+    NoProfile = 9,
 }
 
 /// A vector (`x, y, z`).
@@ -170,6 +172,29 @@ pub struct TlPrepared {
     _bytes: Option<Arc<[u8]>>,
 }
 
+/// An exit-point sampler of the probe-ray workflow (opaque; the kernel's
+/// `sampling::ProbeSampler`): owns what it reads, independent of the `TlPrepared` it came from.
+pub struct TlProbeSampler {
+    sampler: translucent::sampling::ProbeSampler<'static>,
+    _bytes: Option<Arc<[u8]>>,
+}
+
+/// A probe segment to intersect with the surface (the kernel's `sampling::Probe`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TlProbe {
+    /// Start of the segment.
+    pub start: TlVec3,
+    /// End of the segment.
+    pub end: TlVec3,
+    /// The frame axis it is parallel to: 0 and 1 the tangents, 2 the normal.
+    pub axis: u32,
+    /// The channel whose distribution chose it.
+    pub channel: u32,
+    /// Its distance from the axis through the entry point, scene units.
+    pub r: f32,
+}
+
 /// A scene blob loaded from bytes (opaque): owns a copy of them.
 pub struct TlScene {
     scene: Scene<'static>,
@@ -273,6 +298,7 @@ pub extern "C" fn tl_status_message(status: TlStatus) -> *const c_char {
         TlStatus::BadSurfaceAlbedo => {
             "the surface albedo is outside what the material can reflect (0 to the reflectance at albedo 1)\0"
         }
+        TlStatus::NoProfile => "the material has no profile table to sample exit points from\0",
     };
     s.as_ptr().cast()
 }
@@ -606,6 +632,133 @@ pub unsafe extern "C" fn tl_geometry_from_two_normals(
         n: from_vec3(g.n),
     };
     TlStatus::Ok
+}
+
+/// Builds the probe-ray exit-point sampler of `prepared` into `*out` (free it with
+/// [`tl_probe_sampler_free`]): per channel a radial distribution truncated at the radius
+/// holding `fraction` of it (clamped to [0.5, 1]; NaN: 0.999) and the azimuthal profile (the
+/// kernel's `Prepared::probe_sampler`). About 600 profile lookups; allocates the sampler.
+/// `*out` is left null on failure.
+///
+/// # Safety
+/// `prepared` is null or a live `TlPrepared*`; `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_probe_sampler_new(
+    prepared: *const TlPrepared,
+    fraction: f32,
+    out: *mut *mut TlProbeSampler,
+) -> TlStatus {
+    // SAFETY: as documented; `as_mut` checks null.
+    let Some(out) = (unsafe { out.as_mut() }) else {
+        return TlStatus::NullPointer;
+    };
+    *out = std::ptr::null_mut();
+    // SAFETY: as documented; `as_ref` checks null.
+    let Some(p) = (unsafe { prepared.as_ref() }) else {
+        return TlStatus::NullPointer;
+    };
+    *out = Box::into_raw(Box::new(TlProbeSampler {
+        sampler: p.prepared.probe_sampler(fraction),
+        _bytes: p._bytes.clone(),
+    }));
+    TlStatus::Ok
+}
+
+/// Frees a probe sampler (null is ignored).
+///
+/// # Safety
+/// `sampler` is null or a pointer returned by this library and not yet freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_probe_sampler_free(sampler: *mut TlProbeSampler) {
+    if !sampler.is_null() {
+        // SAFETY: the caller guarantees it came from `Box::into_raw` here and is freed once.
+        drop(unsafe { Box::from_raw(sampler) });
+    }
+}
+
+/// A probe segment for the entry point `xi` with outward normal `n` and incident propagation
+/// direction `wi`, from four uniform numbers `u` in [0, 1) (axis, channel, radius, azimuth),
+/// written to `out`. [`TlStatus::NoProfile`] (and a zero `out`) when no channel has a profile
+/// table. Allocates nothing.
+///
+/// # Safety
+/// `sampler` is null or a live `TlProbeSampler*`; `u` is null or points to four readable
+/// floats; `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_probe_sample(
+    sampler: *const TlProbeSampler,
+    xi: TlVec3,
+    n: TlVec3,
+    wi: TlVec3,
+    u: *const f32,
+    out: *mut TlProbe,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(s), Some(u), Some(out)) = (unsafe {
+        (
+            sampler.as_ref(),
+            u.cast::<[f32; 4]>().as_ref(),
+            out.as_mut(),
+        )
+    }) else {
+        return TlStatus::NullPointer;
+    };
+    match s.sampler.probe(to_vec3(xi), to_vec3(n), to_vec3(wi), *u) {
+        Some(p) => {
+            *out = TlProbe {
+                start: from_vec3(p.start),
+                end: from_vec3(p.end),
+                axis: p.axis as u32,
+                channel: p.channel as u32,
+                r: p.r,
+            };
+            TlStatus::Ok
+        }
+        None => {
+            *out = TlProbe::default();
+            TlStatus::NoProfile
+        }
+    }
+}
+
+/// The density per unit area of the exit point `xo` (outward normal `no` there) that
+/// [`tl_probe_sample`] and an intersection produce for the same `xi`, `n`, `wi`, combined over
+/// the axes and channels, 1/scene-unit² (0 for a null sampler, points beyond every channel's
+/// reach and non-finite input). Allocates nothing.
+///
+/// # Safety
+/// `sampler` is null or a live `TlProbeSampler*`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_probe_pdf(
+    sampler: *const TlProbeSampler,
+    xi: TlVec3,
+    n: TlVec3,
+    wi: TlVec3,
+    xo: TlVec3,
+    no: TlVec3,
+) -> f32 {
+    // SAFETY: as documented; `as_ref` checks null.
+    let Some(s) = (unsafe { sampler.as_ref() }) else {
+        return 0.0;
+    };
+    s.sampler.pdf(
+        to_vec3(xi),
+        to_vec3(n),
+        to_vec3(wi),
+        to_vec3(xo),
+        to_vec3(no),
+    )
+}
+
+/// The radius within which `channel`'s probes lie, scene units (0 for a null sampler, a
+/// channel beyond 2 or one without a profile table).
+///
+/// # Safety
+/// `sampler` is null or a live `TlProbeSampler*`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_probe_r_max(sampler: *const TlProbeSampler, channel: u32) -> f32 {
+    // SAFETY: as documented; `as_ref` checks null.
+    unsafe { sampler.as_ref() }.map_or(0.0, |s| s.sampler.r_max(channel as usize))
 }
 
 /// Evaluates `prepared` at `count` geometries, writing `count` results: the same values as

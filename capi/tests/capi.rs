@@ -183,7 +183,7 @@ fn every_error_code_and_no_crash_on_null_or_bad_bytes() {
                 .all(|x| x.is_finite() && *x >= 0.0)
         );
         tl_prepared_free(p);
-        for k in 0..9 {
+        for k in 0..10 {
             let msg = std::ffi::CStr::from_ptr(tl_status_message(std::mem::transmute::<
                 i32,
                 TlStatus,
@@ -355,5 +355,93 @@ fn single_scattering_and_curved_pairs_are_the_kernels() {
             TlStatus::NullPointer
         );
         tl_prepared_free(p);
+    }
+}
+
+#[test]
+fn the_probe_sampler_is_the_kernels_and_outlives_its_material() {
+    let mut p = null_mut();
+    assert_eq!(unsafe { tl_prepare_default(&fig1(), &mut p) }, TlStatus::Ok);
+    let m = fig1();
+    let k = Prepared::new(
+        &Material {
+            sigma_t: m.sigma_t,
+            albedo: m.albedo,
+            g: m.g,
+            eta: m.eta,
+        },
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    );
+    let want = k.probe_sampler(0.99);
+    let mut s = null_mut();
+    unsafe {
+        assert_eq!(tl_probe_sampler_new(p, 0.99, &mut s), TlStatus::Ok);
+        // The sampler owns what it reads: the material may go first.
+        tl_prepared_free(p);
+    }
+    let t = |v: Vec3| TlVec3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    };
+    let (xi, n, wi) = (Vec3::ZERO, Vec3::Z, Vec3::new(0.5, 0.0, -0.866));
+    for i in 0..32 {
+        let u = [
+            0.03 * i as f32,
+            0.7,
+            0.031 * i as f32,
+            0.9 - 0.02 * i as f32,
+        ];
+        let mut out = TlProbe::default();
+        assert_eq!(
+            unsafe { tl_probe_sample(s, t(xi), t(n), t(wi), u.as_ptr(), &mut out) },
+            TlStatus::Ok
+        );
+        let w = want.probe(xi, n, wi, u).unwrap();
+        assert_eq!(
+            (out.axis, out.channel, out.r.to_bits()),
+            (w.axis as u32, w.channel as u32, w.r.to_bits())
+        );
+        assert_eq!(out.start, t(w.start));
+        assert_eq!(out.end, t(w.end));
+        let xo = Vec3::new(0.1 * i as f32, 0.05 * i as f32, 0.0);
+        assert_eq!(
+            unsafe { tl_probe_pdf(s, t(xi), t(n), t(wi), t(xo), t(n)) }.to_bits(),
+            want.pdf(xi, n, wi, xo, n).to_bits()
+        );
+    }
+    let u = [0.5f32; 4];
+    let mut out = TlProbe::default();
+    unsafe {
+        assert_eq!(tl_probe_r_max(s, 1).to_bits(), want.r_max(1).to_bits());
+        assert_eq!(tl_probe_r_max(s, 7), 0.0);
+        assert_eq!(tl_probe_r_max(null(), 0), 0.0);
+        assert_eq!(tl_probe_pdf(null(), t(xi), t(n), t(wi), t(xi), t(n)), 0.0);
+        for (sampler, u, o) in [
+            (null(), u.as_ptr(), &mut out as *mut TlProbe),
+            (s as *const TlProbeSampler, null(), &mut out as *mut TlProbe),
+            (s as *const TlProbeSampler, u.as_ptr(), null_mut()),
+        ] {
+            assert_eq!(
+                tl_probe_sample(sampler, t(xi), t(n), t(wi), u, o),
+                TlStatus::NullPointer
+            );
+        }
+        tl_probe_sampler_free(s);
+        tl_probe_sampler_free(null_mut());
+        assert_eq!(
+            tl_probe_sampler_new(null(), 0.9, &mut s),
+            TlStatus::NullPointer
+        );
+        assert!(s.is_null());
+        let mut q = null_mut();
+        assert_eq!(tl_prepare_default(&fig1(), &mut q), TlStatus::Ok);
+        assert_eq!(
+            tl_probe_sampler_new(q, 0.9, null_mut()),
+            TlStatus::NullPointer
+        );
+        tl_prepared_free(q);
     }
 }

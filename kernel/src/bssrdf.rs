@@ -850,7 +850,7 @@ impl<'a> Prepared<'a> {
     /// The exit-point sampler of the probe-ray workflow ([`crate::sampling::ProbeSampler`]),
     /// each channel's probes within the radius holding `fraction` of its radial distribution
     /// (clamped to `[0.5, 1]`; NaN → 0.999). About 600 profile lookups; never panics.
-    pub fn probe_sampler(&self, fraction: f32) -> crate::sampling::ProbeSampler<'_, 'a> {
+    pub fn probe_sampler(&self, fraction: f32) -> crate::sampling::ProbeSampler<'a> {
         crate::sampling::ProbeSampler::new(self, fraction)
     }
 

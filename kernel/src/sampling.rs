@@ -196,11 +196,11 @@ pub const AZIMUTH_BINS: usize = 16;
 const UNIFORM_AZIMUTH: f32 = 0.25;
 
 /// Exit-point sampling by probe segments for a path tracer (module docs): per channel a
-/// [`RadialSampler`] and its `r_max`, borrowing the prepared material for the azimuthal
-/// profile. Built by [`Prepared::probe_sampler`]; 632 bytes on 64-bit targets.
+/// [`RadialSampler`] and its `r_max`, with a copy of the prepared material for the azimuthal
+/// profile (so it borrows only what the material does). Built by [`Prepared::probe_sampler`].
 #[derive(Clone, Copy, Debug)]
-pub struct ProbeSampler<'p, 'a> {
-    prepared: &'p Prepared<'a>,
+pub struct ProbeSampler<'a> {
+    prepared: Prepared<'a>,
     radial: [RadialSampler; 3],
     /// Channels with a profile table (the others are never chosen).
     active: [bool; 3],
@@ -244,8 +244,8 @@ fn beam_frame(n: Vec3, wi: Vec3) -> Frame {
     }
 }
 
-impl<'p, 'a> ProbeSampler<'p, 'a> {
-    pub(crate) fn new(prepared: &'p Prepared<'a>, fraction: f32) -> Self {
+impl<'a> ProbeSampler<'a> {
+    pub(crate) fn new(prepared: &Prepared<'a>, fraction: f32) -> Self {
         let fraction = if fraction.is_nan() {
             0.999
         } else {
@@ -270,7 +270,7 @@ impl<'p, 'a> ProbeSampler<'p, 'a> {
             }
         }
         Self {
-            prepared,
+            prepared: *prepared,
             radial,
             active,
             fraction,
