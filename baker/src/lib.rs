@@ -19,6 +19,7 @@ pub mod optics64;
 pub mod parallel;
 pub mod plot;
 pub mod profiles;
+pub mod progress;
 pub mod quadrature;
 pub mod radial;
 pub mod reference64;

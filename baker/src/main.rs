@@ -1,8 +1,8 @@
 //! `baker`: the command line of the translucent project.
 
+use baker::progress::Progress;
 use baker::sim;
 use clap::{Args, Parser, Subcommand};
-use std::io::Write as _;
 use std::path::PathBuf;
 
 /// Bakes, checks and measures the tables and models of the `translucent` kernel.
@@ -724,21 +724,11 @@ fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-/// A progress line on stderr at most every 2 s: percentage, elapsed time, ETA.
+/// Progress on stderr ([`Progress`]: a bar with an ETA on a terminal, a plain line at most
+/// every 2 s otherwise) as the `(done, total, seconds)` callback the long runs take.
 fn progress_printer(label: String, unit: &'static str, quiet: bool) -> impl FnMut(u64, u64, f64) {
-    let mut last = 0.0;
-    move |done, total, secs| {
-        if quiet || (secs - last < 2.0 && done < total) {
-            return;
-        }
-        last = secs;
-        let eta = secs / done as f64 * (total - done) as f64;
-        eprintln!(
-            "{label}: {done}/{total} {unit} ({:.0}%), {secs:.1} s elapsed, ETA {eta:.1} s",
-            100.0 * done as f64 / total as f64
-        );
-        let _ = std::io::stderr().flush();
-    }
+    let mut p = Progress::new(label, unit, quiet);
+    move |done, total, _| p.step(done, total, "")
 }
 
 fn bake_scene(a: BakeSceneArgs) -> Result<(), String> {
@@ -788,12 +778,9 @@ fn bake_scene(a: BakeSceneArgs) -> Result<(), String> {
         command,
         ..Default::default()
     };
-    let quiet = a.quiet;
-    let baked = scene::bake(&spec, &opts, &mut |l| {
-        if !quiet {
-            eprintln!("{l}");
-        }
-    })?;
+    let mut progress = Progress::new("bake-scene", "tables and fits", a.quiet);
+    let baked = scene::bake(&spec, &opts, &mut progress)?;
+    drop(progress);
     sim::file::write_atomic(&a.out, &baked.bytes)
         .map_err(|e| format!("{}: {e}", a.out.display()))?;
     let default_len = default_set_len();
@@ -858,9 +845,9 @@ fn scene_report(a: SceneReportArgs) -> Result<(), String> {
         return Err(format!("--theta-i: expected angles in [0, 90), found {t}"));
     }
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
-    let rows = baker::scene::report(&blob, a.photons, &a.theta_i, threads, &mut |l| {
-        eprintln!("{l}")
-    })?;
+    let mut progress = Progress::new("scene-report", "channels", false);
+    let rows = baker::scene::report(&blob, a.photons, &a.theta_i, threads, &mut progress)?;
+    drop(progress);
     let command = format!(
         "cargo run --release -p baker -- scene-report --blob {} --photons {} --theta-i {}",
         a.blob.display(),
@@ -1166,7 +1153,7 @@ fn study(a: StudyArgs) -> Result<(), String> {
     } else {
         study::Options::full(threads)
     };
-    study::run(&opts, &a.out, &mut |line| eprintln!("{line}"))?;
+    study::run(&opts, &a.out, &mut Progress::new("study", "photons", false))?;
     let md = std::fs::read_to_string(a.out.join("summary.md")).map_err(|e| e.to_string())?;
     println!("{md}");
     println!("wrote {}", a.out.display());
@@ -1830,7 +1817,7 @@ fn report(a: ReportArgs) -> Result<(), String> {
             opts.class.as_deref().unwrap_or("")
         ));
     }
-    let md = baker::report::run(&opts, &a.out, &mut |line| eprintln!("{line}"))?;
+    let md = baker::report::run(&opts, &a.out, &mut Progress::new("report", "cases", false))?;
     println!("{md}");
     println!("wrote {}", a.out.display());
     Ok(())

@@ -328,8 +328,7 @@ pub fn exact_double_errors(
 }
 
 /// Runs the error study.
-pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String> {
-    let start = Instant::now();
+pub fn errors(o: &Options, progress: &mut crate::progress::Progress) -> Result<Vec<Row>, String> {
     let cases = o.cases();
     let o_threads = o.threads;
     let mut rows = Vec::new();
@@ -490,13 +489,7 @@ pub fn errors(o: &Options, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String
                 energy,
             });
         }
-        log(&format!(
-            "report: case {}/{} ({}) done, {:.0} s",
-            ci + 1,
-            cases.len(),
-            c.name,
-            start.elapsed().as_secs_f64()
-        ));
+        progress.step(ci as u64 + 1, cases.len() as u64, &c.name);
     }
     Ok(rows)
 }
@@ -622,10 +615,14 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
 
 /// Runs everything, writes `report.md`, `errors.csv` and `error-vs-time-<class>.png` into `out`,
 /// and returns the markdown.
-pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<String, String> {
+pub fn run(
+    o: &Options,
+    out: &Path,
+    progress: &mut crate::progress::Progress,
+) -> Result<String, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let start = Instant::now();
-    let rows = errors(o, log)?;
+    let rows = errors(o, progress)?;
     let timing = crate::bench::run(&o.samples, TIMING_ROUNDS, None, |_, _| {})?;
     let mut md = String::new();
     let _ = writeln!(

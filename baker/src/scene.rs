@@ -274,8 +274,12 @@ pub fn fit_validated(f: &Fit) -> bool {
     f.used >= 3 && f.material.g >= f64::from(translucent::extrapolate::G_VALID_MIN)
 }
 
-/// Bakes `spec`; `log` gets a line per table and fit.
-pub fn bake(spec: &SceneSpec, o: &BakeOptions, log: &mut dyn FnMut(&str)) -> Result<Baked, String> {
+/// Bakes `spec`; `progress` gets a step and a line per table and fit.
+pub fn bake(
+    spec: &SceneSpec,
+    o: &BakeOptions,
+    progress: &mut crate::progress::Progress,
+) -> Result<Baked, String> {
     // Distinct g, in order of first use.
     let mut gs: Vec<f32> = Vec::new();
     for m in &spec.materials {
@@ -283,6 +287,19 @@ pub fn bake(spec: &SceneSpec, o: &BakeOptions, log: &mut dyn FnMut(&str)) -> Res
             gs.push(m.g as f32);
         }
     }
+    // Distinct channels.
+    let mut keys: BTreeMap<[u32; 3], SimMaterial> = BTreeMap::new();
+    for m in &spec.materials {
+        for c in 0..3 {
+            let key = channel_key(m.g, m.albedo[c], m.eta);
+            keys.entry(key).or_insert(SimMaterial {
+                albedo: f64::from(m.albedo[c] as f32),
+                g: f64::from(m.g as f32),
+                eta: f64::from(m.eta as f32),
+            });
+        }
+    }
+    let steps = (gs.len() + keys.len()) as u64;
     let t0 = Instant::now();
     let mut tables = Vec::new();
     for (k, &g) in gs.iter().enumerate() {
@@ -299,34 +316,23 @@ pub fn bake(spec: &SceneSpec, o: &BakeOptions, log: &mut dyn FnMut(&str)) -> Res
             env!("CARGO_PKG_VERSION")
         );
         let (bytes, _) = bake::bake_density(&grid, o.threads, &provenance, |_, _, _| {})?;
-        log(&format!(
+        progress.message(&format!(
             "bake-scene: density table {}/{} (g = {g}) {} bytes, {:.1} s",
             k + 1,
             gs.len(),
             bytes.len(),
             t0.elapsed().as_secs_f64()
         ));
+        progress.step(k as u64 + 1, steps, "density tables");
         tables.push(bytes);
     }
     let density_seconds = t0.elapsed().as_secs_f64();
-    // Distinct channels.
-    let mut keys: BTreeMap<[u32; 3], SimMaterial> = BTreeMap::new();
-    for m in &spec.materials {
-        for c in 0..3 {
-            let key = channel_key(m.g, m.albedo[c], m.eta);
-            keys.entry(key).or_insert(SimMaterial {
-                albedo: f64::from(m.albedo[c] as f32),
-                g: f64::from(m.g as f32),
-                eta: f64::from(m.eta as f32),
-            });
-        }
-    }
     let t1 = Instant::now();
     let mut fits = Vec::new();
     for (k, (key, mat)) in keys.iter().enumerate() {
         let fit =
             coefficients::fit_material(*mat, o.photons, &o.theta_i, fit_seed(*key), o.threads)?;
-        log(&format!(
+        progress.message(&format!(
             "bake-scene: fit {}/{} (g = {}, α = {}, η = {}): a = {:.4}, b = {:.4}, p = {:.4}, \
              error {:.3} (noise floor {:.3}), {} bins, {:.0} s",
             k + 1,
@@ -343,6 +349,7 @@ pub fn bake(spec: &SceneSpec, o: &BakeOptions, log: &mut dyn FnMut(&str)) -> Res
             t1.elapsed().as_secs_f64()
         ));
         fits.push((*key, fit));
+        progress.step((gs.len() + k + 1) as u64, steps, "fits");
     }
     let fit_seconds = t1.elapsed().as_secs_f64();
     // One single-node profile table per distinct channel (in the order of `fits`), cut from
@@ -519,7 +526,7 @@ pub fn report(
     photons: u64,
     theta_i: &[f64],
     threads: usize,
-    log: &mut dyn FnMut(&str),
+    progress: &mut crate::progress::Progress,
 ) -> Result<(Vec<ReportRow>, Vec<ModelRow>), String> {
     use crate::compare::kernel_bins;
     use crate::report::{err, measures, noise, simulate};
@@ -546,7 +553,6 @@ pub fn report(
             e.1.push(format!("{} ({ch})", m.name));
         }
     }
-    let start = Instant::now();
     let mut rows = Vec::new();
     let mut model_rows = Vec::new();
     for (k, (key, (mat, labels, i, c))) in keys.iter().enumerate() {
@@ -605,13 +611,7 @@ pub fn report(
             points,
             error,
         });
-        log(&format!(
-            "scene-report: channel {}/{} ({}) done, {:.0} s",
-            k + 1,
-            keys.len(),
-            labels.join(", "),
-            start.elapsed().as_secs_f64()
-        ));
+        progress.step(k as u64 + 1, keys.len() as u64, &labels.join(", "));
     }
     Ok((rows, model_rows))
 }

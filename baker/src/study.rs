@@ -157,7 +157,11 @@ pub fn simulate_and_analyse(
 }
 
 /// Runs the study, writes its files into `out`, and returns the rows.
-pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<Vec<Row>, String> {
+pub fn run(
+    o: &Options,
+    out: &Path,
+    progress: &mut crate::progress::Progress,
+) -> Result<Vec<Row>, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let start = Instant::now();
     let jobs = jobs(o);
@@ -190,14 +194,7 @@ pub fn run(o: &Options, out: &Path, log: &mut dyn FnMut(&str)) -> Result<Vec<Row
             });
         }
         done += job.photons * job.theta_i.len() as u64;
-        let secs = start.elapsed().as_secs_f64();
-        log(&format!(
-            "study: {}/{} runs, {:.0}% of photons, {secs:.0} s elapsed, ETA {:.0} s",
-            n + 1,
-            jobs.len(),
-            100.0 * done as f64 / total as f64,
-            secs / done as f64 * (total - done) as f64
-        ));
+        progress.step(done, total, &format!("run {}/{}", n + 1, jobs.len()));
     }
     write_atomic(&out.join("fig3.csv"), csv(&rows).as_bytes())
         .map_err(|e| format!("fig3.csv: {e}"))?;
