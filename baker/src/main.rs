@@ -54,7 +54,7 @@ enum Command {
     Eval(EvalArgs),
     /// The kernel's double scattering against the exact reference (baker::exact) at seeded
     /// random off-singular geometries: median and worst error per class of g and η, per kernel
-    /// option, and the evaluation time of each; summary.md, cases.csv and ratio-vs-g.png.
+    /// option, and the evaluation time of each; summary.md, cases.csv and ratio-vs-g.svg.
     DoubleAccuracy(DoubleAccuracyArgs),
     /// Energy closure of the multiple-scattering models: the kernel (profile and paper modes)
     /// and both dipoles integrated over the surface and the hemisphere, against the simulator's
@@ -161,7 +161,7 @@ struct ReportArgs {
     /// Incidence angles, degrees, comma-separated (default 0,45,70,88; 0,60 with --quick).
     #[arg(long, value_delimiter = ',')]
     theta_i: Option<Vec<f64>>,
-    /// Output folder: report.md, errors.csv, error-vs-time-*.png.
+    /// Output folder: report.md, errors.csv, error-vs-time-*.svg, radial-*.svg.
     #[arg(long)]
     out: PathBuf,
     /// Worker threads.
@@ -1575,9 +1575,10 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
                 .filter(|r| eta_one.is_none_or(|one| (r.case.eta == 1.0) == one))
                 .map(|r| (r.case.g, r.kernel[k] / r.exact.total()))
                 .collect(),
+            errors: Vec::new(),
         }
     };
-    let png = plot::Plot {
+    let svg = plot::Plot {
         title: "Kernel double scattering / exact, 8 samples".into(),
         x_label: "g".into(),
         y_label: "kernel / exact".into(),
@@ -1592,11 +1593,11 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
             series("kernel", 2, "default (quadrature), all eta", None),
         ],
     }
-    .png(720, 480)?;
+    .svg(900, 480)?;
     for (name, bytes) in [
         ("summary.md", md.as_bytes()),
         ("cases.csv", csv.as_bytes()),
-        ("ratio-vs-g.png", png.as_slice()),
+        ("ratio-vs-g.svg", svg.as_bytes()),
     ] {
         let path = a.out.join(name);
         sim::file::write_atomic(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;

@@ -1,8 +1,11 @@
-//! Small PNG plots for reports: line and scatter series on linear or logarithmic axes, with
-//! ticks, axis labels, a title and a legend. Pixels are drawn here; `png` encodes them and
-//! `font8x8` supplies the glyphs (Latin and Greek), so a fresh machine needs no fonts.
+//! Plots for reports, drawn by the `plotters` crate as SVG: line and scatter series on linear or
+//! logarithmic axes, optional vertical error bars, axis labels, a title, and a legend in its own
+//! panel to the right of the axes, so it never covers data. SVG text is drawn by the viewer, so
+//! a fresh machine needs no fonts to write the files.
 
-use font8x8::{BASIC_FONTS, GREEK_FONTS, LATIN_FONTS, UnicodeFonts};
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::prelude::*;
 
 /// An RGB colour.
 pub type Rgb = [u8; 3];
@@ -18,16 +21,17 @@ pub const PALETTE: [Rgb; 6] = [
 ];
 
 /// How a series is drawn.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum Style {
-    /// Joined by straight lines, with a dot at each point.
+    /// Joined by straight lines.
+    #[default]
     Line,
     /// Dots only, of this radius in pixels.
     Points(i32),
 }
 
 /// One series.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct Series {
     /// Legend text (empty: not in the legend).
     pub label: String,
@@ -37,6 +41,8 @@ pub struct Series {
     pub style: Style,
     /// `(x, y)` points; non-finite points (and non-positive ones on a log axis) are skipped.
     pub points: Vec<(f64, f64)>,
+    /// One standard error per point (`y ± e` drawn as a vertical bar), or empty for none.
+    pub errors: Vec<f64>,
 }
 
 /// A plot: axes, labels, series.
@@ -60,134 +66,19 @@ pub struct Plot {
     pub series: Vec<Series>,
 }
 
-struct Canvas {
-    w: i32,
-    h: i32,
-    px: Vec<u8>,
+/// Width of the legend panel, pixels.
+const LEGEND_WIDTH: u32 = 230;
+
+fn rgb(c: Rgb) -> RGBColor {
+    RGBColor(c[0], c[1], c[2])
 }
 
-impl Canvas {
-    fn new(w: i32, h: i32) -> Self {
-        Self {
-            w,
-            h,
-            px: vec![255; (w * h * 3) as usize],
-        }
-    }
-
-    fn set(&mut self, x: i32, y: i32, c: Rgb) {
-        if x >= 0 && y >= 0 && x < self.w && y < self.h {
-            let i = ((y * self.w + x) * 3) as usize;
-            self.px[i..i + 3].copy_from_slice(&c);
-        }
-    }
-
-    fn line(&mut self, (x0, y0): (i32, i32), (x1, y1): (i32, i32), c: Rgb) {
-        let (dx, dy) = ((x1 - x0).abs(), -(y1 - y0).abs());
-        let (sx, sy) = (if x0 < x1 { 1 } else { -1 }, if y0 < y1 { 1 } else { -1 });
-        let (mut x, mut y, mut err) = (x0, y0, dx + dy);
-        // Long lines from far outside the canvas are clipped by the step limit.
-        for _ in 0..4 * (self.w + self.h) {
-            self.set(x, y, c);
-            if x == x1 && y == y1 {
-                break;
-            }
-            let e2 = 2 * err;
-            if e2 >= dy {
-                err += dy;
-                x += sx;
-            }
-            if e2 <= dx {
-                err += dx;
-                y += sy;
-            }
-        }
-    }
-
-    fn dot(&mut self, x: i32, y: i32, r: i32, c: Rgb) {
-        for dy in -r..=r {
-            for dx in -r..=r {
-                if dx * dx + dy * dy <= r * r {
-                    self.set(x + dx, y + dy, c);
-                }
-            }
-        }
-    }
-
-    fn glyph(c: char) -> [u8; 8] {
-        BASIC_FONTS
-            .get(c)
-            .or_else(|| GREEK_FONTS.get(c))
-            .or_else(|| LATIN_FONTS.get(c))
-            .unwrap_or([0; 8])
-    }
-
-    /// Text with its top-left corner at `(x, y)`; `vertical` runs bottom to top.
-    fn text(&mut self, x: i32, y: i32, s: &str, c: Rgb, vertical: bool) {
-        for (k, ch) in s.chars().enumerate() {
-            let g = Self::glyph(ch);
-            for (row, bits) in g.iter().enumerate() {
-                for col in 0..8 {
-                    if bits >> col & 1 == 1 {
-                        let (u, v) = (k as i32 * 8 + col, row as i32);
-                        if vertical {
-                            self.set(x + v, y - u, c);
-                        } else {
-                            self.set(x + u, y + v, c);
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
-fn text_width(s: &str) -> i32 {
-    8 * s.chars().count() as i32
-}
-
-/// Tick positions for `[lo, hi]`: 1–2–5 steps on a linear axis, decades on a log axis.
-fn ticks(lo: f64, hi: f64, log: bool) -> Vec<f64> {
-    if log {
-        let (a, b) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
-        let step = ((b - a) / 8).max(1);
-        return (a..=b)
-            .step_by(step as usize)
-            .map(|e| 10f64.powi(e))
-            .filter(|&t| t >= lo * 0.999 && t <= hi * 1.001)
-            .collect();
-    }
-    let raw = (hi - lo) / 6.0;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|&s| s >= raw)
-        .unwrap_or(10.0 * mag);
-    let mut t = (lo / step).ceil() * step;
-    let mut out = Vec::new();
-    while t <= hi + 1e-9 * step && out.len() < 50 {
-        out.push(if t.abs() < 1e-12 * step { 0.0 } else { t });
-        t += step;
-    }
-    out
-}
-
-fn tick_label(t: f64, log: bool) -> String {
-    if log {
-        let e = t.log10().round() as i32;
-        return if (-2..=3).contains(&e) {
-            format!("{t}")
-        } else {
-            format!("1e{e}")
-        };
-    }
-    let s = format!("{t:.4}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.into() }
+fn err(e: impl std::fmt::Display) -> String {
+    format!("plot: {e}")
 }
 
 impl Plot {
+    /// The axis range: the fixed one, or the data's padded (by a factor of 1.5 on a log axis).
     fn range(&self, axis_x: bool) -> (f64, f64) {
         let (fixed, log) = if axis_x {
             (self.x_range, self.x_log)
@@ -219,115 +110,303 @@ impl Plot {
         }
     }
 
-    /// Renders the plot as PNG bytes, `width × height` pixels.
-    pub fn png(&self, width: u32, height: u32) -> Result<Vec<u8>, String> {
-        let (w, h) = (width as i32, height as i32);
-        let mut c = Canvas::new(w, h);
-        let (left, right, top, bottom) = (80, 20, 36, 56);
-        let (pw, ph) = (w - left - right, h - top - bottom);
-        let (xr, yr) = (self.range(true), self.range(false));
-        let map = |v: f64, (lo, hi): (f64, f64), log: bool| {
-            if log {
-                (v.ln() - lo.ln()) / (hi.ln() - lo.ln())
-            } else {
-                (v - lo) / (hi - lo)
-            }
-        };
-        let to_px = |x: f64, y: f64| -> Option<(i32, i32)> {
-            if !x.is_finite()
-                || !y.is_finite()
-                || (self.x_log && x <= 0.0)
-                || (self.y_log && y <= 0.0)
-            {
-                return None;
-            }
-            let (u, v) = (map(x, xr, self.x_log), map(y, yr, self.y_log));
-            if !(-0.01..=1.01).contains(&u) || !(-0.01..=1.01).contains(&v) {
-                return None;
-            }
-            Some((
-                left + (u * pw as f64).round() as i32,
-                top + ph - (v * ph as f64).round() as i32,
-            ))
-        };
-        let grey = [215, 215, 215];
-        let black = [0, 0, 0];
-        for t in ticks(xr.0, xr.1, self.x_log) {
-            if let Some((x, _)) = to_px(t, yr.0) {
-                c.line((x, top), (x, top + ph), grey);
-                c.line((x, top + ph), (x, top + ph + 4), black);
-                let l = tick_label(t, self.x_log);
-                c.text(x - text_width(&l) / 2, top + ph + 8, &l, black, false);
-            }
-        }
-        for t in ticks(yr.0, yr.1, self.y_log) {
-            if let Some((_, y)) = to_px(xr.0, t) {
-                c.line((left, y), (left + pw, y), grey);
-                c.line((left - 4, y), (left, y), black);
-                let l = tick_label(t, self.y_log);
-                c.text(left - 8 - text_width(&l), y - 4, &l, black, false);
-            }
-        }
-        c.line((left, top), (left, top + ph), black);
-        c.line((left, top + ph), (left + pw, top + ph), black);
-        c.line((left, top), (left + pw, top), black);
-        c.line((left + pw, top), (left + pw, top + ph), black);
-        c.text(
-            left + (pw - text_width(&self.x_label)) / 2,
-            h - 20,
-            &self.x_label,
-            black,
-            false,
-        );
-        c.text(
-            12,
-            top + (ph + text_width(&self.y_label)) / 2,
-            &self.y_label,
-            black,
-            true,
-        );
-        c.text(
-            left + (pw - text_width(&self.title)) / 2,
-            12,
-            &self.title,
-            black,
-            false,
-        );
-        for s in &self.series {
-            let mut prev: Option<(i32, i32)> = None;
-            for &(x, y) in &s.points {
-                let p = to_px(x, y);
-                match (s.style, p) {
-                    (Style::Line, Some(p)) => {
-                        if let Some(q) = prev {
-                            c.line(q, p, s.color);
-                        }
-                        c.dot(p.0, p.1, 2, s.color);
-                    }
-                    (Style::Points(r), Some(p)) => c.dot(p.0, p.1, r, s.color),
-                    _ => {}
-                }
-                prev = p;
-            }
-        }
-        // Legend, top-left inside the plot.
-        let mut y = top + 8;
-        for s in self.series.iter().filter(|s| !s.label.is_empty()) {
-            c.dot(left + 14, y + 4, 3, s.color);
-            if s.style == Style::Line {
-                c.line((left + 6, y + 4), (left + 22, y + 4), s.color);
-            }
-            c.text(left + 28, y, &s.label, black, false);
-            y += 12;
-        }
-        let mut out = Vec::new();
+    /// Whether a point can be drawn on these axes.
+    fn drawable(&self, (x, y): (f64, f64)) -> bool {
+        x.is_finite() && y.is_finite() && (!self.x_log || x > 0.0) && (!self.y_log || y > 0.0)
+    }
+
+    /// Renders the plot as an SVG document, `width × height` pixels (the legend panel
+    /// included).
+    pub fn svg(&self, width: u32, height: u32) -> Result<String, String> {
+        let mut out = String::new();
         {
-            let mut enc = png::Encoder::new(&mut out, width, height);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-            wr.write_image_data(&c.px).map_err(|e| e.to_string())?;
+            let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
+            root.fill(&WHITE).map_err(err)?;
+            let (chart, legend) = root.split_horizontally(width.saturating_sub(LEGEND_WIDTH));
+            let (xr, yr) = (self.range(true), self.range(false));
+            let (x, y) = (xr.0..xr.1, yr.0..yr.1);
+            // Ticks closer to zero than this are zero (rounding of a linear axis's steps).
+            let span = |r: (f64, f64), log: bool| if log { 0.0 } else { (r.1 - r.0).abs() };
+            let spans = (span(xr, self.x_log), span(yr, self.y_log));
+            match (self.x_log, self.y_log) {
+                (false, false) => self.draw(&chart, x, y, spans)?,
+                (true, false) => self.draw(&chart, log_axis(xr), y, spans)?,
+                (false, true) => self.draw(&chart, x, log_axis(yr), spans)?,
+                (true, true) => self.draw(&chart, log_axis(xr), log_axis(yr), spans)?,
+            }
+            self.draw_legend(&legend)?;
+            root.present().map_err(err)?;
         }
         Ok(out)
+    }
+
+    fn draw<X, Y>(
+        &self,
+        area: &DrawingArea<SVGBackend, Shift>,
+        x: X,
+        y: Y,
+        (x_span, y_span): (f64, f64),
+    ) -> Result<(), String>
+    where
+        X: AsRangedCoord<Value = f64>,
+        Y: AsRangedCoord<Value = f64>,
+        X::CoordDescType: ValueFormatter<f64>,
+        Y::CoordDescType: ValueFormatter<f64>,
+    {
+        let mut chart = ChartBuilder::on(area)
+            .caption(&self.title, ("sans-serif", 17))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(78)
+            .build_cartesian_2d(x, y)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 13))
+            .axis_desc_style(("sans-serif", 15))
+            .light_line_style(RGBColor(235, 235, 235))
+            .bold_line_style(RGBColor(210, 210, 210))
+            .x_labels(10)
+            .y_labels(10)
+            .x_label_formatter(&|v| tick(*v, x_span))
+            .y_label_formatter(&|v| tick(*v, y_span))
+            .draw()
+            .map_err(err)?;
+        for s in &self.series {
+            let color = rgb(s.color);
+            let points: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|&p| self.drawable(p))
+                .collect();
+            match s.style {
+                Style::Line => {
+                    // A gap in the data (a skipped point) breaks the line.
+                    let mut run: Vec<(f64, f64)> = Vec::new();
+                    for &p in &s.points {
+                        if self.drawable(p) {
+                            run.push(p);
+                        } else if !run.is_empty() {
+                            chart
+                                .draw_series(LineSeries::new(
+                                    std::mem::take(&mut run),
+                                    color.stroke_width(2),
+                                ))
+                                .map_err(err)?;
+                        }
+                    }
+                    chart
+                        .draw_series(LineSeries::new(run, color.stroke_width(2)))
+                        .map_err(err)?;
+                }
+                Style::Points(r) => {
+                    chart
+                        .draw_series(
+                            points
+                                .iter()
+                                .map(|&p| Circle::new(p, r.max(1) as u32, color.filled())),
+                        )
+                        .map_err(err)?;
+                }
+            }
+            if s.errors.len() == s.points.len() {
+                let bars = s
+                    .points
+                    .iter()
+                    .zip(&s.errors)
+                    .filter_map(|(&(px, py), &e)| {
+                        let (lo, hi) = (py - e, py + e);
+                        let lo = if self.y_log && lo <= 0.0 {
+                            py / 10.0
+                        } else {
+                            lo
+                        };
+                        (self.drawable((px, py)) && e.is_finite() && e > 0.0).then(|| {
+                            ErrorBar::new_vertical(px, lo, py, hi, color.stroke_width(1), 6)
+                        })
+                    });
+                chart.draw_series(bars).map_err(err)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The legend in its own panel: one row per labelled series, its mark and its text.
+    fn draw_legend(&self, area: &DrawingArea<SVGBackend, Shift>) -> Result<(), String> {
+        let text = ("sans-serif", 13).into_font().color(&BLACK);
+        let mut y = 48;
+        for s in self.series.iter().filter(|s| !s.label.is_empty()) {
+            let color = rgb(s.color);
+            match s.style {
+                Style::Line => area
+                    .draw(&PathElement::new(
+                        vec![(6, y + 7), (30, y + 7)],
+                        color.stroke_width(2),
+                    ))
+                    .map_err(err)?,
+                Style::Points(r) => area
+                    .draw(&Circle::new((18, y + 7), r.max(2) as u32, color.filled()))
+                    .map_err(err)?,
+            }
+            // Long labels wrap onto a second line at a word boundary.
+            let (first, rest) = wrap(&s.label, 28);
+            area.draw(&Text::new(first, (38, y), text.clone()))
+                .map_err(err)?;
+            if !rest.is_empty() {
+                y += 16;
+                area.draw(&Text::new(rest, (38, y), text.clone()))
+                    .map_err(err)?;
+            }
+            y += 24;
+        }
+        Ok(())
+    }
+}
+
+/// A logarithmic axis over `(lo, hi)` with ticks at `1, 2, 5 × 10^k` (every integer multiple
+/// within a decade and a half; powers of ten only beyond three and a half decades, every other
+/// one beyond twelve).
+fn log_axis(
+    (lo, hi): (f64, f64),
+) -> plotters::coord::combinators::WithKeyPoints<plotters::coord::combinators::LogCoord<f64>> {
+    (lo..hi).log_scale().with_key_points(log_ticks(lo, hi))
+}
+
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return Vec::new();
+    }
+    let decades = (hi / lo).log10();
+    let mantissas: &[f64] = if decades <= 1.5 {
+        &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
+    } else if decades <= 3.5 {
+        &[1.0, 2.0, 5.0]
+    } else {
+        &[1.0]
+    };
+    let step = if decades > 12.0 { 2 } else { 1 };
+    let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    let mut out = Vec::new();
+    for k in (k0..=k1).filter(|k| (k - k0) % step == 0) {
+        for &m in mantissas {
+            // Divided for negative k, so 0.3 is the double nearest 0.3.
+            let v = if k < 0 {
+                m / 10f64.powi(-k)
+            } else {
+                m * 10f64.powi(k)
+            };
+            if v >= lo * (1.0 - 1e-9) && v <= hi * (1.0 + 1e-9) {
+                out.push(v);
+            }
+        }
+    }
+    out
+}
+
+/// A tick label: plain for moderate magnitudes, scientific otherwise; `0` within `1e−9` of
+/// the axis span `span` of zero (0 for a log axis).
+fn tick(v: f64, span: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || a < 1e-9 * span {
+        "0".into()
+    } else if !(1e-3..1e5).contains(&a) {
+        format!("{v:.0e}")
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else {
+        let s = format!("{v:.3}");
+        let s = s.trim_end_matches('0');
+        s.trim_end_matches('.').to_string()
+    }
+}
+
+/// `label` split after at most `width` characters at a space (the rest unsplit).
+fn wrap(label: &str, width: usize) -> (String, String) {
+    if label.chars().count() <= width {
+        return (label.to_string(), String::new());
+    }
+    let cut = label
+        .char_indices()
+        .take_while(|&(i, _)| label[..i].chars().count() <= width)
+        .filter(|&(_, c)| c == ' ')
+        .map(|(i, _)| i)
+        .last();
+    match cut {
+        Some(i) => (label[..i].to_string(), label[i + 1..].to_string()),
+        None => (label.to_string(), String::new()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plot(x_log: bool, y_log: bool) -> Plot {
+        Plot {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            x_log,
+            y_log,
+            x_range: None,
+            y_range: None,
+            series: vec![
+                Series {
+                    label: "a line with a rather long label that wraps".into(),
+                    color: PALETTE[0],
+                    style: Style::Line,
+                    points: vec![(1.0, 2.0), (f64::NAN, 1.0), (2.0, 3.0), (3.0, 5.0)],
+                    errors: Vec::new(),
+                },
+                Series {
+                    label: "points".into(),
+                    color: PALETTE[1],
+                    style: Style::Points(3),
+                    points: vec![(1.5, 2.5), (-1.0, 0.0), (2.5, 4.0)],
+                    errors: vec![0.1, 0.2, 5.0],
+                },
+            ],
+        }
+    }
+
+    #[test]
+    fn every_axis_combination_renders_a_document_with_its_labels() {
+        for (xl, yl) in [(false, false), (true, false), (false, true), (true, true)] {
+            let svg = plot(xl, yl).svg(640, 400).unwrap();
+            assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+            assert!(svg.contains("a line with a rather long") && svg.contains("points"));
+        }
+    }
+
+    #[test]
+    fn log_ticks_follow_the_span() {
+        assert_eq!(
+            log_ticks(0.3, 3.0),
+            vec![0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 2.0, 3.0]
+        );
+        assert_eq!(
+            log_ticks(1.0, 1000.0),
+            vec![1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0]
+        );
+        assert_eq!(log_ticks(1e-3, 1e3).len(), 7);
+        assert!(log_ticks(0.0, 1.0).is_empty());
+    }
+
+    #[test]
+    fn ticks_and_wrapping() {
+        assert_eq!(tick(0.0, 1.0), "0");
+        assert_eq!(tick(-6e-17, 1.5), "0");
+        assert_eq!(tick(0.25, 1.0), "0.25");
+        assert_eq!(tick(1000.0, 0.0), "1000");
+        assert_eq!(tick(1e-6, 0.0), "1e-6");
+        assert_eq!(wrap("short", 28), ("short".into(), String::new()));
+        let (a, b) = wrap("one two three four five six seven eight", 12);
+        assert_eq!(
+            (a.as_str(), b.as_str()),
+            ("one two", "three four five six seven eight")
+        );
     }
 }

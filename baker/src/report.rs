@@ -506,7 +506,7 @@ pub fn timing_table(timing: &Bench) -> String {
 }
 
 /// The energy closure table, the per-bin error of orders ≥ 2 with either multiple-scattering
-/// model, and one radial-profile plot per class (`radial-<class>.png`: its first case at the
+/// model, and one radial-profile plot per class (`radial-<class>.svg`: its first case at the
 /// first angle).
 fn energy_section(rows: &[Row], out: &Path) -> Result<String, String> {
     let mut md = String::new();
@@ -569,6 +569,7 @@ fn energy_section(rows: &[Row], out: &Path) -> Result<String, String> {
                     ((lo * hi).sqrt(), v[k] / (hi / lo).ln())
                 })
                 .collect(),
+            errors: Vec::new(),
         };
         let sum2 = |v: &[[f64; 2]]| v.iter().map(|x| x[0] + x[1]).collect::<Vec<f64>>();
         let sim = series("simulator", [0, 0, 0], Style::Points(3), sum2(&e.sim));
@@ -601,8 +602,9 @@ fn energy_section(rows: &[Row], out: &Path) -> Result<String, String> {
                 series("better dipole", PALETTE[3], Style::Line, e.better.clone()),
             ],
         };
-        let name = format!("radial-{}.png", class.replace('/', "-"));
-        write_atomic(&out.join(&name), &plot.png(900, 560)?).map_err(|e| e.to_string())?;
+        let name = format!("radial-{}.svg", class.replace('/', "-"));
+        write_atomic(&out.join(&name), plot.svg(1000, 560)?.as_bytes())
+            .map_err(|e| e.to_string())?;
         let _ = writeln!(md, "\n![{class}]({name})");
     }
     Ok(md)
@@ -613,7 +615,7 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
     s / n.max(1) as f64
 }
 
-/// Runs everything, writes `report.md`, `errors.csv` and `error-vs-time-<class>.png` into `out`,
+/// Runs everything, writes `report.md`, `errors.csv` and `error-vs-time-<class>.svg` into `out`,
 /// and returns the markdown.
 pub fn run(
     o: &Options,
@@ -812,18 +814,21 @@ pub fn run(
             color: PALETTE[0],
             style: Style::Line,
             points: kpts,
+            errors: Vec::new(),
         });
         plot.series.push(Series {
             label: "classical dipole".into(),
             color: PALETTE[1],
             style: Style::Points(4),
             points: vec![(batch(Model::Classical32), ec)],
+            errors: Vec::new(),
         });
         plot.series.push(Series {
             label: "better dipole".into(),
             color: PALETTE[2],
             style: Style::Points(4),
             points: vec![(batch(Model::Better32), eb)],
+            errors: Vec::new(),
         });
         let mc: Vec<(f64, f64)> = rs
             .iter()
@@ -836,6 +841,7 @@ pub fn run(
                 color: PALETTE[3],
                 style: Style::Points(3),
                 points: mc,
+                errors: Vec::new(),
             });
         }
         plot.series.push(Series {
@@ -843,10 +849,11 @@ pub fn run(
             color: [150, 150, 150],
             style: Style::Line,
             points: vec![(10.0, noise), (1e11, noise)],
+            errors: Vec::new(),
         });
-        let name = format!("error-vs-time-{}.png", class.replace('/', "-"));
-        let png = plot.png(800, 520)?;
-        write_atomic(&out.join(&name), &png).map_err(|e| e.to_string())?;
+        let name = format!("error-vs-time-{}.svg", class.replace('/', "-"));
+        let svg = plot.svg(980, 520)?;
+        write_atomic(&out.join(&name), svg.as_bytes()).map_err(|e| e.to_string())?;
     }
     let _ = writeln!(
         md,
@@ -864,7 +871,7 @@ pub fn run(
     }
     let _ = writeln!(
         md,
-        "\nAll kernel sample counts per case are in `errors.csv`; the error-against-time plots are `error-vs-time-*.png`."
+        "\nAll kernel sample counts per case are in `errors.csv`; the error-against-time plots are `error-vs-time-*.svg`."
     );
     write_atomic(&out.join("report.md"), md.as_bytes()).map_err(|e| e.to_string())?;
     Ok(md)

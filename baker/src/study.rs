@@ -4,8 +4,8 @@
 //! Runs: Figure 2's material (`θi = 0, α = 0.95, g = 0.3, η = 1.3`) with more photons, and for
 //! each `g` of the list the three series of Figure 3 — `α ∈ {0.5, 0.8, 0.95, 0.99}` at
 //! `η = 1, θi = 0`; `θi ∈ {0, 30, 60, 80}` at `α = 0.99, η = 1`; `η ∈ {1, 1.2, 1.3, 1.5}` at
-//! `α = 0.99, θi = 0` — on the paper's sample grid. Outputs in `--out`: `fig2.png`, `fig2.csv`,
-//! `fig3.csv`, `fig3{a,b,c}-{equal,energy}.png`, `summary.md`.
+//! `α = 0.99, θi = 0` — on the paper's sample grid. Outputs in `--out`: `fig2.svg`, `fig2.csv`,
+//! `fig3.csv`, `fig3{a,b,c}-{equal,energy}.svg`, `summary.md`.
 
 use crate::correlation::{self, Analysis, Multiple};
 use crate::plot::{PALETTE, Plot, Series, Style};
@@ -204,12 +204,12 @@ pub fn run(
         ("c", "eta", "η (α = 0.99, θi = 0)"),
     ] {
         for energy in [false, true] {
-            let png = fig3(&rows, series, title, energy)?;
+            let svg = fig3(&rows, series, title, energy)?;
             let name = format!(
-                "fig3{panel}-{}.png",
+                "fig3{panel}-{}.svg",
                 if energy { "energy" } else { "equal" }
             );
-            write_atomic(&out.join(&name), &png).map_err(|e| format!("{name}: {e}"))?;
+            write_atomic(&out.join(&name), svg.as_bytes()).map_err(|e| format!("{name}: {e}"))?;
         }
     }
     let md = summary(o, &rows, start.elapsed().as_secs_f64());
@@ -271,7 +271,7 @@ fn csv(rows: &[Row]) -> String {
     s
 }
 
-fn fig3(rows: &[Row], series: &str, title: &str, energy: bool) -> Result<Vec<u8>, String> {
+fn fig3(rows: &[Row], series: &str, title: &str, energy: bool) -> Result<String, String> {
     let mut keys: Vec<f64> = rows
         .iter()
         .filter(|r| in_series(r, series))
@@ -298,15 +298,14 @@ fn fig3(rows: &[Row], series: &str, title: &str, energy: bool) -> Result<Vec<u8>
         _ => "η",
     };
     for (c, k) in keys.iter().enumerate() {
-        let mut pts: Vec<(f64, f64)> = rows
+        // (g, r, its bootstrap spread).
+        let mut pts: Vec<(f64, f64, f64)> = rows
             .iter()
             .filter(|r| in_series(r, series) && key(r, series) == *k)
             .map(|r| {
                 let a = &r.ge3;
-                (
-                    r.material.g,
-                    if energy { a.r_energy.0 } else { a.r_equal.0 },
-                )
+                let (v, e) = if energy { a.r_energy } else { a.r_equal };
+                (r.material.g, v, e)
             })
             .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -314,10 +313,11 @@ fn fig3(rows: &[Row], series: &str, title: &str, energy: bool) -> Result<Vec<u8>
             label: format!("{name} = {k}"),
             color: PALETTE[c % PALETTE.len()],
             style: Style::Line,
-            points: pts,
+            points: pts.iter().map(|p| (p.0, p.1)).collect(),
+            errors: pts.iter().map(|p| p.2).collect(),
         });
     }
-    plot.png(720, 480)
+    plot.svg(820, 480)
 }
 
 fn write_fig2(
@@ -356,6 +356,7 @@ fn write_fig2(
         color: PALETTE[0],
         style: Style::Points(1),
         points: bins.iter().filter(counted).map(|b| (b.x, b.y3)).collect(),
+        errors: Vec::new(),
     });
     plot.series.push(Series {
         label: "bins, orders >= 2".into(),
@@ -366,6 +367,7 @@ fn write_fig2(
             .filter(counted)
             .map(|b| (b.x, b.x + b.y3))
             .collect(),
+        errors: Vec::new(),
     });
     let (lo, hi) = bins
         .iter()
@@ -389,10 +391,11 @@ fn write_fig2(
             color,
             style: Style::Line,
             points: curve,
+            errors: Vec::new(),
         });
     }
-    let png = plot.png(900, 640)?;
-    write_atomic(&out.join("fig2.png"), &png).map_err(|e| format!("fig2.png: {e}"))
+    let svg = plot.svg(1040, 640)?;
+    write_atomic(&out.join("fig2.svg"), svg.as_bytes()).map_err(|e| format!("fig2.svg: {e}"))
 }
 
 fn pm(v: (f64, f64)) -> String {
