@@ -23,6 +23,7 @@ pub mod progress;
 pub mod quadrature;
 pub mod radial;
 pub mod reference64;
+pub mod render;
 pub mod report;
 pub mod scene;
 pub mod sim;

@@ -69,7 +69,7 @@ enum Command {
     /// README's main job (`--quick`: a few minutes).
     Report(ReportArgs),
     /// Bake a scene blob: one density table per distinct g and each material's own fitted
-    /// extrapolation coefficients (scene file format: `baker/src/scene.rs`, README).
+    /// extrapolation coefficients (scene file format: `baker/src/scene.rs`, docs/scenes.md).
     BakeScene(BakeSceneArgs),
     /// Error of a scene blob against the general (default) tables on fresh Monte Carlo
     /// references, and its size against the default set.
@@ -84,6 +84,60 @@ enum Command {
     /// inversion of surface albedos into single-scattering albedos
     /// (`Material::from_surface_albedo`), with their cost.
     Albedo(AlbedoArgs),
+    /// The beam experiment of the paper's Figure 7 rendered: a camera looking at the surface
+    /// around a thin beam's entry point; the kernel (default and paper's method) and both
+    /// dipoles beside the simulator's image, per component, with errors and render times
+    /// (beam.png, summary.md).
+    RenderBeam(RenderBeamArgs),
+}
+
+#[derive(Args)]
+struct RenderBeamArgs {
+    /// Material and scale preset: fig7 (the paper's Figure 7), fig1, fig8.
+    #[arg(long, default_value = "fig7")]
+    preset: String,
+    /// σt per channel, 1/scene-unit (r,g,b), instead of the preset's.
+    #[arg(long, value_delimiter = ',')]
+    sigma_t: Option<Vec<f64>>,
+    /// Single-scattering albedo per channel (r,g,b).
+    #[arg(long, value_delimiter = ',')]
+    albedo: Option<Vec<f64>>,
+    /// Henyey–Greenstein g.
+    #[arg(long, allow_hyphen_values = true)]
+    g: Option<f64>,
+    /// Relative index of refraction.
+    #[arg(long)]
+    eta: Option<f64>,
+    /// Beam angle from the normal, degrees.
+    #[arg(long)]
+    theta_i: Option<f64>,
+    /// Camera angle from the normal in the plane of incidence, degrees (positive downstream).
+    #[arg(long, allow_hyphen_values = true)]
+    camera: Option<f64>,
+    /// Half the side of the square of surface seen, scene units.
+    #[arg(long)]
+    half_width: Option<f64>,
+    /// Pixels per side.
+    #[arg(long)]
+    pixels: Option<usize>,
+    /// Stratified model points per pixel side.
+    #[arg(long)]
+    supersample: Option<usize>,
+    /// Reference photons per channel.
+    #[arg(long)]
+    photons: Option<u64>,
+    /// Seed of the reference.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Small and fast (48 pixels, 400 000 photons per channel).
+    #[arg(long)]
+    quick: bool,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output folder.
+    #[arg(long, default_value = "results/render-beam")]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -105,7 +159,7 @@ struct BenchKernelArgs {
 
 #[derive(Args)]
 struct BakeSceneArgs {
-    /// Scene file: one material per line (README, "Scene bakes").
+    /// Scene file: one material per line (docs/scenes.md).
     #[arg(long, required_unless_present = "material")]
     scene: Option<PathBuf>,
     /// A material line in the scene file's syntax (repeatable), instead of or after --scene.
@@ -585,6 +639,7 @@ fn main() {
         Command::SceneReport(a) => scene_report(a),
         Command::BenchKernel(a) => bench_kernel(a),
         Command::Albedo(a) => albedo(a),
+        Command::RenderBeam(a) => render_beam(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");
@@ -1819,6 +1874,62 @@ fn report(a: ReportArgs) -> Result<(), String> {
         ));
     }
     let md = baker::report::run(&opts, &a.out, &mut Progress::new("report", "cases", false))?;
+    println!("{md}");
+    println!("wrote {}", a.out.display());
+    Ok(())
+}
+
+fn render_beam(a: RenderBeamArgs) -> Result<(), String> {
+    use baker::render::{BeamOptions, render_beam};
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let mut o = BeamOptions::preset(&a.preset, threads).ok_or_else(|| {
+        format!(
+            "--preset: expected fig7, fig1 or fig8, found {:?}",
+            a.preset
+        )
+    })?;
+    if a.quick {
+        o = o.quick();
+    }
+    let three = |name: &str, v: Option<Vec<f64>>, into: &mut [f64; 3]| -> Result<(), String> {
+        match v {
+            Some(v) if v.len() == 3 => {
+                into.copy_from_slice(&v);
+                Ok(())
+            }
+            Some(v) => Err(format!(
+                "--{name}: expected three values (r,g,b), found {}",
+                v.len()
+            )),
+            None => Ok(()),
+        }
+    };
+    three("sigma-t", a.sigma_t, &mut o.sigma_t)?;
+    three("albedo", a.albedo, &mut o.albedo)?;
+    o.g = a.g.unwrap_or(o.g);
+    o.eta = a.eta.unwrap_or(o.eta);
+    o.theta_i_deg = a.theta_i.unwrap_or(o.theta_i_deg);
+    o.camera_deg = a.camera.unwrap_or(o.camera_deg);
+    o.half_width = a.half_width.unwrap_or(o.half_width);
+    o.pixels = a.pixels.unwrap_or(o.pixels);
+    o.supersample = a.supersample.unwrap_or(o.supersample);
+    o.photons = a.photons.unwrap_or(o.photons);
+    o.seed = a.seed.unwrap_or(o.seed);
+    // The command as given (every override in it).
+    let command = format!(
+        "cargo run --release -p baker -- {}",
+        std::env::args().skip(1).collect::<Vec<_>>().join(" ")
+    );
+    let beam = render_beam(
+        &o,
+        &mut Progress::new("render-beam", "reference batches", false),
+    )?;
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let png = beam.png()?;
+    sim::file::write_atomic(&a.out.join("beam.png"), &png).map_err(|e| format!("beam.png: {e}"))?;
+    let md = beam.summary(&command, "beam.png");
+    sim::file::write_atomic(&a.out.join("summary.md"), md.as_bytes())
+        .map_err(|e| format!("summary.md: {e}"))?;
     println!("{md}");
     println!("wrote {}", a.out.display());
     Ok(())

@@ -16,6 +16,12 @@
 //!   probability of leaving right after collision `k`.
 //! - **truncated**: `α w` at the first collision beyond `max_order` — energy still inside,
 //!   reported, not dropped.
+//! - **image** (optional, [`ImageDetector`]): an orthographic camera's pixels on the surface. At
+//!   each collision the next-event estimate along the one inside direction `ω′` that leaves
+//!   towards the camera: from `p` the ray meets the surface after `s = −p_z/ω′_z` at `xo`, and
+//!   the collision's intensity `w α p(ωp·ω′) e^{−s}` spread over the pixel of `xo` is its
+//!   radiance there, `/(μ′ A_pixel)` inside and `· T(μ′)/η²` outside: the pixel's mean
+//!   radiance towards the camera per unit incident power.
 
 use super::grid::{DirectionBins, Grid};
 use crate::optics64 as o;
@@ -48,6 +54,88 @@ pub struct Walker<'a> {
     roulette_below: f64,
     t_in: f64,
     dir_in: DVec3,
+    image: Option<ImageDetector>,
+}
+
+/// An orthographic image of the surface `z = 0` (module docs): `n × n` square pixels of side
+/// `pixel` (mean free paths), the first row at `y = y_top` going down in `y`, the first column
+/// at `x = x_left` going right; pixel `(row, col)` is `image[class·n² + row·n + col]` of the
+/// tally.
+#[derive(Clone, Copy, Debug)]
+pub struct ImageDetector {
+    /// Unit propagation direction inside that leaves towards the camera (`z > 0`).
+    inside: DVec3,
+    /// `T(μ′)/(η² μ′ A_pixel)`.
+    factor: f64,
+    x_left: f64,
+    y_top: f64,
+    pixel: f64,
+    n: usize,
+}
+
+impl ImageDetector {
+    /// The image seen by an orthographic camera in direction `to_camera` (outside, unit,
+    /// `z > 0`) for a medium of index `eta`; `None` if no light can leave that way (it could
+    /// not be refracted in).
+    pub fn new(
+        to_camera: DVec3,
+        eta: f64,
+        x_left: f64,
+        y_top: f64,
+        pixel: f64,
+        n: usize,
+    ) -> Option<Self> {
+        let down = o::refract(-to_camera.normalize(), DVec3::Z, eta)?;
+        let inside = -down.normalize();
+        let mu = inside.z;
+        if !(mu > 0.0 && pixel > 0.0 && n > 0) {
+            return None;
+        }
+        let t = 1.0 - o::fresnel_dielectric(mu, 1.0 / eta);
+        Some(Self {
+            inside,
+            factor: t / (eta * eta * mu * pixel * pixel),
+            x_left,
+            y_top,
+            pixel,
+            n,
+        })
+    }
+
+    /// Pixels per class (`n²`).
+    pub fn pixels(&self) -> usize {
+        self.n * self.n
+    }
+
+    /// The unit direction inside that leaves towards the camera.
+    pub fn inside(&self) -> DVec3 {
+        self.inside
+    }
+
+    /// The pixel `xo` falls in (`row · n + col`), if any.
+    pub fn pixel_of(&self, x: f64, y: f64) -> Option<usize> {
+        let col = ((x - self.x_left) / self.pixel).floor();
+        let row = ((self.y_top - y) / self.pixel).floor();
+        let n = self.n as f64;
+        ((0.0..n).contains(&col) && (0.0..n).contains(&row))
+            .then(|| row as usize * self.n + col as usize)
+    }
+
+    /// The exit point of a collision at `p` and the radiance it adds there per unit `w α p`.
+    pub fn exit(&self, p: DVec3) -> (DVec3, f64) {
+        let s = -p.z / self.inside.z;
+        (p + self.inside * s, (-s).exp() * self.factor)
+    }
+
+    fn add(&self, p: DVec3, dir: DVec3, w_alpha: f64, g: f64, class: usize, image: &mut [f64]) {
+        let (xo, per) = self.exit(p);
+        if let Some(k) = self.pixel_of(xo.x, xo.y) {
+            let v = w_alpha * o::henyey_greenstein(dir.dot(self.inside), g) * per;
+            if let Some(slot) = image.get_mut(class * self.pixels() + k) {
+                *slot += v;
+            }
+        }
+    }
 }
 
 /// The detectors at one distance `r`: disks of radius `eps` centred at `(cx[i], cy[i])`.
@@ -85,6 +173,8 @@ pub struct ChunkTally {
     pub collisions: u64,
     /// Detector connections evaluated (after skipping).
     pub connections: u64,
+    /// The [`ImageDetector`]'s pixels, `class × pixels` (empty without one): Σ radiance.
+    pub image: Vec<f64>,
 }
 
 impl ChunkTally {
@@ -103,6 +193,7 @@ impl ChunkTally {
             photons: 0,
             collisions: 0,
             connections: 0,
+            image: Vec::new(),
         }
     }
 }
@@ -180,7 +271,15 @@ impl<'a> Walker<'a> {
             roulette_below: 1e-3 * t_in,
             t_in,
             dir_in: dir_in.normalize(),
+            image: None,
         }
+    }
+
+    /// The walk with an image detector (module docs); the tally's `image` is sized for it by
+    /// [`Walker::run`].
+    pub fn with_image(mut self, image: ImageDetector) -> Self {
+        self.image = Some(image);
+        self
     }
 
     /// Entry Fresnel transmission `T(θi)`.
@@ -286,6 +385,9 @@ impl<'a> Walker<'a> {
         let mut pa = vec![0.0f64; k];
         let mut pn = vec![0.0f64; k];
         let inv_eta = 1.0 / self.m.eta;
+        if let Some(im) = &self.image {
+            tally.image.resize(k * im.pixels(), 0.0);
+        }
         for _ in 0..n {
             pa.iter_mut().for_each(|x| *x = 0.0);
             pn.iter_mut().for_each(|x| *x = 0.0);
@@ -341,6 +443,9 @@ impl<'a> Walker<'a> {
                 let class = (order as usize).min(k) - 1;
                 pn[class] += self.integrated(pos, dir, w_alpha, rng);
                 self.connect(pos, dir, w_alpha, class, tally, rng);
+                if let Some(im) = &self.image {
+                    im.add(pos, dir, w_alpha, self.m.g, class, &mut tally.image);
+                }
                 w = w_alpha;
                 if w <= 0.0 {
                     break;
