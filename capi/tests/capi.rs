@@ -19,6 +19,30 @@ fn fig1() -> TlMaterial {
     }
 }
 
+/// The kernel's own preparation of [`fig1`].
+fn kernel_fig1() -> Prepared<'static> {
+    let m = fig1();
+    Prepared::new(
+        &Material {
+            sigma_t: m.sigma_t,
+            albedo: m.albedo,
+            g: m.g,
+            eta: m.eta,
+        },
+        &default_density(),
+        &default_coefficients(),
+        &default_profiles(),
+    )
+}
+
+fn tl_vec3(v: Vec3) -> TlVec3 {
+    TlVec3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
+}
+
 fn geometry(i: u32) -> (TlGeometry, Geometry) {
     let t = i as f32 * 0.37;
     let v = |x: f32, y: f32, z: f32| (TlVec3 { x, y, z }, Vec3::new(x, y, z));
@@ -285,23 +309,8 @@ fn handles_are_send_and_sync() {
 fn single_scattering_and_curved_pairs_are_the_kernels() {
     let mut p = null_mut();
     assert_eq!(unsafe { tl_prepare_default(&fig1(), &mut p) }, TlStatus::Ok);
-    let m = fig1();
-    let k = Prepared::new(
-        &Material {
-            sigma_t: m.sigma_t,
-            albedo: m.albedo,
-            g: m.g,
-            eta: m.eta,
-        },
-        &default_density(),
-        &default_coefficients(),
-        &default_profiles(),
-    );
-    let t = |v: Vec3| TlVec3 {
-        x: v.x,
-        y: v.y,
-        z: v.z,
-    };
+    let k = kernel_fig1();
+    let t = tl_vec3;
     for i in 1..16 {
         let (tg, g) = geometry(i);
         let mut out = [0.0f32; 3];
@@ -362,18 +371,7 @@ fn single_scattering_and_curved_pairs_are_the_kernels() {
 fn the_probe_sampler_is_the_kernels_and_outlives_its_material() {
     let mut p = null_mut();
     assert_eq!(unsafe { tl_prepare_default(&fig1(), &mut p) }, TlStatus::Ok);
-    let m = fig1();
-    let k = Prepared::new(
-        &Material {
-            sigma_t: m.sigma_t,
-            albedo: m.albedo,
-            g: m.g,
-            eta: m.eta,
-        },
-        &default_density(),
-        &default_coefficients(),
-        &default_profiles(),
-    );
+    let k = kernel_fig1();
     let want = k.probe_sampler(0.99);
     let mut s = null_mut();
     unsafe {
@@ -381,11 +379,7 @@ fn the_probe_sampler_is_the_kernels_and_outlives_its_material() {
         // The sampler owns what it reads: the material may go first.
         tl_prepared_free(p);
     }
-    let t = |v: Vec3| TlVec3 {
-        x: v.x,
-        y: v.y,
-        z: v.z,
-    };
+    let t = tl_vec3;
     let (xi, n, wi) = (Vec3::ZERO, Vec3::Z, Vec3::new(0.5, 0.0, -0.866));
     for i in 0..32 {
         let u = [
