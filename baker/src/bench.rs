@@ -6,7 +6,7 @@
 //! runs): every round times every model once over the same queries, the ratio to the `f32`
 //! classical dipole is taken within each round, and the table reports medians over the rounds,
 //! so a slow moment of the machine hits the kernel and its reference alike. It needs no
-//! dev-dependency and prints the README's table as it stands.
+//! dev-dependency and prints docs/speed.md's table as it stands.
 //!
 //! Queries: the paper's Figure 1 material (`σt` = 0.164, 0.26, 1.192 per mm, `α` = 0.95,
 //! `g` = 0.3, `η` = 1.3) at [`QUERIES`] fixed pseudo-random geometries within 4 mm of the entry
@@ -332,7 +332,7 @@ pub fn run(
 /// times the `f32` classical dipole's time.
 pub const GOAL_RATIO: f64 = 2.0;
 
-/// The run as a markdown section (the README's table), with the goal line.
+/// The run as a markdown section (docs/speed.md's table), with the goal line.
 pub fn table(b: &Bench) -> String {
     use std::fmt::Write;
     let mut md = String::new();

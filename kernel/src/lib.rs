@@ -24,7 +24,9 @@
 //! - `η = n_inside / n_outside` for a material; each optical primitive takes the relative index
 //!   `η = n_beyond / n_before` of the crossing it models. Inside, `sin θ' = sin θ / η`.
 //! - Henyey–Greenstein `cos θ` is between the propagation directions before and after the event.
-//! - Lengths in mean free paths unless a function says otherwise.
+//! - Units: the BSSRDF ([`Material`], [`Prepared`], [`Geometry`], [`sampling`]) takes lengths in
+//!   the scene's unit and `σt` per that unit, and returns 1/(unit²·sr) per unit incident power;
+//!   the tables and the functions that say so work in mean free paths (`σt = 1`).
 //! - All arithmetic is `f32`; all transcendental math goes through [`math`] (libm).
 //!
 //! ## The BSSRDF

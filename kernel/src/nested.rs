@@ -36,8 +36,8 @@
 //! Henyey–Greenstein and Fresnel give the scalar functions' bits; the exponential is this
 //! module's own, tested against libm).
 //!
-//! Measured against `baker::exact` by `baker double-accuracy` (the closing note and the README
-//! quote it). Never panics, never allocates; finite for every input the BSSRDF passes.
+//! Measured against `baker::exact` by `baker double-accuracy` (the closing note and
+//! `docs/double-scattering.md` quote it). Never panics, never allocates; finite for every input the BSSRDF passes.
 
 use crate::bssrdf::{RHO_REG, SinhMap};
 use crate::math;

@@ -673,7 +673,7 @@ const EMBEDDED: Scene<'static> = match Scene::from_trusted_bytes(EMBEDDED_BYTES)
 };
 
 /// The scene blob chosen at build time (feature `embed-scene`, path in the environment
-/// variable `TRANSLUCENT_SCENE_BLOB` when the kernel is compiled; README). Its structure was
+/// variable `TRANSLUCENT_SCENE_BLOB` when the kernel is compiled; docs/scenes.md). Its structure was
 /// checked when the kernel compiled. Free: no parsing at run time.
 #[cfg(feature = "embed-scene")]
 pub fn embedded_scene() -> Scene<'static> {

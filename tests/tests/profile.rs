@@ -8,7 +8,7 @@
 //! the lookup, the azimuthal and exit-direction factors of the kernel (the exit tilt against
 //! the simulator's distribution of exit directions per radius band) — not the interpolation
 //! between nodes, which is a measurement (`baker energy`, `baker report`: the closing numbers in
-//! the README). Tolerances are the energy issue's goals (2 % in energy, 5 % per radial bin
+//! `docs/multiple-scattering.md`). Tolerances are the energy issue's goals (2 % in energy, 5 % per radial bin
 //! holding ≥ 1 % of orders ≥ 3, 5 % per sector share in bands holding ≥ 5 %) widened by 3
 //! standard errors of the fixed-seed reference; the kernel's own integration error is below
 //! 1e−3 (`baker profile` prints it).
