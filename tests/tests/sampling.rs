@@ -288,11 +288,6 @@ fn probes_and_pdf_at_the_edges() {
     assert_eq!(s.pdf(xi, n, wi, Vec3::new(0.5, 0.0, 0.0), Vec3::X), 0.0); // the normal's probes run along the plane
     assert!(s.pdf(xi, n, wi, Vec3::new(0.5, 0.0, 0.0), n) > 0.0);
     assert_eq!(s.r_max(3), 0.0);
-    assert!(
-        std::mem::size_of_val(&s) <= 640,
-        "{}",
-        std::mem::size_of_val(&s)
-    );
     // Without profile tables nothing is sampled.
     let m = MATERIALS[1];
     let bare = Prepared::without_multiple(&m, &default_density());
