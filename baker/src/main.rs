@@ -490,6 +490,9 @@ struct StudyArgs {
     /// Do not simulate: print the Figure 3 claim table from the fig3.csv already in --out.
     #[arg(long)]
     summarize: bool,
+    /// Figure 2 alone: the full study's first run (same seed), writing fig2.csv and fig2.svg.
+    #[arg(long)]
+    fig2: bool,
     /// Worker threads (results do not depend on it).
     #[arg(long)]
     threads: Option<usize>,
@@ -1208,6 +1211,11 @@ fn study(a: StudyArgs) -> Result<(), String> {
     } else {
         study::Options::full(threads)
     };
+    if a.fig2 {
+        study::fig2_only(&opts, &a.out)?;
+        println!("wrote {}", a.out.join("fig2.svg").display());
+        return Ok(());
+    }
     study::run(&opts, &a.out, &mut Progress::new("study", "photons", false))?;
     let md = std::fs::read_to_string(a.out.join("summary.md")).map_err(|e| e.to_string())?;
     println!("{md}");

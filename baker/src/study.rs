@@ -320,6 +320,22 @@ fn fig3(rows: &[Row], series: &str, title: &str, energy: bool) -> Result<String,
     plot.svg(820, 480)
 }
 
+/// Bins drawn per series in Figure 2's plot.
+const FIG2_POINTS: usize = 3000;
+
+/// Figure 2 alone (`study --fig2`): the same run, seed and outputs (`fig2.csv`, `fig2.svg`) as
+/// the full study's first job, without Figure 3 or the summary.
+pub fn fig2_only(o: &Options, out: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let jobs = jobs(o);
+    let job = jobs.first().ok_or("study: no Figure 2 job")?;
+    let results = simulate_and_analyse(job.material, &job.theta_i, job.photons, o.seed, o.threads)?;
+    for (_, _, bins, ge2, ge3) in results {
+        write_fig2(out, &bins, &ge3, &ge2, job.material)?;
+    }
+    Ok(())
+}
+
 fn write_fig2(
     out: &Path,
     bins: &[correlation::Bin],
@@ -351,22 +367,28 @@ fn write_fig2(
         series: Vec::new(),
     };
     let counted = |b: &&correlation::Bin| b.x > 3.0 * b.sx && b.y3 > 3.0 * b.sy3;
+    // Every k-th counted bin is drawn (at most FIG2_POINTS per series), so the SVG stays small;
+    // fig2.csv has them all.
+    let n_counted = bins.iter().filter(counted).count();
+    let every = n_counted.div_ceil(FIG2_POINTS).max(1);
+    let thinned = || bins.iter().filter(counted).step_by(every);
+    let of = if every > 1 {
+        format!(", every {every}th of {n_counted}")
+    } else {
+        String::new()
+    };
     plot.series.push(Series {
-        label: "bins, orders >= 3 (counted)".into(),
+        label: format!("bins, orders >= 3 (counted{of})"),
         color: PALETTE[0],
         style: Style::Points(1),
-        points: bins.iter().filter(counted).map(|b| (b.x, b.y3)).collect(),
+        points: thinned().map(|b| (b.x, b.y3)).collect(),
         errors: Vec::new(),
     });
     plot.series.push(Series {
-        label: "bins, orders >= 2".into(),
+        label: format!("bins, orders >= 2 (counted{of})"),
         color: [170, 170, 170],
         style: Style::Points(1),
-        points: bins
-            .iter()
-            .filter(counted)
-            .map(|b| (b.x, b.x + b.y3))
-            .collect(),
+        points: thinned().map(|b| (b.x, b.x + b.y3)).collect(),
         errors: Vec::new(),
     });
     let (lo, hi) = bins
