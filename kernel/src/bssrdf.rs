@@ -599,6 +599,26 @@ fn rotate_between(a: Vec3, b: Vec3, v: Vec3) -> Vec3 {
     v + kv + k.cross(kv) / (1.0 + c)
 }
 
+/// The light's two crossings of the surface ([`Prepared::crossing`]).
+#[derive(Clone, Copy, Debug)]
+struct Crossing {
+    /// Unit normal and the unit incident and outgoing directions.
+    n: Vec3,
+    wi: Vec3,
+    wo: Vec3,
+    /// `cos θi = −ωi·n`, `cos θo = ωo·n`, both positive.
+    cos_i: f32,
+    cos_o: f32,
+    /// The refracted incident direction inside, and the reverse of the one that leaves along
+    /// `ωo` (the light inside travels along `−down`).
+    ri: Vec3,
+    down: Vec3,
+    /// Fresnel transmissions in and out, and `t_in · t_out / η²`.
+    t_in: f32,
+    t_out: f32,
+    fresnel: f32,
+}
+
 /// The exit direction's horizontal part `h = ωo − n (ωo · n)` against the unit vectors of the
 /// profile model: `r̂` away from the entry point and `x̂` along the beam's horizontal direction
 /// (`r̂ = x̂` at `r = 0`; both zero at normal incidence and `r = 0`).
@@ -780,7 +800,7 @@ impl<'a> Prepared<'a> {
     /// renderer adds). `None` for a channel without a profile table
     /// ([`Prepared::from_parts`]). A few hundred microseconds; never panics.
     pub fn effective_albedo(&self) -> [Option<crate::albedo::Reflectance>; 3] {
-        let parts = crate::albedo::Parts::new(self.g, self.eta);
+        let parts = self.albedo_parts();
         [0, 1, 2].map(|c| {
             let (table, _) = self.profiles.get(c)?.as_ref()?;
             let albedo = math::sqrt(*self.albedo2.get(c)?);
@@ -792,13 +812,28 @@ impl<'a> Prepared<'a> {
     /// ([`crate::sampling`]: orders ≥ 2 at normal incidence, in scene units), or `None` for a
     /// channel beyond 2 or without a profile table. About 200 profile lookups; never panics.
     pub fn radial_sampler(&self, channel: usize) -> Option<crate::sampling::RadialSampler> {
+        self.radial_sampler_with(channel, &self.albedo_parts())
+    }
+
+    /// The plane-parallel single- and double-scattering integrals of this material's `(g, η)`
+    /// ([`crate::albedo`]; the expensive part of the effective albedo and the samplers).
+    pub(crate) fn albedo_parts(&self) -> crate::albedo::Parts {
+        crate::albedo::Parts::new(self.g, self.eta)
+    }
+
+    /// [`Prepared::radial_sampler`] with the `(g, η)` integrals already computed (they are the
+    /// expensive part and the same for every channel).
+    pub(crate) fn radial_sampler_with(
+        &self,
+        channel: usize,
+        parts: &crate::albedo::Parts,
+    ) -> Option<crate::sampling::RadialSampler> {
         let (table, ch) = self.profiles.get(channel)?.as_ref()?;
         let albedo = math::sqrt(*self.albedo2.get(channel)?);
-        let parts = crate::albedo::Parts::new(self.g, self.eta);
         Some(crate::sampling::RadialSampler::new(
             *self.sigma_t.get(channel)?,
             albedo,
-            &parts,
+            parts,
             table,
             ch,
         ))
@@ -823,24 +858,12 @@ impl<'a> Prepared<'a> {
     /// `ωi` not into or `ωo` not out of the surface give zeros, as does total internal
     /// reflection; finite and non-negative for every input. Never panics.
     pub fn single_scattering(&self, geo: &Geometry) -> [f32; 3] {
-        let (n, wi, wo) = (
-            unit_or_zero(geo.n),
-            unit_or_zero(geo.wi),
-            unit_or_zero(geo.wo),
-        );
-        let (cos_i, cos_o) = (-wi.dot(n), wo.dot(n));
-        if !(cos_i > 0.0 && cos_o > 0.0) {
-            return [0.0; 3];
-        }
-        let (Some(ri), Some(down)) = (refract(wi, n, self.eta), refract(-wo, n, self.eta)) else {
+        let Some(c) = self.crossing(geo) else {
             return [0.0; 3];
         };
-        let (mu_i, mu_o) = (-ri.dot(n), -down.dot(n));
-        let t = (1.0 - fresnel_dielectric(cos_i, self.eta))
-            * (1.0 - fresnel_dielectric(cos_o, self.eta))
-            / (self.eta * self.eta);
-        let phase = crate::phase::henyey_greenstein(-ri.dot(down), self.g);
-        let f = t * phase / (mu_i + mu_o);
+        let (mu_i, mu_o) = (-c.ri.dot(c.n), -c.down.dot(c.n));
+        let phase = crate::phase::henyey_greenstein(-c.ri.dot(c.down), self.g);
+        let f = c.fresnel * phase / (mu_i + mu_o);
         if !(f.is_finite() && f > 0.0) {
             return [0.0; 3];
         }
@@ -929,29 +952,64 @@ impl<'a> Prepared<'a> {
         (e.double[c], e.multiple[c])
     }
 
-    fn evaluate_channels(&self, geo: &Geometry, opts: &Options, which: [bool; 3]) -> Evaluation {
-        let zero = Evaluation::default();
+    /// The light's two crossings of the surface for `geo` (normalised directions, their cosines
+    /// with the normal, the refracted directions inside and the Fresnel transmissions), or
+    /// `None` where it does not cross: a zero or non-finite normal or direction, `ωi` not into
+    /// or `ωo` not out of the surface, total internal reflection.
+    fn crossing(&self, geo: &Geometry) -> Option<Crossing> {
         let (n, wi, wo) = (
             unit_or_zero(geo.n),
             unit_or_zero(geo.wi),
             unit_or_zero(geo.wo),
         );
-        if n == Vec3::ZERO || wi == Vec3::ZERO || wo == Vec3::ZERO || opts.samples == 0 {
-            return zero;
+        if n == Vec3::ZERO || wi == Vec3::ZERO || wo == Vec3::ZERO {
+            return None;
         }
         let (cos_i, cos_o) = (-wi.dot(n), wo.dot(n));
-        if !(cos_i > 0.0 && cos_o > 0.0 && geo.xi.is_finite() && geo.xo.is_finite()) {
-            return zero;
+        if !(cos_i > 0.0 && cos_o > 0.0) {
+            return None;
         }
-        let (Some(ri), Some(down)) = (refract(wi, n, self.eta), refract(-wo, n, self.eta)) else {
-            return zero;
-        };
-        // The light reaching xo travels along ω′o = −down inside; P(s) = xo + s·down.
+        let ri = refract(wi, n, self.eta)?;
+        let down = refract(-wo, n, self.eta)?;
         let (t_in, t_out) = (
             1.0 - fresnel_dielectric(cos_i, self.eta),
             1.0 - fresnel_dielectric(cos_o, self.eta),
         );
-        let fresnel = t_in * t_out / (self.eta * self.eta);
+        Some(Crossing {
+            n,
+            wi,
+            wo,
+            cos_i,
+            cos_o,
+            ri,
+            down,
+            t_in,
+            t_out,
+            fresnel: t_in * t_out / (self.eta * self.eta),
+        })
+    }
+
+    fn evaluate_channels(&self, geo: &Geometry, opts: &Options, which: [bool; 3]) -> Evaluation {
+        let zero = Evaluation::default();
+        if opts.samples == 0 || !(geo.xi.is_finite() && geo.xo.is_finite()) {
+            return zero;
+        }
+        let Some(Crossing {
+            n,
+            wi,
+            wo,
+            cos_i,
+            cos_o,
+            ri,
+            down,
+            t_in,
+            t_out,
+            fresnel,
+        }) = self.crossing(geo)
+        else {
+            return zero;
+        };
+        // The light reaching xo travels along ω′o = −down inside; P(s) = xo + s·down.
         let delta = geo.xo - geo.xi;
         let multiple = cfg!(feature = "multiple") && opts.multiple;
         let profile_model = opts.multiple_model == MultipleModel::Profile;

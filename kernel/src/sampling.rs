@@ -201,12 +201,11 @@ const UNIFORM_AZIMUTH: f32 = 0.25;
 #[derive(Clone, Copy, Debug)]
 pub struct ProbeSampler<'a> {
     prepared: Prepared<'a>,
-    radial: [RadialSampler; 3],
-    /// Channels with a profile table (the others are never chosen).
-    active: [bool; 3],
+    /// Per channel; `None` for a channel without a profile table (never chosen).
+    radial: [Option<RadialSampler>; 3],
     /// Probability of a sampled radius within `r_max`: the truncation.
     fraction: f32,
-    /// Per channel, scene units.
+    /// Per channel, scene units (0 without a profile table).
     r_max: [f32; 3],
 }
 
@@ -226,13 +225,14 @@ pub struct Probe {
 }
 
 /// The frame at `xi` whose first tangent is the beam's horizontal direction (the profile's
-/// `x̂`), or any tangent at normal incidence.
-fn beam_frame(n: Vec3, wi: Vec3) -> Frame {
+/// `x̂`), or any tangent at normal incidence; and the incidence angle from its normal, degrees.
+fn beam_frame(n: Vec3, wi: Vec3) -> (Frame, f32) {
     let f = Frame::from_normal(n);
     let n = f.n;
+    let theta_i = math::acos(math::clamp(-wi.normalize_or_zero().dot(n), -1.0, 1.0)).to_degrees();
     let h = wi - n * wi.dot(n);
     let len = h.length();
-    if len > 1e-6 && len.is_finite() {
+    let frame = if len > 1e-6 && len.is_finite() {
         let t = h / len;
         Frame {
             t,
@@ -241,7 +241,8 @@ fn beam_frame(n: Vec3, wi: Vec3) -> Frame {
         }
     } else {
         f
-    }
+    };
+    (frame, theta_i)
 }
 
 impl<'a> ProbeSampler<'a> {
@@ -251,30 +252,13 @@ impl<'a> ProbeSampler<'a> {
         } else {
             math::clamp(fraction, 0.5, 1.0)
         };
-        let mut radial = [RadialSampler {
-            cdf: [1.0; BINS + 1],
-            sigma_t: 1.0,
-        }; 3];
-        let mut active = [false; 3];
-        let mut r_max = [0.0; 3];
-        for c in 0..3 {
-            if let (Some(s), Some(slot), Some(a), Some(m)) = (
-                prepared.radial_sampler(c),
-                radial.get_mut(c),
-                active.get_mut(c),
-                r_max.get_mut(c),
-            ) {
-                *slot = s;
-                *a = true;
-                *m = s.radius_for_fraction(fraction);
-            }
-        }
+        let parts = prepared.albedo_parts();
+        let radial = [0, 1, 2].map(|c| prepared.radial_sampler_with(c, &parts));
         Self {
             prepared: *prepared,
             radial,
-            active,
             fraction,
-            r_max,
+            r_max: radial.map(|s| s.map_or(0.0, |s| s.radius_for_fraction(fraction))),
         }
     }
 
@@ -285,7 +269,7 @@ impl<'a> ProbeSampler<'a> {
     }
 
     fn active_count(&self) -> usize {
-        self.active.iter().filter(|&&a| a).count()
+        self.radial.iter().filter(|s| s.is_some()).count()
     }
 
     /// The azimuth density around the normal at radius `r` (scene units) of `channel`, per
@@ -342,21 +326,21 @@ impl<'a> ProbeSampler<'a> {
             2
         };
         let pick = ((uc * count as f32) as usize).min(count - 1);
-        let channel = (0..3)
-            .filter(|&c| self.active.get(c) == Some(&true))
+        let (channel, radial) = self
+            .radial
+            .iter()
+            .enumerate()
+            .filter_map(|(c, s)| Some((c, s.as_ref()?)))
             .nth(pick)?;
-        let radial = self.radial.get(channel)?;
         let r = radial.sample(ur * self.fraction).r;
         let r_max = self.r_max(channel).max(r);
-        let frame = beam_frame(n, wi);
+        let (frame, theta_i) = beam_frame(n, wi);
         let (ea, eu, ev) = match axis {
             0 => (frame.t, frame.b, frame.n),
             1 => (frame.b, frame.n, frame.t),
             _ => (frame.n, frame.t, frame.b),
         };
         let phi = if axis == 2 {
-            let theta_i = math::acos(math::clamp(-wi.normalize_or_zero().dot(frame.n), -1.0, 1.0))
-                .to_degrees();
             sample_azimuth(self.azimuth_bins(channel, theta_i, r), up)
         } else {
             (2.0 * up - 1.0) * core::f32::consts::PI
@@ -382,14 +366,12 @@ impl<'a> ProbeSampler<'a> {
         if count == 0 {
             return 0.0;
         }
-        let frame = beam_frame(n, wi);
+        let (frame, theta_i) = beam_frame(n, wi);
         let d = frame.to_local(xo - xi);
         let nl = frame.to_local(no.normalize_or_zero());
         if !(d.is_finite() && nl.is_finite()) {
             return 0.0;
         }
-        let theta_i =
-            math::acos(math::clamp(-wi.normalize_or_zero().dot(frame.n), -1.0, 1.0)).to_degrees();
         let dist2 = d.length_squared();
         let radii = [
             math::sqrt(d.y * d.y + d.z * d.z),
@@ -398,10 +380,8 @@ impl<'a> ProbeSampler<'a> {
         ];
         let cosines = [nl.x.abs(), nl.y.abs(), nl.z.abs()];
         let mut total = 0.0;
-        for c in 0..3 {
-            let (Some(&true), Some(radial), Some(&r_max)) =
-                (self.active.get(c), self.radial.get(c), self.r_max.get(c))
-            else {
+        for (c, (radial, &r_max)) in self.radial.iter().zip(&self.r_max).enumerate() {
+            let Some(radial) = radial else {
                 continue;
             };
             if dist2 > r_max * r_max {
