@@ -176,12 +176,6 @@ impl Plot {
             .map_err(err)?;
         for s in &self.series {
             let color = rgb(s.color);
-            let points: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .copied()
-                .filter(|&p| self.drawable(p))
-                .collect();
             match s.style {
                 Style::Line => {
                     // A gap in the data (a skipped point) breaks the line.
@@ -205,9 +199,11 @@ impl Plot {
                 Style::Points(r) => {
                     chart
                         .draw_series(
-                            points
+                            s.points
                                 .iter()
-                                .map(|&p| Circle::new(p, r.max(1) as u32, color.filled())),
+                                .copied()
+                                .filter(|&p| self.drawable(p))
+                                .map(|p| Circle::new(p, r.max(1) as u32, color.filled())),
                         )
                         .map_err(err)?;
                 }

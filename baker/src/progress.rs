@@ -98,11 +98,6 @@ impl Progress {
             None => eprintln!("{line}"),
         }
     }
-
-    /// The closure form `(done, total, seconds)` the simulator and the bakes call.
-    pub fn callback(&mut self) -> impl FnMut(u64, u64, f64) + '_ {
-        move |done, total, _| self.step(done, total, "")
-    }
 }
 
 impl Drop for Progress {

@@ -133,6 +133,21 @@ impl BeamOptions {
         )
     }
 
+    /// Channel `c`'s image detector, in that channel's mean free paths (`None` if no light
+    /// can leave towards the camera).
+    fn detector(&self, c: usize) -> Option<ImageDetector> {
+        let st = self.sigma_t.get(c)?;
+        let half = self.half_width * st;
+        ImageDetector::new(
+            self.to_camera(),
+            self.eta,
+            -half,
+            half,
+            self.pixel() * st,
+            self.pixels,
+        )
+    }
+
     fn to_camera(&self) -> DVec3 {
         let t = self.camera_deg.to_radians();
         DVec3::new(t.sin(), 0.0, t.cos())
@@ -228,9 +243,7 @@ fn reference(o: &BeamOptions, progress: &mut Progress) -> Result<Reference, Stri
                 g: o.g,
                 eta: o.eta,
             };
-            // In mean free paths of this channel.
-            let half = o.half_width * st;
-            let image = ImageDetector::new(o.to_camera(), o.eta, -half, half, o.pixel() * st, n)?;
+            let image = o.detector(c)?;
             let walker = Walker::new(m, beam_deg, None, 3, 1_000_000, 0.0).with_image(image);
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(
                 o.seed ^ ((c as u64) << 32) ^ (b as u64).wrapping_mul(0x9e37_79b9),
@@ -294,9 +307,7 @@ fn single(o: &BeamOptions) -> Image {
     let t_in = 1.0 - o::fresnel_dielectric(o.beam().z.abs(), o.eta);
     for c in 0..3 {
         let st = o.sigma_t[c];
-        let half = o.half_width * st;
-        let Some(image) = ImageDetector::new(o.to_camera(), o.eta, -half, half, o.pixel() * st, n)
-        else {
+        let Some(image) = o.detector(c) else {
             return img;
         };
         let phase = o::henyey_greenstein(dir.dot(image.inside()), o.g);
