@@ -23,9 +23,10 @@
 
 use std::ffi::{CStr, c_char};
 use std::sync::Arc;
+use translucent::owned::{OwnedPrepared, OwnedProbeSampler, SharedScene};
 use translucent::{
     DoubleModel, Evaluation, Geometry, Material, MaterialError, MultipleModel, Options, Prepared,
-    Scene, SceneError, Vec3, default_coefficients, default_density, default_profiles,
+    SceneError, Vec3, default_coefficients, default_density, default_profiles,
 };
 
 /// What a call did.
@@ -167,16 +168,14 @@ pub struct TlValidity {
 
 /// A prepared material (opaque): owns what it reads.
 pub struct TlPrepared {
-    prepared: Prepared<'static>,
-    /// The scene bytes `prepared` reads, kept alive for it (`None`: the embedded tables).
-    _bytes: Option<Arc<[u8]>>,
+    /// The kernel's owned holder: the embedded tables, or a share of a scene's bytes.
+    prepared: OwnedPrepared,
 }
 
 /// An exit-point sampler of the probe-ray workflow (opaque; the kernel's
 /// `sampling::ProbeSampler`): owns what it reads, independent of the `TlPrepared` it came from.
 pub struct TlProbeSampler {
-    sampler: translucent::sampling::ProbeSampler<'static>,
-    _bytes: Option<Arc<[u8]>>,
+    sampler: OwnedProbeSampler,
 }
 
 /// A probe segment to intersect with the surface (the kernel's `sampling::Probe`).
@@ -197,8 +196,7 @@ pub struct TlProbe {
 
 /// A scene blob loaded from bytes (opaque): owns a copy of them.
 pub struct TlScene {
-    scene: Scene<'static>,
-    bytes: Arc<[u8]>,
+    scene: SharedScene,
 }
 
 fn to_vec3(v: TlVec3) -> Vec3 {
@@ -268,11 +266,8 @@ fn scene_status(e: SceneError) -> TlStatus {
     }
 }
 
-fn boxed(prepared: Prepared<'static>, bytes: Option<Arc<[u8]>>) -> *mut TlPrepared {
-    Box::into_raw(Box::new(TlPrepared {
-        prepared,
-        _bytes: bytes,
-    }))
+fn boxed(prepared: OwnedPrepared) -> *mut TlPrepared {
+    Box::into_raw(Box::new(TlPrepared { prepared }))
 }
 
 /// The library's version, e.g. `"0.1.0"` (static, NUL-terminated).
@@ -378,7 +373,7 @@ pub unsafe extern "C" fn tl_prepare_default(
         &default_profiles(),
     ) {
         Ok(p) => {
-            *out = boxed(p, None);
+            *out = boxed(OwnedPrepared::from(p));
             TlStatus::Ok
         }
         Err(_) => TlStatus::BadMaterial,
@@ -447,7 +442,7 @@ pub unsafe extern "C" fn tl_prepared_effective_albedo(
     else {
         return TlStatus::NullPointer;
     };
-    *out = p.prepared.effective_albedo().map(|r| {
+    *out = p.prepared.get().effective_albedo().map(|r| {
         let r = r.unwrap_or_default();
         TlReflectance {
             single_scattering: r.single,
@@ -505,7 +500,7 @@ unsafe fn evaluate_checked(
     geometry: *const TlGeometry,
     options: *const TlOptions,
     out: *mut TlEvaluation,
-    eval: impl FnOnce(&Prepared<'static>, &Geometry, &Options) -> Evaluation,
+    eval: impl FnOnce(&Prepared<'_>, &Geometry, &Options) -> Evaluation,
 ) -> TlStatus {
     // SAFETY: as documented; `as_ref`/`as_mut` check null.
     let (Some(p), Some(g), Some(o), Some(out)) = (unsafe {
@@ -518,7 +513,7 @@ unsafe fn evaluate_checked(
     }) else {
         return TlStatus::NullPointer;
     };
-    *out = to_evaluation(eval(&p.prepared, &to_geometry(g), &to_options(o)));
+    *out = to_evaluation(eval(&p.prepared.get(), &to_geometry(g), &to_options(o)));
     TlStatus::Ok
 }
 
@@ -590,7 +585,7 @@ pub unsafe extern "C" fn tl_single_scattering(
     }) else {
         return TlStatus::NullPointer;
     };
-    *out = p.prepared.single_scattering(&to_geometry(g));
+    *out = p.prepared.get().single_scattering(&to_geometry(g));
     TlStatus::Ok
 }
 
@@ -659,7 +654,6 @@ pub unsafe extern "C" fn tl_probe_sampler_new(
     };
     *out = Box::into_raw(Box::new(TlProbeSampler {
         sampler: p.prepared.probe_sampler(fraction),
-        _bytes: p._bytes.clone(),
     }));
     TlStatus::Ok
 }
@@ -703,7 +697,11 @@ pub unsafe extern "C" fn tl_probe_sample(
     }) else {
         return TlStatus::NullPointer;
     };
-    match s.sampler.probe(to_vec3(xi), to_vec3(n), to_vec3(wi), *u) {
+    match s
+        .sampler
+        .get()
+        .probe(to_vec3(xi), to_vec3(n), to_vec3(wi), *u)
+    {
         Some(p) => {
             *out = TlProbe {
                 start: from_vec3(p.start),
@@ -741,7 +739,7 @@ pub unsafe extern "C" fn tl_probe_pdf(
     let Some(s) = (unsafe { sampler.as_ref() }) else {
         return 0.0;
     };
-    s.sampler.pdf(
+    s.sampler.get().pdf(
         to_vec3(xi),
         to_vec3(n),
         to_vec3(wi),
@@ -758,7 +756,7 @@ pub unsafe extern "C" fn tl_probe_pdf(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn tl_probe_r_max(sampler: *const TlProbeSampler, channel: u32) -> f32 {
     // SAFETY: as documented; `as_ref` checks null.
-    unsafe { sampler.as_ref() }.map_or(0.0, |s| s.sampler.r_max(channel as usize))
+    unsafe { sampler.as_ref() }.map_or(0.0, |s| s.sampler.get().r_max(channel as usize))
 }
 
 /// Evaluates `prepared` at `count` geometries, writing `count` results: the same values as
@@ -794,9 +792,9 @@ pub unsafe extern "C" fn tl_evaluate_many(
             std::slice::from_raw_parts_mut(out, count),
         )
     };
-    let opts = to_options(o);
+    let (opts, prepared) = (to_options(o), p.prepared.get());
     for (g, e) in geos.iter().zip(outs.iter_mut()) {
-        *e = to_evaluation(p.prepared.evaluate(&to_geometry(g), &opts));
+        *e = to_evaluation(prepared.evaluate(&to_geometry(g), &opts));
     }
     TlStatus::Ok
 }
@@ -823,13 +821,9 @@ pub unsafe extern "C" fn tl_scene_load(
     }
     // SAFETY: non-null and, by the caller's guarantee, `len` readable bytes.
     let copy: Arc<[u8]> = Arc::from(unsafe { std::slice::from_raw_parts(bytes, len) });
-    // SAFETY: the `'static` borrow of the copy is sound because every holder of this borrow
-    // (the `TlScene`, each `TlPrepared` made from it) also holds an `Arc` of the same bytes,
-    // which therefore live, unmoved and unchanged, at least as long as any borrow.
-    let view: &'static [u8] = unsafe { &*Arc::as_ptr(&copy) };
-    match Scene::try_from_bytes(view) {
+    match SharedScene::new(copy) {
         Ok(scene) => {
-            *out = Box::into_raw(Box::new(TlScene { scene, bytes: copy }));
+            *out = Box::into_raw(Box::new(TlScene { scene }));
             TlStatus::Ok
         }
         Err(e) => scene_status(e),
@@ -855,7 +849,7 @@ pub unsafe extern "C" fn tl_scene_free(scene: *mut TlScene) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn tl_scene_material_count(scene: *const TlScene) -> u32 {
     // SAFETY: as documented; `as_ref` checks null.
-    unsafe { scene.as_ref() }.map_or(0, |s| s.scene.len() as u32)
+    unsafe { scene.as_ref() }.map_or(0, |s| s.scene.scene().len() as u32)
 }
 
 /// The name of material `index` of `scene` (UTF-8, *not* NUL-terminated): returns a pointer
@@ -874,7 +868,7 @@ pub unsafe extern "C" fn tl_scene_material_name(
     let (Some(s), Some(len)) = (unsafe { scene.as_ref() }, unsafe { len.as_mut() }) else {
         return std::ptr::null();
     };
-    match s.scene.names().nth(index as usize) {
+    match s.scene.scene().names().nth(index as usize) {
         Some(name) => {
             *len = name.len();
             name.as_ptr()
@@ -905,7 +899,7 @@ pub unsafe extern "C" fn tl_scene_find(
     let Ok(name) = unsafe { CStr::from_ptr(name) }.to_str() else {
         return TlStatus::BadName;
     };
-    match s.scene.find(name) {
+    match s.scene.scene().find(name) {
         Ok(i) => {
             *index = i as u32;
             TlStatus::Ok
@@ -940,7 +934,7 @@ pub unsafe extern "C" fn tl_scene_prepare(
     };
     match prepared {
         Ok(p) => {
-            *out = boxed(p, Some(Arc::clone(&s.bytes)));
+            *out = boxed(p);
             TlStatus::Ok
         }
         Err(e) => scene_status(e),

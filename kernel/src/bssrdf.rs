@@ -877,6 +877,30 @@ impl<'a> Prepared<'a> {
         crate::sampling::ProbeSampler::new(self, fraction)
     }
 
+    /// The same prepared material reading its tables from other bytes: `bytes` is called once
+    /// per table it reads (the density slice, then each channel's profile table that is there, in
+    /// channel order) with that table's bytes and returns the bytes to read instead — the same
+    /// table, seen through another borrow (the owned holders of [`crate::owned`] park a prepared
+    /// material on empty bytes and put it back on their shared copy).
+    #[cfg_attr(not(feature = "alloc"), allow(dead_code))]
+    pub(crate) fn rebound<'b>(&self, mut bytes: impl FnMut(&'a [u8]) -> &'b [u8]) -> Prepared<'b> {
+        let slice = self.slice.rebound(bytes(self.slice.bytes()));
+        let profiles = self
+            .profiles
+            .map(|p| p.map(|(t, ch)| (t.rebound(bytes(t.table().bytes())), ch)));
+        Prepared {
+            slice,
+            extrapolation: self.extrapolation,
+            profiles,
+            exit_basis: self.exit_basis,
+            sigma_t: self.sigma_t,
+            albedo2: self.albedo2,
+            g: self.g,
+            eta: self.eta,
+            validity: self.validity,
+        }
+    }
+
     /// The profile table and cell of channel `c`, its `σt` (crate-internal, for the samplers).
     pub(crate) fn channel(&self, c: usize) -> Option<(&ProfileTable<'a>, &ChannelProfile, f32)> {
         let (t, ch) = self.profiles.get(c)?.as_ref()?;

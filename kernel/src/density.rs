@@ -144,7 +144,25 @@ pub struct DensitySlice<'a> {
     inv_g: [f32; 2],
 }
 
-impl DensitySlice<'_> {
+impl<'a> DensitySlice<'a> {
+    /// The same slice over other bytes holding the same table ([`crate::table::Table`]'s
+    /// `rebound`).
+    pub(crate) fn rebound<'b>(&self, bytes: &'b [u8]) -> DensitySlice<'b> {
+        DensitySlice {
+            table: self.table.rebound(bytes),
+            rho: self.rho,
+            z: self.z,
+            base: self.base,
+            weight: self.weight,
+            inv_g: self.inv_g,
+        }
+    }
+
+    /// The bytes of the table it reads.
+    pub(crate) fn bytes(&self) -> &'a [u8] {
+        self.table.table().bytes()
+    }
+
     /// The density and lobe at `(ρ, z)` (module docs for the frame and the interpolation).
     /// Domain: all `f32`. `ρ` is a distance, so `−ρ` reads as `ρ`; outside the table the decay
     /// described in the module docs applies; `±inf` gives [`SecondScatter::ZERO`] density with

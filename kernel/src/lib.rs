@@ -28,6 +28,11 @@
 //!   the scene's unit and `σt` per that unit, and returns 1/(unit²·sr) per unit incident power;
 //!   the tables and the functions that say so work in mean free paths (`σt = 1`).
 //! - All arithmetic is `f32`; all transcendental math goes through [`math`] (libm).
+//! - Vectors are glam's [`Vec3`] (`#[repr(C)]`, three `f32`): what the kernel computes with, so
+//!   nothing converts in the evaluation path; from other math libraries `Vec3::from([x, y, z])`
+//!   and `to_array()`. glam comes with `nostd-libm` only and leaves a `std` user's glam as is.
+//! - Everything borrows the bytes of its tables (free for the embedded ones, `'static`); for
+//!   blobs loaded at run time, the owned holders of [`owned`] (feature `alloc`).
 //!
 //! ## The BSSRDF
 //! Prepare a material once with the tables, then evaluate per point pair:
@@ -200,6 +205,8 @@ pub mod fresnel;
 pub mod math;
 #[cfg(feature = "double")]
 mod nested;
+#[cfg(feature = "alloc")]
+pub mod owned;
 pub mod phase;
 pub mod profile;
 pub mod refract;

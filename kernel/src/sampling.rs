@@ -246,6 +246,17 @@ fn beam_frame(n: Vec3, wi: Vec3) -> (Frame, f32) {
 }
 
 impl<'a> ProbeSampler<'a> {
+    /// The same sampler over other bytes ([`Prepared`]'s `rebound`).
+    #[cfg_attr(not(feature = "alloc"), allow(dead_code))]
+    pub(crate) fn rebound<'b>(&self, bytes: impl FnMut(&'a [u8]) -> &'b [u8]) -> ProbeSampler<'b> {
+        ProbeSampler {
+            prepared: self.prepared.rebound(bytes),
+            radial: self.radial,
+            fraction: self.fraction,
+            r_max: self.r_max,
+        }
+    }
+
     pub(crate) fn new(prepared: &Prepared<'a>, fraction: f32) -> Self {
         let fraction = if fraction.is_nan() {
             0.999

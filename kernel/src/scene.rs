@@ -659,6 +659,17 @@ impl<'a> Scene<'a> {
     pub fn bytes(&self) -> &'a [u8] {
         self.bytes
     }
+
+    /// The same validated scene over other bytes holding the same blob (the owned holder
+    /// [`crate::owned::SharedScene`] parks it on empty bytes and puts it back on its copy).
+    #[cfg_attr(not(feature = "alloc"), allow(dead_code))]
+    pub(crate) const fn rebound<'b>(&self, bytes: &'b [u8]) -> Scene<'b> {
+        Scene {
+            bytes,
+            materials: self.materials,
+            tables: self.tables,
+        }
+    }
 }
 
 #[cfg(feature = "embed-scene")]

@@ -48,6 +48,14 @@ macro_rules! typed_table {
             pub const fn table(&self) -> &$crate::table::Table<'a> {
                 &self.table
             }
+
+            /// The same view over other bytes holding the same table ([`Table::rebound`]).
+            #[allow(dead_code)]
+            pub(crate) const fn rebound<'b>(&self, bytes: &'b [u8]) -> $ty<'b> {
+                $ty {
+                    table: self.table.rebound(bytes),
+                }
+            }
         }
     };
 }
@@ -851,6 +859,16 @@ impl<'a> Table<'a> {
     /// The whole table's bytes.
     pub fn bytes(&self) -> &'a [u8] {
         self.bytes
+    }
+
+    /// The same header over other bytes. The owned holders ([`crate::owned`]) pass the very
+    /// bytes the table was validated in, read through their own shared copy; any other bytes
+    /// give wrong (never unsafe or panicking) lookups.
+    pub(crate) const fn rebound<'b>(&self, bytes: &'b [u8]) -> Table<'b> {
+        Table {
+            header: self.header,
+            bytes,
+        }
     }
 
     fn provenance_bytes(&self) -> &'a [u8] {

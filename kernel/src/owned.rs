@@ -1,0 +1,289 @@
+//! Owned, `'static` holders for a renderer that loads scene blobs at run time (feature
+//! `alloc`, off by default).
+//!
+//! [`Prepared`], [`ProbeSampler`] and [`Scene`] borrow the bytes they read, which is free for
+//! the embedded tables (`'static`) but means a renderer that loads a blob at run time cannot
+//! keep the bytes and the prepared materials in one struct. The holders here own a shared
+//! copy of the bytes (`Arc<[u8]>`) beside the prepared value, parked without its borrow, and
+//! hand the borrowing value back on demand:
+//!
+//! - [`SharedScene`] validates a blob once and prepares [`OwnedPrepared`] materials from it;
+//! - [`OwnedPrepared`] is `'static`, `Send + Sync`, `Clone` (the bytes are shared, not
+//!   copied) and can be made from any [`Prepared`] whose tables lie in shared bytes, or from
+//!   one over the embedded tables;
+//! - [`OwnedProbeSampler`], the same for the exit-point sampler.
+//!
+//! `get()` rebuilds the borrowing value: a copy of the parked value (`size_of` printed by
+//! `cargo test -p translucent --features alloc --test owned -- --nocapture`) and one bounds
+//! check per table, no validation and no allocation — against microseconds per evaluation.
+//! For many queries call `get()` once and evaluate through what it returns. The results are the
+//! borrowing value's, bit for bit. Allocation happens only when a holder is made (the shared
+//! copy of a blob, once); cloning a holder bumps a reference count; evaluation never allocates.
+//!
+//! ```
+//! use std::sync::Arc;
+//! use translucent::owned::{OwnedPrepared, SharedScene};
+//! use translucent::{Geometry, Options, Vec3};
+//!
+//! /// What a renderer keeps: the loaded scene and its prepared materials, side by side.
+//! struct Materials {
+//!     _scene: SharedScene,
+//!     skin: OwnedPrepared,
+//! }
+//!
+//! fn load(bytes: Vec<u8>) -> Result<Materials, translucent::SceneError> {
+//!     let scene = SharedScene::new(bytes)?; // validated once, then shared
+//!     let name = scene.scene().names().next().unwrap_or("").to_owned();
+//!     let skin = scene.prepare_named_in_unit(&name, 0.001)?; // positions in millimetres
+//!     Ok(Materials { _scene: scene, skin })
+//! }
+//!
+//! # let bytes = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/tables/scenes/one.blob"))
+//! #     .unwrap();
+//! let m = load(bytes).unwrap();
+//! let geo = Geometry {
+//!     xi: Vec3::ZERO,
+//!     wi: Vec3::new(0.0, 0.0, -1.0),
+//!     xo: Vec3::new(0.5, 0.0, 0.0),
+//!     wo: Vec3::new(0.0, 0.0, 1.0),
+//!     n: Vec3::Z,
+//! };
+//! let value = m.skin.evaluate(&geo, &Options::default());
+//! assert!(value.orders_ge2().iter().all(|x| x.is_finite() && *x > 0.0));
+//! // A holder can move to other threads.
+//! let shared = Arc::new(m);
+//! std::thread::spawn(move || shared.skin.get().validity()).join().unwrap();
+//! ```
+
+extern crate alloc;
+
+use alloc::sync::Arc;
+
+use crate::bssrdf::{Evaluation, Geometry, Options, Prepared, Validity};
+use crate::sampling::ProbeSampler;
+use crate::scene::{Scene, SceneError};
+
+/// Where one table lies in the shared bytes: offset and length.
+type Span = (usize, usize);
+
+/// At most four tables per prepared material: the density slice and three profile tables.
+const TABLES: usize = 4;
+
+/// The offset and length of `inner` inside `outer`, if it lies there (compared as addresses:
+/// `inner` is a borrow of `outer`'s memory).
+fn span_in(outer: &[u8], inner: &[u8]) -> Option<Span> {
+    let start = (inner.as_ptr() as usize).checked_sub(outer.as_ptr() as usize)?;
+    let end = start.checked_add(inner.len())?;
+    (end <= outer.len()).then_some((start, inner.len()))
+}
+
+/// The bytes of each parked table, in the order [`Prepared`]'s rebinding visits them.
+fn unpark<'b>(bytes: &'b [u8], spans: &'b [Span; TABLES]) -> impl FnMut(&[u8]) -> &'b [u8] {
+    let mut k = 0;
+    move |_| {
+        let (at, len) = spans.get(k).copied().unwrap_or((0, 0));
+        k += 1;
+        bytes.get(at..).and_then(|b| b.get(..len)).unwrap_or(&[])
+    }
+}
+
+/// A value over the embedded tables as it is, or one parked on empty bytes with the shared
+/// bytes and where each of its tables lies in them.
+#[derive(Clone, Debug)]
+enum Holder<T> {
+    Static(T),
+    Shared {
+        bytes: Arc<[u8]>,
+        parked: T,
+        spans: [Span; TABLES],
+    },
+}
+
+/// The tables of a [`Prepared`] handed to [`OwnedPrepared::new`] do not all lie in the shared
+/// bytes given with it (prepare it from a borrow of those very bytes, or use
+/// `OwnedPrepared::from` for one over `'static` tables).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NotInBytes;
+
+impl core::fmt::Display for NotInBytes {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("the prepared material reads tables outside the shared bytes given with it")
+    }
+}
+
+impl core::error::Error for NotInBytes {}
+
+/// A prepared material that owns (a share of) the bytes it reads: `'static`, `Send + Sync`,
+/// cheap to clone (module docs).
+#[derive(Clone, Debug)]
+pub struct OwnedPrepared(Holder<Prepared<'static>>);
+
+impl From<Prepared<'static>> for OwnedPrepared {
+    /// A material over `'static` tables (the embedded defaults, an embedded scene) held as it
+    /// is: `get()` is a copy.
+    fn from(p: Prepared<'static>) -> Self {
+        Self(Holder::Static(p))
+    }
+}
+
+impl OwnedPrepared {
+    /// Holds `prepared`, every table of which must lie in `bytes` (prepared from a borrow of
+    /// them, e.g. `Scene::try_from_bytes(&bytes)?.prepare(i)?`), with a share of `bytes`.
+    /// [`NotInBytes`] otherwise. Never panics.
+    pub fn new(prepared: &Prepared<'_>, bytes: &Arc<[u8]>) -> Result<Self, NotInBytes> {
+        let mut spans = [(0, 0); TABLES];
+        let (mut k, mut inside) = (0, true);
+        let parked = prepared.rebound(|b| {
+            match (span_in(bytes, b), spans.get_mut(k)) {
+                (Some(s), Some(slot)) => *slot = s,
+                _ => inside = false,
+            }
+            k += 1;
+            &[]
+        });
+        if !inside {
+            return Err(NotInBytes);
+        }
+        Ok(Self(Holder::Shared {
+            bytes: Arc::clone(bytes),
+            parked,
+            spans,
+        }))
+    }
+
+    /// The borrowing prepared material, over the held bytes (module docs for the cost).
+    pub fn get(&self) -> Prepared<'_> {
+        match &self.0 {
+            Holder::Static(p) => *p,
+            Holder::Shared {
+                bytes,
+                parked,
+                spans,
+            } => parked.rebound(unpark(bytes, spans)),
+        }
+    }
+
+    /// [`Prepared::evaluate`].
+    pub fn evaluate(&self, geo: &Geometry, opts: &Options) -> Evaluation {
+        self.get().evaluate(geo, opts)
+    }
+
+    /// [`Prepared::evaluate_many`].
+    pub fn evaluate_many(
+        &self,
+        geos: &[Geometry],
+        opts: &Options,
+        out: &mut [Evaluation],
+    ) -> usize {
+        self.get().evaluate_many(geos, opts, out)
+    }
+
+    /// [`Prepared::validity`].
+    pub fn validity(&self) -> Validity {
+        self.get().validity()
+    }
+
+    /// [`Prepared::probe_sampler`], held with a share of the same bytes.
+    pub fn probe_sampler(&self, fraction: f32) -> OwnedProbeSampler {
+        OwnedProbeSampler(match &self.0 {
+            Holder::Static(p) => Holder::Static(p.probe_sampler(fraction)),
+            Holder::Shared {
+                bytes,
+                parked,
+                spans,
+            } => {
+                let sampler = parked.rebound(unpark(bytes, spans)).probe_sampler(fraction);
+                Holder::Shared {
+                    bytes: Arc::clone(bytes),
+                    // The sampler reads the same tables in the same order: the spans stay.
+                    parked: sampler.rebound(|_| &[]),
+                    spans: *spans,
+                }
+            }
+        })
+    }
+}
+
+/// An exit-point sampler that owns (a share of) the bytes it reads; made by
+/// [`OwnedPrepared::probe_sampler`] (module docs).
+#[derive(Clone, Debug)]
+pub struct OwnedProbeSampler(Holder<ProbeSampler<'static>>);
+
+impl OwnedProbeSampler {
+    /// The borrowing sampler, over the held bytes.
+    pub fn get(&self) -> ProbeSampler<'_> {
+        match &self.0 {
+            Holder::Static(s) => *s,
+            Holder::Shared {
+                bytes,
+                parked,
+                spans,
+            } => parked.rebound(unpark(bytes, spans)),
+        }
+    }
+}
+
+/// A validated scene blob that owns (a share of) its bytes (module docs).
+#[derive(Clone, Debug)]
+pub struct SharedScene {
+    bytes: Arc<[u8]>,
+    /// The validated scene, parked on empty bytes.
+    parked: Scene<'static>,
+}
+
+impl SharedScene {
+    /// Takes the blob (a `Vec<u8>`, `Box<[u8]>` or `Arc<[u8]>`; a `Vec` or `Box` is moved into
+    /// one shared allocation) and validates it completely ([`Scene::try_from_bytes`]). Never
+    /// panics.
+    #[cfg(feature = "runtime-loading")]
+    pub fn new(bytes: impl Into<Arc<[u8]>>) -> Result<Self, SceneError> {
+        let bytes = bytes.into();
+        let parked = Scene::try_from_bytes(&bytes)?.rebound(&[]);
+        Ok(Self { bytes, parked })
+    }
+
+    /// The scene over the held bytes: names, materials, tables (no validation, no copy of
+    /// bytes).
+    pub fn scene(&self) -> Scene<'_> {
+        self.parked.rebound(&self.bytes)
+    }
+
+    /// The shared bytes.
+    pub fn bytes(&self) -> &Arc<[u8]> {
+        &self.bytes
+    }
+
+    /// [`Scene::prepare`], owned.
+    pub fn prepare(&self, i: usize) -> Result<OwnedPrepared, SceneError> {
+        self.hold(i, self.scene().prepare(i)?)
+    }
+
+    /// [`Scene::prepare_in_unit`], owned.
+    pub fn prepare_in_unit(
+        &self,
+        i: usize,
+        metres_per_unit: f32,
+    ) -> Result<OwnedPrepared, SceneError> {
+        self.hold(i, self.scene().prepare_in_unit(i, metres_per_unit)?)
+    }
+
+    /// [`Scene::prepare_named`], owned.
+    pub fn prepare_named(&self, name: &str) -> Result<OwnedPrepared, SceneError> {
+        self.prepare(self.scene().find(name)?)
+    }
+
+    /// [`Scene::prepare_in_unit`] by name, owned.
+    pub fn prepare_named_in_unit(
+        &self,
+        name: &str,
+        metres_per_unit: f32,
+    ) -> Result<OwnedPrepared, SceneError> {
+        self.prepare_in_unit(self.scene().find(name)?, metres_per_unit)
+    }
+
+    /// A material of this scene reads only this scene's bytes; [`NotInBytes`] cannot happen
+    /// and would read as a bad table index.
+    fn hold(&self, i: usize, p: Prepared<'_>) -> Result<OwnedPrepared, SceneError> {
+        OwnedPrepared::new(&p, &self.bytes).map_err(|_| SceneError::BadTableIndex(i as u32))
+    }
+}
