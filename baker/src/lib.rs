@@ -15,6 +15,7 @@ pub mod double_accuracy;
 pub mod energy;
 pub mod exact;
 pub mod lobes;
+pub mod objects;
 pub mod optics64;
 pub mod parallel;
 pub mod plot;

@@ -89,6 +89,39 @@ enum Command {
     /// dipoles beside the simulator's image, per component, with errors and render times
     /// (beam.png, summary.md).
     RenderBeam(RenderBeamArgs),
+    /// Objects (a sphere and a slab with a groove) in the paper's Figure 1, 8 and 9 materials
+    /// under a directional light and a dim environment: the kernel as a renderer uses it (probe
+    /// sampling), both dipoles with the same machinery, and a volumetric path-traced reference;
+    /// one PNG per shape and summary.md (errors against the reference, render times)
+    Render(RenderArgs),
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// Only the scenes whose names contain one of these (e.g. sphere, slab-fig1); all by default.
+    #[arg(long, value_delimiter = ',')]
+    scene: Vec<String>,
+    /// Pixels per side.
+    #[arg(long)]
+    pixels: Option<usize>,
+    /// Camera rays per pixel for the kernel and the dipoles.
+    #[arg(long)]
+    model_spp: Option<usize>,
+    /// Camera rays per pixel and channel for the reference.
+    #[arg(long)]
+    reference_spp: Option<usize>,
+    /// Seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Small and fast (40 pixels, 16 model and 24 reference rays per pixel).
+    #[arg(long)]
+    quick: bool,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output folder.
+    #[arg(long, default_value = "results/render")]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -643,6 +676,7 @@ fn main() {
         Command::BenchKernel(a) => bench_kernel(a),
         Command::Albedo(a) => albedo(a),
         Command::RenderBeam(a) => render_beam(a),
+        Command::Render(a) => render_objects(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e}");
@@ -1936,6 +1970,53 @@ fn render_beam(a: RenderBeamArgs) -> Result<(), String> {
     let png = beam.png()?;
     sim::file::write_atomic(&a.out.join("beam.png"), &png).map_err(|e| format!("beam.png: {e}"))?;
     let md = beam.summary(&command, "beam.png");
+    sim::file::write_atomic(&a.out.join("summary.md"), md.as_bytes())
+        .map_err(|e| format!("summary.md: {e}"))?;
+    println!("{md}");
+    println!("wrote {}", a.out.display());
+    Ok(())
+}
+
+fn render_objects(a: RenderArgs) -> Result<(), String> {
+    use baker::objects::{ObjectOptions, png, render_objects, summary};
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let mut o = ObjectOptions::paper(threads);
+    if a.quick {
+        o = o.quick();
+    }
+    if !a.scene.is_empty() {
+        o.scenes
+            .retain(|s| a.scene.iter().any(|w| s.name.contains(w.as_str())));
+        if o.scenes.is_empty() {
+            return Err(format!("--scene: no scene matches {:?}", a.scene));
+        }
+    }
+    o.pixels = a.pixels.unwrap_or(o.pixels);
+    o.model_spp = a.model_spp.unwrap_or(o.model_spp);
+    o.reference_spp = a.reference_spp.unwrap_or(o.reference_spp);
+    o.seed = a.seed.unwrap_or(o.seed);
+    let command = format!(
+        "cargo run --release -p baker -- {}",
+        std::env::args().skip(1).collect::<Vec<_>>().join(" ")
+    );
+    let all = render_objects(&o, &mut Progress::new("render", "scenes", false))?;
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let mut images = Vec::new();
+    for shape in ["sphere", "slab"] {
+        let rows: Vec<_> = all
+            .iter()
+            .filter(|s| s.scene.name.starts_with(shape))
+            .collect();
+        if rows.is_empty() {
+            continue;
+        }
+        let name = format!("{shape}.png");
+        let bytes = png(&rows, o.pixels)?;
+        sim::file::write_atomic(&a.out.join(&name), &bytes).map_err(|e| format!("{name}: {e}"))?;
+        images.push(name);
+    }
+    let refs: Vec<&str> = images.iter().map(String::as_str).collect();
+    let md = summary(&o, &all, &command, &refs);
     sim::file::write_atomic(&a.out.join("summary.md"), md.as_bytes())
         .map_err(|e| format!("summary.md: {e}"))?;
     println!("{md}");
