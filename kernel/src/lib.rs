@@ -32,7 +32,7 @@
 //!   nothing converts in the evaluation path; from other math libraries `Vec3::from([x, y, z])`
 //!   and `to_array()`. glam comes with `nostd-libm` only and leaves a `std` user's glam as is.
 //! - Everything borrows the bytes of its tables (free for the embedded ones, `'static`); for
-//!   blobs loaded at run time, the owned holders of [`owned`] (feature `alloc`).
+//!   blobs loaded at run time, the owned holders of the `owned` module (feature `alloc`).
 //!
 //! ## The BSSRDF
 //! Prepare a material once with the tables, then evaluate per point pair:
