@@ -48,6 +48,7 @@
 use crate::dipole::{BetterDipole, ClassicalDipole, Medium};
 use crate::optics64 as o;
 use crate::progress::Progress;
+use crate::render::{colour_bar, diverging, energy_error_where, noise_error_where, rgb_png, srgb};
 use glam::DVec3;
 use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -1052,33 +1053,6 @@ pub fn render_objects(
     Ok(out)
 }
 
-/// `Σ |model − reference| / Σ reference` over the pixels where `mask` holds.
-pub fn masked_error(model: &Image, reference: &Image, mask: &[bool]) -> f64 {
-    let (mut e, mut r) = (0.0, 0.0);
-    for ((m, f), &k) in model.iter().zip(reference).zip(mask) {
-        if k {
-            for c in 0..3 {
-                e += (m[c] - f[c]).abs();
-                r += f[c];
-            }
-        }
-    }
-    if r > 0.0 { e / r } else { f64::NAN }
-}
-
-/// The same figure for pure noise of standard error `sigma`: `Σ √(2/π) σ / Σ reference`.
-pub fn masked_noise(sigma: &Image, reference: &Image, mask: &[bool]) -> f64 {
-    let k = (2.0 / PI).sqrt();
-    let (mut s, mut r) = (0.0, 0.0);
-    for ((e, f), &m) in sigma.iter().zip(reference).zip(mask) {
-        if m {
-            s += k * (e[0] + e[1] + e[2]);
-            r += f[0] + f[1] + f[2];
-        }
-    }
-    if r > 0.0 { s / r } else { f64::NAN }
-}
-
 /// Sum over the pixels where `mask` holds, per channel.
 fn masked_sum(img: &Image, mask: &[bool]) -> [f64; 3] {
     let mut t = [0.0; 3];
@@ -1092,33 +1066,9 @@ fn masked_sum(img: &Image, mask: &[bool]) -> [f64; 3] {
     t
 }
 
-fn srgb(x: f64) -> u8 {
-    let x = x.clamp(0.0, 1.0);
-    let v = if x <= 0.003_130_8 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    };
-    (v * 255.0 + 0.5) as u8
-}
-
 /// Tone map: exposure, then `1 − e^{−x}` per channel, sRGB.
 fn tone(v: [f64; 3], exposure: f64) -> [u8; 3] {
     v.map(|x| srgb(1.0 - (-x * exposure).exp()))
-}
-
-fn diverging(t: f64) -> [u8; 3] {
-    let t = if t.is_finite() {
-        t.clamp(-1.0, 1.0)
-    } else {
-        0.0
-    };
-    let (r, g, b) = if t < 0.0 {
-        (1.0 + t, 1.0 + t, 1.0)
-    } else {
-        (1.0, 1.0 - t, 1.0 - t)
-    };
-    [r, g, b].map(|v| (v * 255.0 + 0.5) as u8)
 }
 
 /// Relative difference at full colour in the difference panel.
@@ -1178,23 +1128,13 @@ pub fn png(scenes: &[&SceneRenders], pixels: usize) -> Result<Vec<u8>, String> {
             }
         }
     }
-    let y0 = gap + rows * (n + gap);
-    let x0 = gap + 5 * (n + gap);
-    for x in 0..n {
-        let c = diverging(2.0 * (x as f64 + 0.5) / n as f64 - 1.0);
-        for y in 0..bar {
-            put(x0 + x, y0 + y, c);
-        }
-    }
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-        wr.write_image_data(&px).map_err(|e| e.to_string())?;
-    }
-    Ok(out)
+    colour_bar(
+        &mut put,
+        (gap + 5 * (n + gap), gap + rows * (n + gap)),
+        n,
+        bar,
+    );
+    rgb_png(w, h, &px)
 }
 
 /// The markdown summary: setting, the pictures, and per scene and model the error against the
@@ -1240,9 +1180,15 @@ pub fn summary(o: &ObjectOptions, all: &[SceneRenders], command: &str, images: &
         for (i, m) in s.renders.iter().enumerate() {
             let (e, et) = if i == 0 {
                 (
-                    format!("noise {:.3}", masked_noise(&m.stderr, &m.image, &s.object)),
+                    format!(
+                        "noise {:.3}",
+                        noise_error_where(&m.stderr, &m.image, Some(&s.object))
+                    ),
                     if has_thin {
-                        format!("noise {:.3}", masked_noise(&m.stderr, &m.image, &s.thin))
+                        format!(
+                            "noise {:.3}",
+                            noise_error_where(&m.stderr, &m.image, Some(&s.thin))
+                        )
                     } else {
                         "–".into()
                     },
@@ -1251,11 +1197,14 @@ pub fn summary(o: &ObjectOptions, all: &[SceneRenders], command: &str, images: &
                 (
                     format!(
                         "{:.3} (own noise {:.3})",
-                        masked_error(&m.image, &reference.image, &s.object),
-                        masked_noise(&m.stderr, &reference.image, &s.object)
+                        energy_error_where(&m.image, &reference.image, Some(&s.object)),
+                        noise_error_where(&m.stderr, &reference.image, Some(&s.object))
                     ),
                     if has_thin {
-                        format!("{:.3}", masked_error(&m.image, &reference.image, &s.thin))
+                        format!(
+                            "{:.3}",
+                            energy_error_where(&m.image, &reference.image, Some(&s.thin))
+                        )
                     } else {
                         "–".into()
                     },

@@ -477,11 +477,18 @@ pub fn render_beam(o: &BeamOptions, progress: &mut Progress) -> Result<Beam, Str
 
 /// `Σ |model − reference| / Σ reference` over every pixel and channel.
 pub fn energy_error(model: &Image, reference: &Image) -> f64 {
+    energy_error_where(model, reference, None)
+}
+
+/// [`energy_error`] over the pixels where `mask` holds (every pixel for `None`).
+pub fn energy_error_where(model: &Image, reference: &Image, mask: Option<&[bool]>) -> f64 {
     let (mut e, mut r) = (0.0, 0.0);
-    for (m, f) in model.iter().zip(reference) {
-        for c in 0..3 {
-            e += (m[c] - f[c]).abs();
-            r += f[c];
+    for (k, (m, f)) in model.iter().zip(reference).enumerate() {
+        if mask.is_none_or(|m| m.get(k) == Some(&true)) {
+            for c in 0..3 {
+                e += (m[c] - f[c]).abs();
+                r += f[c];
+            }
         }
     }
     if r > 0.0 { e / r } else { f64::NAN }
@@ -489,9 +496,19 @@ pub fn energy_error(model: &Image, reference: &Image) -> f64 {
 
 /// The same figure for pure noise of standard error `sigma`: `Σ √(2/π) σ / Σ reference`.
 pub fn noise_error(sigma: &Image, reference: &Image) -> f64 {
+    noise_error_where(sigma, reference, None)
+}
+
+/// [`noise_error`] over the pixels where `mask` holds (every pixel for `None`).
+pub fn noise_error_where(sigma: &Image, reference: &Image, mask: Option<&[bool]>) -> f64 {
     let k = (2.0 / std::f64::consts::PI).sqrt();
-    let s: f64 = sigma.iter().map(|v| k * (v[0] + v[1] + v[2])).sum();
-    let r: f64 = reference.iter().map(|v| v[0] + v[1] + v[2]).sum();
+    let (mut s, mut r) = (0.0, 0.0);
+    for (i, (e, f)) in sigma.iter().zip(reference).enumerate() {
+        if mask.is_none_or(|m| m.get(i) == Some(&true)) {
+            s += k * (e[0] + e[1] + e[2]);
+            r += f[0] + f[1] + f[2];
+        }
+    }
     if r > 0.0 { s / r } else { f64::NAN }
 }
 
@@ -507,7 +524,7 @@ pub fn total(img: &Image, pixel: f64) -> [f64; 3] {
 }
 
 /// sRGB encoding of a linear value in `[0, 1]`.
-fn srgb(x: f64) -> u8 {
+pub(crate) fn srgb(x: f64) -> u8 {
     let x = x.clamp(0.0, 1.0);
     let v = if x <= 0.003_130_8 {
         12.92 * x
@@ -518,7 +535,7 @@ fn srgb(x: f64) -> u8 {
 }
 
 /// Blue–white–red for `t ∈ [−1, 1]`.
-fn diverging(t: f64) -> [u8; 3] {
+pub(crate) fn diverging(t: f64) -> [u8; 3] {
     let t = if t.is_finite() {
         t.clamp(-1.0, 1.0)
     } else {
@@ -530,6 +547,34 @@ fn diverging(t: f64) -> [u8; 3] {
         (1.0, 1.0 - t, 1.0 - t)
     };
     [r, g, b].map(|v| (v * 255.0 + 0.5) as u8)
+}
+
+/// The diverging colour bar, `width × height` pixels from `(x0, y0)`, blue at the left.
+pub(crate) fn colour_bar(
+    put: &mut impl FnMut(usize, usize, [u8; 3]),
+    (x0, y0): (usize, usize),
+    width: usize,
+    height: usize,
+) {
+    for x in 0..width {
+        let c = diverging(2.0 * (x as f64 + 0.5) / width as f64 - 1.0);
+        for y in 0..height {
+            put(x0 + x, y0 + y, c);
+        }
+    }
+}
+
+/// An 8-bit RGB PNG of `w × h` pixels, row-major.
+pub(crate) fn rgb_png(w: usize, h: usize, px: &[u8]) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
+        wr.write_image_data(px).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
 }
 
 /// Relative difference shown at full colour.
@@ -593,23 +638,13 @@ impl Beam {
                 }
             }
         }
-        let y0 = gap + rows * (n + gap);
-        let x0 = gap + 3 * (n + gap);
-        for x in 0..n {
-            let c = diverging(2.0 * (x as f64 + 0.5) / n as f64 - 1.0);
-            for y in 0..bar {
-                put(x0 + x, y0 + y, c);
-            }
-        }
-        let mut out = Vec::new();
-        {
-            let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-            wr.write_image_data(&px).map_err(|e| e.to_string())?;
-        }
-        Ok(out)
+        colour_bar(
+            &mut put,
+            (gap + 3 * (n + gap), gap + rows * (n + gap)),
+            n,
+            bar,
+        );
+        rgb_png(w, h, &px)
     }
 
     /// The markdown summary: the setting, the panel layout, and per model and image the

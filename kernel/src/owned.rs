@@ -87,6 +87,36 @@ fn unpark<'b>(bytes: &'b [u8], spans: &'b [Span; TABLES]) -> impl FnMut(&[u8]) -
     }
 }
 
+/// A borrowing value that can be parked on empty bytes and put back on others.
+trait Rebind: Copy {
+    /// The value over bytes borrowed for `'b`.
+    type On<'b>;
+    /// The value reading each of its tables from what `bytes` returns for it.
+    fn on<'b>(&self, bytes: impl FnMut(&[u8]) -> &'b [u8]) -> Self::On<'b>;
+    /// The value as it is (its tables `'static`).
+    fn as_is(&self) -> Self::On<'_>;
+}
+
+impl Rebind for Prepared<'static> {
+    type On<'b> = Prepared<'b>;
+    fn on<'b>(&self, bytes: impl FnMut(&[u8]) -> &'b [u8]) -> Prepared<'b> {
+        self.rebound(bytes)
+    }
+    fn as_is(&self) -> Prepared<'_> {
+        *self
+    }
+}
+
+impl Rebind for ProbeSampler<'static> {
+    type On<'b> = ProbeSampler<'b>;
+    fn on<'b>(&self, bytes: impl FnMut(&[u8]) -> &'b [u8]) -> ProbeSampler<'b> {
+        self.rebound(bytes)
+    }
+    fn as_is(&self) -> ProbeSampler<'_> {
+        *self
+    }
+}
+
 /// A value over the embedded tables as it is, or one parked on empty bytes with the shared
 /// bytes and where each of its tables lies in them.
 #[derive(Clone, Debug)]
@@ -97,6 +127,20 @@ enum Holder<T> {
         parked: T,
         spans: [Span; TABLES],
     },
+}
+
+impl<T: Rebind> Holder<T> {
+    /// The borrowing value, over the held bytes.
+    fn get(&self) -> T::On<'_> {
+        match self {
+            Holder::Static(v) => v.as_is(),
+            Holder::Shared {
+                bytes,
+                parked,
+                spans,
+            } => parked.on(unpark(bytes, spans)),
+        }
+    }
 }
 
 /// The tables of a [`Prepared`] handed to [`OwnedPrepared::new`] do not all lie in the shared
@@ -153,14 +197,7 @@ impl OwnedPrepared {
 
     /// The borrowing prepared material, over the held bytes (module docs for the cost).
     pub fn get(&self) -> Prepared<'_> {
-        match &self.0 {
-            Holder::Static(p) => *p,
-            Holder::Shared {
-                bytes,
-                parked,
-                spans,
-            } => parked.rebound(unpark(bytes, spans)),
-        }
+        self.0.get()
     }
 
     /// [`Prepared::evaluate`].
@@ -187,12 +224,8 @@ impl OwnedPrepared {
     pub fn probe_sampler(&self, fraction: f32) -> OwnedProbeSampler {
         OwnedProbeSampler(match &self.0 {
             Holder::Static(p) => Holder::Static(p.probe_sampler(fraction)),
-            Holder::Shared {
-                bytes,
-                parked,
-                spans,
-            } => {
-                let sampler = parked.rebound(unpark(bytes, spans)).probe_sampler(fraction);
+            Holder::Shared { bytes, spans, .. } => {
+                let sampler = self.get().probe_sampler(fraction);
                 Holder::Shared {
                     bytes: Arc::clone(bytes),
                     // The sampler reads the same tables in the same order: the spans stay.
@@ -212,14 +245,7 @@ pub struct OwnedProbeSampler(Holder<ProbeSampler<'static>>);
 impl OwnedProbeSampler {
     /// The borrowing sampler, over the held bytes.
     pub fn get(&self) -> ProbeSampler<'_> {
-        match &self.0 {
-            Holder::Static(s) => *s,
-            Holder::Shared {
-                bytes,
-                parked,
-                spans,
-            } => parked.rebound(unpark(bytes, spans)),
-        }
+        self.0.get()
     }
 }
 
