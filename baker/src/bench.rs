@@ -54,6 +54,9 @@ pub enum Model {
     Table,
     /// The kernel at 8 samples prepared from the scene blob (one `g` slice, one profile node).
     Scene,
+    /// The same material held by `translucent::owned` (a `SharedScene` of the blob's bytes):
+    /// `OwnedPrepared::evaluate` per call puts the borrowing value back each time.
+    Owned,
     /// The kernel at 8 samples with a profile table given at run time (`--profiles`: an older
     /// or another bake, timed in the same run as the default).
     OtherProfiles,
@@ -76,6 +79,7 @@ impl Model {
             Model::Paper => "kernel, 8 samples, paper mode (extrapolation f(L₂))".into(),
             Model::Table => "kernel, 8 samples, table double model (density table and lobe)".into(),
             Model::Scene => "kernel, 8 samples, from the scene blob one.blob".into(),
+            Model::Owned => "kernel, 8 samples, the same blob held owned (OwnedPrepared)".into(),
             Model::OtherProfiles => "kernel, 8 samples, the --profiles table".into(),
             Model::Classical32 => "classical dipole, f32 (reference)".into(),
             Model::Better32 => "better dipole, f32".into(),
@@ -92,6 +96,7 @@ impl Model {
             | Model::Paper
             | Model::Table
             | Model::Scene
+            | Model::Owned
             | Model::OtherProfiles => Some(8),
             _ => None,
         }
@@ -201,6 +206,9 @@ pub fn run(
     let p = Prepared::new(&MATERIAL, &density, &coeffs, &default_profiles());
     let scene = Scene::try_from_bytes(ONE_BLOB).ok();
     let from_scene = scene.as_ref().and_then(|s| s.prepare(0).ok());
+    let owned = translucent::owned::SharedScene::new(ONE_BLOB.to_vec())
+        .and_then(|s| s.prepare(0))
+        .ok();
     let other = other_profiles
         .map(|b| {
             translucent::ProfileTable::try_from_bytes(b)
@@ -262,6 +270,17 @@ pub fn run(
     if let Some(ps) = &from_scene {
         let (a, b) = kernel_fns(ps, eight);
         models.push((Model::Scene, a, b));
+    }
+    if let Some(own) = &owned {
+        let per_call: PerCall =
+            Box::new(move |g| own.evaluate(g, &eight).orders_ge2().iter().sum());
+        let mut out = vec![Evaluation::default(); QUERIES];
+        let batch: Batch = Box::new(move |gs| {
+            out.resize(gs.len(), Evaluation::default());
+            own.evaluate_many(gs, &eight, &mut out);
+            out.iter().map(|e| e.orders_ge2().iter().sum::<f32>()).sum()
+        });
+        models.push((Model::Owned, per_call, batch));
     }
     if let Some(po) = &other {
         let (a, b) = kernel_fns(po, eight);
