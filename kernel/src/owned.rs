@@ -14,8 +14,10 @@
 //! - [`OwnedProbeSampler`], the same for the exit-point sampler.
 //!
 //! `get()` rebuilds the borrowing value: a copy of the parked value (`size_of` printed by
-//! `cargo test -p translucent --features alloc --test owned -- --nocapture`) and one bounds
-//! check per table, no validation and no allocation — against microseconds per evaluation.
+//! `cargo test -p translucent-tests --test owned -- --nocapture`) and one bounds check per
+//! table, no validation and no allocation — against microseconds per evaluation (`baker
+//! bench-kernel`'s owned row: within a few percent of the borrowing one per call).
+//! [`SharedScene::new`] also needs the feature `runtime-loading` (a default one).
 //! For many queries call `get()` once and evaluate through what it returns. The results are the
 //! borrowing value's, bit for bit. Allocation happens only when a holder is made (the shared
 //! copy of a blob, once); cloning a holder bumps a reference count; evaluation never allocates.
@@ -119,7 +121,7 @@ impl Rebind for ProbeSampler<'static> {
 
 /// A value over the embedded tables as it is, or one parked on empty bytes with the shared
 /// bytes and where each of its tables lies in them.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 enum Holder<T> {
     Static(T),
     Shared {
@@ -127,6 +129,20 @@ enum Holder<T> {
         parked: T,
         spans: [Span; TABLES],
     },
+}
+
+/// The value and the length of the shared bytes (not the bytes themselves).
+impl<T: core::fmt::Debug> core::fmt::Debug for Holder<T> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Holder::Static(v) => f.debug_tuple("Static").field(v).finish(),
+            Holder::Shared { bytes, parked, .. } => f
+                .debug_struct("Shared")
+                .field("shared_bytes", &bytes.len())
+                .field("parked", parked)
+                .finish(),
+        }
+    }
 }
 
 impl<T: Rebind> Holder<T> {
@@ -250,11 +266,23 @@ impl OwnedProbeSampler {
 }
 
 /// A validated scene blob that owns (a share of) its bytes (module docs).
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct SharedScene {
     bytes: Arc<[u8]>,
     /// The validated scene, parked on empty bytes.
     parked: Scene<'static>,
+}
+
+/// The scene's counts and the length of its bytes (not the bytes themselves).
+impl core::fmt::Debug for SharedScene {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let scene = self.scene();
+        f.debug_struct("SharedScene")
+            .field("bytes", &self.bytes.len())
+            .field("materials", &scene.len())
+            .field("tables", &scene.table_count())
+            .finish()
+    }
 }
 
 impl SharedScene {

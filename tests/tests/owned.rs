@@ -214,3 +214,19 @@ fn bad_blobs_and_names_are_typed_errors() {
         Err(SceneError::BadUnit)
     ));
 }
+
+#[test]
+fn debug_output_names_the_bytes_by_length_only() {
+    let scene = SharedScene::new(blob()).unwrap();
+    let text = format!("{scene:?}");
+    assert!(
+        text.starts_with("SharedScene") && text.len() < 200,
+        "{text}"
+    );
+    let p = format!("{:?}", scene.prepare(0).unwrap());
+    assert!(
+        p.contains("shared_bytes") && p.len() < 20_000,
+        "{} characters",
+        p.len()
+    );
+}
