@@ -29,8 +29,9 @@
 //!   points whose refracted ray passes through the collision (on a sphere the light's problem
 //!   is symmetric about the axis through the centre along the light, so they lie in one
 //!   meridian plane and are the roots of the ray's distance from the point, found by a scan and
-//!   bisection; on the slab one per lit face, by Snell's law), each with its Fresnel
-//!   transmission, attenuation and the spreading of the refracted ray tube
+//!   regula falsi; on the slab, whose faces are axis-aligned, the light's path traced back from
+//!   the collision along each lit face's refracted direction and its mirror images), each with
+//!   its Fresnel transmission, attenuation and the spreading of the refracted ray tube
 //!   (`E⊥ = E T |b| |db| / (ρ |dw|)` on the sphere, `E T cos θ / cos θ'` on a face), inside
 //!   visibility and the light's shadow outside — also after specular internal reflections
 //!   before the first scattering ([`REFLECTIONS`] on the slab, where the walls reflect totally;
