@@ -434,13 +434,14 @@ mod tests {
     #[test]
     fn one_round_times_every_model() {
         let b = run(&[1, 8], 1, None, |_, _| {}).expect("no table given");
-        // Two sample counts, double only, paper, table model, scene, four dipoles.
-        assert_eq!(b.rows.len(), 2 + 4 + 4);
+        // Two sample counts, double only, paper, table model, scene, owned, four dipoles.
+        assert_eq!(b.rows.len(), 2 + 5 + 4);
         for r in &b.rows {
             assert!(r.per_call > 0.0 && r.batch > 0.0 && r.ratio > 0.0, "{r:?}");
         }
         assert_eq!(b.get(Model::Classical32).map(|r| r.ratio), Some(1.0));
         assert!(b.get(Model::Scene).is_some() && b.get(Model::Table).is_some());
+        assert!(b.get(Model::Owned).is_some());
         assert!(table(&b).contains("Goal: the default quality (8 samples)"));
     }
 }
