@@ -48,9 +48,10 @@
 //! refracted outgoing ray, each arrival direction scattering with the material's own `g`, and
 //! each internally reflected flight weighted by the Fresnel reflectance of its own angle, by a
 //! fixed nested Gauss–Legendre quadrature (`crate::nested`: `samples` points along the ray,
-//! at most 32; three per inner strategy). Against the exact reference (`baker
-//! double-accuracy`, 200 geometries) its median error at 16 samples is 0.7 % and its worst
-//! 7.7 %, at the default 8 samples 1.6 % and 21 % — against the table model's 3.9 % and 74 % at
+//! at most 32; three per inner strategy below 16 samples, four from 16, five from 32). Against
+//! the exact reference (`baker double-accuracy`, 200 geometries) its median error at 16
+//! samples is 0.3 % and its worst 4.9 %, at the default 8 samples 1.6 % and 21 % — against the
+//! table model's 3.9 % and 74 % at
 //! 8 samples (and 2.3 % and 81 % at 256: the lobe's error, not the sampling's). Integrated over
 //! the surface it closes the energy of double scattering where the single lobe loses it
 //! (forward scattering near the incident axis, internal reflection; `baker energy`: `R₂`
@@ -352,7 +353,10 @@ pub enum DoubleModel {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
     /// Samples along the refracted outgoing ray per channel (0 gives zeros); with
-    /// [`DoubleModel::Quadrature`] Gauss–Legendre nodes, at most 32 are used.
+    /// [`DoubleModel::Quadrature`] Gauss–Legendre nodes, at most 32 are used, and the inner
+    /// integral's nodes grow with them (3 per strategy below 16, 4 from 16, 5 from 32): 16
+    /// samples cost 2.1× the default 8 (`baker bench-kernel`) and cut the worst error against the exact double
+    /// scattering from 21 % to 4.9 % (module docs).
     pub samples: u32,
     /// Compute multiple scattering (orders ≥ 3). Ignored (zeros) without the `multiple`
     /// feature.

@@ -18,8 +18,8 @@
 //!
 //! Inner integral: `t = z + ρ tan ψ` (`z`, `ρ` the coordinates of `P` along and around the axis)
 //! turns `dt/ℓ² = dψ/ρ`, and `x = tan(π/4 + ψ/2) ∈ [x₀, ∞)` makes every factor rational or
-//! exponential (`t + ℓ = z + ρx`). It is integrated by [`INNER_NODES`] Gauss–Legendre nodes
-//! in each of these strategies, combined by the balance heuristic: a peaked density (`1/(1 +
+//! exponential (`t + ℓ = z + ρx`). It is integrated by [`inner_nodes`]`(n)` Gauss–Legendre
+//! nodes (3 below 16 outer points, 4 from 16, 5 from 32) in each of these strategies, combined by the balance heuristic: a peaked density (`1/(1 +
 //! |x − c|/w)²`, inverted without transcendental functions) around the peak of the second
 //! phase function (the arrival direction that scatters straight into `up`), one around the
 //! first one's peak (forward or backward along the axis) — forward and backward versions
@@ -43,8 +43,21 @@ use crate::bssrdf::{RHO_REG, SinhMap};
 use crate::math;
 use glam::{Vec3, Vec4};
 
-/// Gauss–Legendre nodes per strategy of the inner integral.
-pub const INNER_NODES: u32 = 3;
+/// Most Gauss–Legendre nodes per strategy of the inner integral ([`inner_nodes`]).
+pub const INNER_NODES: u32 = 5;
+
+/// Gauss–Legendre nodes per strategy of the inner integral for `n` outer points: 3 below 16,
+/// 4 from 16, 5 from 32. At 8 outer points the outer rule's error dominates; from 16 the inner
+/// rule's does (backward scattering with a large internally reflected share was 4–8 % high at 8
+/// and 16 points alike with 3 inner nodes), so the two grow together (`baker double-accuracy`
+/// measures each `samples`).
+pub fn inner_nodes(n: u32) -> u32 {
+    match n {
+        0..16 => 3,
+        16..32 => 4,
+        _ => INNER_NODES,
+    }
+}
 
 /// Most Gauss–Legendre nodes per strategy of the outer integral (`Options::samples` above
 /// twice this uses this many in each).
@@ -265,8 +278,9 @@ impl Peak4 {
 }
 
 /// `−ln(1 − u)` of the inner Gauss–Legendre nodes (the exponential strategy's inverse CDF).
-fn inner_exponentials() -> [f32; INNER_NODES as usize] {
-    let nodes = gauss_legendre(INNER_NODES);
+/// The first `count` entries are used; the rest are 0.
+fn inner_exponentials(count: u32) -> [f32; INNER_NODES as usize] {
+    let nodes = gauss_legendre(count);
     core::array::from_fn(|k| nodes.get(k).map_or(0.0, |&(u, _)| -math::ln_1p(-u)))
 }
 
@@ -380,7 +394,7 @@ fn inner(
     up: Vec3,
     g: f32,
     mirror: Option<(Vec3, f32)>,
-    exps: &[f32; INNER_NODES as usize],
+    (count, exps): (u32, &[f32; INNER_NODES as usize]),
 ) -> Vec4 {
     let z = p.dot(axis);
     let radial = Points {
@@ -454,7 +468,7 @@ fn inner(
         }
         total += Vec4::select(keep, Vec4::splat(weight), Vec4::ZERO) * v / (den2 * density);
     };
-    for (&(u, wk), &e) in gauss_legendre(INNER_NODES).iter().zip(exps) {
+    for (&(u, wk), &e) in gauss_legendre(count).iter().zip(exps) {
         add(x0 + e / lam, wk);
         for (q, c) in &strategies {
             if *c > 0.0 {
@@ -484,7 +498,8 @@ fn outer(
 ) -> f32 {
     let up = -down;
     let map = SinhMap::new(d, axis, down);
-    let exps = inner_exponentials();
+    let inner_count = inner_nodes(n);
+    let exps = inner_exponentials(inner_count);
     let (n_exp, n_sinh) = (
         n.div_ceil(2).min(MAX_OUTER_NODES),
         (n / 2).min(MAX_OUTER_NODES),
@@ -544,7 +559,7 @@ fn outer(
             y: d.y + s * down.y,
             z: d.z + s * down.z,
         };
-        total += Vec4::from_array(*wl) * inner(p, axis, up, g, mirror, &exps);
+        total += Vec4::from_array(*wl) * inner(p, axis, up, g, mirror, (inner_count, &exps));
     }
     total.element_sum()
 }

@@ -4,9 +4,11 @@
 //! Tolerances. The model is the exact two-collision integral evaluated by a fixed nested
 //! Gauss–Legendre quadrature, so its error is the quadrature's: `baker double-accuracy`
 //! measures it over 200 seeded off-singular geometries at median 1.6 %, worst 21.4 % with 8
-//! samples (4 nodes in each outer strategy) and 0.7 %, 7.7 % with 16. The test takes the first
-//! 60 of the same geometries and requires the goal for the median (2 %) at both, and
-//! for every case the measured worst rounded up (25 % and 10 %: regression guards, not goals).
+//! samples (4 nodes in each outer strategy, 3 inner nodes) and 0.3 %, 4.9 % with 16 (4 inner
+//! nodes; 0.7 %, 7.7 % with 3). The test takes the first 60 of the same geometries and requires
+//! the goal for the median (2 %) at both; for the worst, at 8 samples the measured
+//! worst rounded up (25 %, a regression guard) and at 16 the goal (5 %). The
+//! computation is deterministic, so there is no noise to allow for.
 //! `cargo test -p translucent-tests --test quadrature -- --nocapture` prints the figures.
 
 use baker::double_accuracy::{cases, kernel_geometry, prepared};
@@ -33,7 +35,7 @@ fn agrees_with_the_exact_double_scattering() {
         .take(60)
         .map(|c| exact::double(&c.channel(), &c.geometry(), Tolerance::FINE).total())
         .collect();
-    for (samples, worst_guard) in [(8, 0.25), (16, 0.10)] {
+    for (samples, worst_guard) in [(8, 0.25), (16, 0.05)] {
         let mut errors: Vec<(f64, usize)> = cases(200, 2026)
             .iter()
             .zip(&exact)

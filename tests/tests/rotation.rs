@@ -69,8 +69,9 @@ fn rotated_evaluations_average_to_the_integral() {
             let fixed8 = f64::from(prepared(c).evaluate_channel(&geo, &base, 0).0);
             let (mean8, se8) = rotated_mean(c, base, 4000, 7 + i as u64);
             // The reference: the table model converged at 4096 fixed samples; the quadrature's
-            // outer integral converged by its own rotated mean at 32 samples (its inner rule is
-            // the same in both), printed beside the exact value.
+            // outer integral converged by its own rotated mean at 15 samples, the most that keep
+            // the inner rule of 8 samples (3 nodes per strategy below 16: the rotation averages
+            // the outer rule only), printed beside the exact value.
             let (reference, se_ref, allowance) = match model {
                 DoubleModel::Table => {
                     let v = prepared(c)
@@ -89,7 +90,7 @@ fn rotated_evaluations_average_to_the_integral() {
                     let (m, se) = rotated_mean(
                         c,
                         Options {
-                            samples: 32,
+                            samples: 15,
                             ..base
                         },
                         2000,
