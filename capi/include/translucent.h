@@ -49,7 +49,9 @@ typedef struct TlScene TlScene;
 // What to compute (the kernel's `Options`; flags are 0 or not 0). [`tl_options_default`]
 // gives the kernel's defaults, [`tl_options_paper`] the paper's method.
 typedef struct TlOptions {
-  // Samples along the refracted outgoing ray per channel (0 gives zeros).
+  // Samples along the refracted outgoing ray per channel (0 gives zeros; at most 32 are
+  // used by the quadrature model, whose inner rule grows with them: 16 samples are within
+  // 5 % of the exact double scattering where 8 reach 21 %, at 2.1× the cost).
   uint32_t samples;
   // Compute multiple scattering (orders ≥ 3).
   uint8_t multiple;

@@ -118,7 +118,9 @@ pub struct TlGeometry {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TlOptions {
-    /// Samples along the refracted outgoing ray per channel (0 gives zeros).
+    /// Samples along the refracted outgoing ray per channel (0 gives zeros; at most 32 are
+    /// used by the quadrature model, whose inner rule grows with them: 16 samples are within
+    /// 5 % of the exact double scattering where 8 reach 21 %, at 2.1× the cost).
     pub samples: u32,
     /// Compute multiple scattering (orders ≥ 3).
     pub multiple: u8,
