@@ -51,13 +51,12 @@
 //! at most 32; three per inner strategy below 16 samples, four from 16, five from 32). Against
 //! the exact reference (`baker double-accuracy`, 200 geometries) its median error at 16
 //! samples is 0.3 % and its worst 4.9 %, at the default 8 samples 1.6 % and 21 % — against the
-//! table model's 3.9 % and 74 % at
-//! 8 samples (and 2.3 % and 81 % at 256: the lobe's error, not the sampling's). Integrated over
-//! the surface it closes the energy of double scattering where the single lobe loses it
-//! (forward scattering near the incident axis, internal reflection; `baker energy`: `R₂`
-//! 0.97–1.01 of the simulator where the table model gives 0.71–1.03), at about the table
-//! model's cost (`baker bench-kernel`), and it needs no density table. The table model stays
-//! for comparison and for [`Options::paper`].
+//! table model's 3.9 % and 74 % at 8 samples (and 2.3 % and 81 % at 256: the lobe's error,
+//! not the sampling's). Integrated over the surface it closes the energy of double scattering
+//! where the single lobe loses it (forward scattering near the incident axis, internal
+//! reflection; `baker energy`: `R₂` 0.97–1.01 of the simulator where the table model gives
+//! 0.71–1.03), at about the table model's cost (`baker bench-kernel`), and it needs no density
+//! table. The table model stays for comparison and for [`Options::paper`].
 
 //! ## Multiple scattering
 //! Orders ≥ 3, two models ([`MultipleModel`]):
@@ -355,8 +354,8 @@ pub struct Options {
     /// Samples along the refracted outgoing ray per channel (0 gives zeros); with
     /// [`DoubleModel::Quadrature`] Gauss–Legendre nodes, at most 32 are used, and the inner
     /// integral's nodes grow with them (3 per strategy below 16, 4 from 16, 5 from 32): 16
-    /// samples cost 2.1× the default 8 (`baker bench-kernel`) and cut the worst error against the exact double
-    /// scattering from 21 % to 4.9 % (module docs).
+    /// samples cost 2.1× the default 8 (`baker bench-kernel`) and cut the worst error against
+    /// the exact double scattering from 21 % to 4.9 % (module docs).
     pub samples: u32,
     /// Compute multiple scattering (orders ≥ 3). Ignored (zeros) without the `multiple`
     /// feature.
