@@ -235,15 +235,14 @@ impl Shape {
     fn light_paths(
         &self,
         p: DVec3,
-        wl: DVec3,
-        eta: f64,
+        light: &Entering,
         scratch: &mut Vec<Hit>,
         out: &mut Vec<LightPath>,
     ) {
         out.clear();
         match *self {
-            Shape::Sphere { radius } => sphere_light_paths(radius, p, wl, eta, out),
-            Shape::GroovedSlab { .. } => self.face_light_paths(p, wl, eta, scratch, out),
+            Shape::Sphere { radius } => sphere_light_paths(radius, p, light.wl, light.eta, out),
+            Shape::GroovedSlab { .. } => self.face_light_paths(p, light, scratch, out),
         }
     }
 
@@ -260,42 +259,12 @@ impl Shape {
     fn face_light_paths(
         &self,
         p: DVec3,
-        wl: DVec3,
-        eta: f64,
+        light: &Entering,
         scratch: &mut Vec<Hit>,
         out: &mut Vec<LightPath>,
     ) {
-        let tol = 1e-9 * self.scale();
-        // The refracted light per lit face orientation: (outward normal, direction, E⊥).
-        let mut entries: Vec<(DVec3, DVec3, f64)> = Vec::new();
-        for axis in 0..3 {
-            for side in [1.0, -1.0] {
-                let n = DVec3::AXES[axis] * side;
-                let cos_i = -wl.dot(n);
-                if cos_i <= 0.0 {
-                    continue;
-                }
-                if let Some(t) = o::refract(wl, n, eta) {
-                    let tr = 1.0 - o::fresnel_dielectric(cos_i, eta);
-                    entries.push((n, t, tr * cos_i / -t.dot(n)));
-                }
-            }
-        }
-        // Candidate directions at p: each entry direction with any signs flipped.
-        let mut starts: Vec<DVec3> = Vec::new();
-        for &(_, t, _) in &entries {
-            for flips in 0..8u32 {
-                let d = DVec3::new(
-                    if flips & 1 == 1 { -t.x } else { t.x },
-                    if flips & 2 == 2 { -t.y } else { t.y },
-                    if flips & 4 == 4 { -t.z } else { t.z },
-                );
-                if !starts.iter().any(|s| (*s - d).length_squared() < 1e-24) {
-                    starts.push(d);
-                }
-            }
-        }
-        for d0 in starts {
+        let (tol, wl, eta) = (1e-9 * self.scale(), light.wl, light.eta);
+        for &d0 in light.starts() {
             let (mut q, mut d, mut weight, mut dist) = (p, d0, 1.0, 0.0);
             for _ in 0..=REFLECTIONS {
                 let Some(h) = self.hit(q, -d, tol, scratch) else {
@@ -304,7 +273,7 @@ impl Shape {
                 q -= d * h.t;
                 dist += h.t;
                 // Entered here?
-                for &(n, t, e) in &entries {
+                for &(n, t, e) in light.entries() {
                     if n.dot(h.n) > 0.999_999
                         && (t - d).length_squared() < 1e-20
                         && self.hit(q, -wl, 1e-7 * self.scale(), scratch).is_none()
@@ -328,6 +297,71 @@ impl Shape {
                 }
             }
         }
+    }
+}
+
+/// The light as it enters the object: its propagation direction and the relative index, and
+/// for the slab's axis-aligned faces the refracted light per lit face orientation (outward
+/// normal, direction inside, `E⊥`) with the directions it can have inside after plane
+/// reflections (each entry direction with any components' signs flipped, without repeats):
+/// the same at every collision, so made once per scene.
+#[derive(Clone, Copy, Debug)]
+struct Entering {
+    wl: DVec3,
+    eta: f64,
+    entries: [(DVec3, DVec3, f64); 6],
+    entry_count: usize,
+    starts: [DVec3; 48],
+    start_count: usize,
+}
+
+impl Entering {
+    fn new(wl: DVec3, eta: f64) -> Self {
+        let mut e = Entering {
+            wl,
+            eta,
+            entries: [(DVec3::ZERO, DVec3::ZERO, 0.0); 6],
+            entry_count: 0,
+            starts: [DVec3::ZERO; 48],
+            start_count: 0,
+        };
+        for axis in 0..3 {
+            for side in [1.0, -1.0] {
+                let n = DVec3::AXES[axis] * side;
+                let cos_i = -wl.dot(n);
+                if cos_i <= 0.0 {
+                    continue;
+                }
+                if let Some(t) = o::refract(wl, n, eta) {
+                    let tr = 1.0 - o::fresnel_dielectric(cos_i, eta);
+                    e.entries[e.entry_count] = (n, t, tr * cos_i / -t.dot(n));
+                    e.entry_count += 1;
+                }
+            }
+        }
+        for k in 0..e.entry_count {
+            let t = e.entries[k].1;
+            for flips in 0..8u32 {
+                let d = DVec3::new(
+                    if flips & 1 == 1 { -t.x } else { t.x },
+                    if flips & 2 == 2 { -t.y } else { t.y },
+                    if flips & 4 == 4 { -t.z } else { t.z },
+                );
+                if !e.starts().iter().any(|s| (*s - d).length_squared() < 1e-24) {
+                    e.starts[e.start_count] = d;
+                    e.start_count += 1;
+                }
+            }
+        }
+        e
+    }
+
+    fn entries(&self) -> &[(DVec3, DVec3, f64)] {
+        &self.entries[..self.entry_count]
+    }
+
+    fn starts(&self) -> &[DVec3] {
+        &self.starts[..self.start_count]
     }
 }
 
@@ -651,13 +685,21 @@ fn cosine(n: DVec3, u1: f64, u2: f64) -> DVec3 {
     around(n, u1.sqrt(), u2)
 }
 
+/// Buffers a worker reuses from one camera ray to the next: the crossings of a ray with the
+/// object and the light's paths to a collision.
+#[derive(Default)]
+struct Scratch {
+    hits: Vec<Hit>,
+    paths: Vec<LightPath>,
+}
+
 /// Per pixel, the mean and standard error of `spp` samples of `f(x, y, rng)` at jittered
 /// points of the pixel (rows in parallel, each row its own seeded generator).
 fn render_pixels(
     o: &ObjectOptions,
     spp: usize,
     seed: u64,
-    f: &(impl Fn(DVec3, DVec3, &mut Xoshiro256PlusPlus, &mut Vec<Hit>) -> [f64; 3] + Sync),
+    f: &(impl Fn(DVec3, DVec3, &mut Xoshiro256PlusPlus, &mut Scratch) -> [f64; 3] + Sync),
 ) -> (Image, Image) {
     let n = o.pixels;
     let rows = crate::parallel::map(
@@ -667,7 +709,7 @@ fn render_pixels(
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(
                 seed ^ (row as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15),
             );
-            let mut scratch = Vec::new();
+            let mut scratch = Scratch::default();
             (0..n)
                 .map(|col| {
                     let (mut sum, mut sq) = ([0.0; 3], [0.0; 3]);
@@ -732,13 +774,15 @@ impl Lighting {
 #[allow(clippy::too_many_arguments)]
 fn reference_ray(
     s: &ObjectScene,
-    light: &Lighting,
+    (light, entering): (&Lighting, &Entering),
     c: usize,
     origin: DVec3,
     v: DVec3,
     rng: &mut Xoshiro256PlusPlus,
-    scratch: &mut Vec<Hit>,
-    paths: &mut Vec<LightPath>,
+    Scratch {
+        hits: scratch,
+        paths,
+    }: &mut Scratch,
 ) -> f64 {
     let Some(h) = s.shape.hit(origin, v, 0.0, scratch) else {
         return light.env;
@@ -761,7 +805,7 @@ fn reference_ray(
         if free < b.t {
             p += d * free;
             throughput *= albedo;
-            s.shape.light_paths(p, light.wl, s.eta, scratch, paths);
+            s.shape.light_paths(p, entering, scratch, paths);
             for lp in paths.iter() {
                 value += throughput
                     * o::henyey_greenstein(lp.dir.dot(-d), s.g)
@@ -888,21 +932,21 @@ fn model_ray(
         return value;
     }
     s.shape.crossings(a, (b - a) / len, scratch);
-    let hits: Vec<Hit> = scratch
+    let on_segment = |hh: &&Hit| hh.t >= 0.0 && hh.t <= len;
+    let hits = scratch.iter().filter(on_segment).count();
+    let Some(&chosen) = scratch
         .iter()
-        .copied()
-        .filter(|hh| hh.t >= 0.0 && hh.t <= len)
-        .collect();
-    if hits.is_empty() {
+        .filter(on_segment)
+        .nth(((pick * hits as f64) as usize).min(hits.saturating_sub(1)))
+    else {
         return value;
-    }
-    let chosen = hits[((pick * hits.len() as f64) as usize).min(hits.len() - 1)];
+    };
     let (xi, ni) = (a + (b - a) / len * chosen.t, chosen.n);
     let pdf = f64::from(sampler.pdf(f32v(xo), f32v(no), f32v(v), f32v(xi), f32v(ni)));
     if pdf.is_nan() || pdf <= 0.0 {
         return value;
     }
-    let count = hits.len() as f64;
+    let count = hits as f64;
     let env_dir = cosine(ni, env_u.0, env_u.1);
     for (wi, sun) in [(light.wl, true), (-env_dir, false)] {
         let cos_i = -wi.dot(ni);
@@ -941,6 +985,7 @@ fn model_ray(
 /// Renders one scene with every model (module docs).
 pub fn render_scene(o: &ObjectOptions, s: &ObjectScene) -> Result<SceneRenders, String> {
     let light = o.lighting();
+    let entering = Entering::new(light.wl, s.eta);
     let n = o.pixels;
     // Which pixels see the object, and its thin part (pixel centres).
     let (mut object, mut thin) = (vec![false; n * n], vec![false; n * n]);
@@ -965,8 +1010,7 @@ pub fn render_scene(o: &ObjectOptions, s: &ObjectScene) -> Result<SceneRenders, 
             o.reference_spp,
             o.seed ^ (0x5eed << c),
             &|origin, v, rng, scratch| {
-                let mut paths = Vec::new();
-                let x = reference_ray(s, &light, c, origin, v, rng, scratch, &mut paths);
+                let x = reference_ray(s, (&light, &entering), c, origin, v, rng, scratch);
                 [x, 0.0, 0.0]
             },
         ));
@@ -1021,7 +1065,17 @@ pub fn render_scene(o: &ObjectOptions, s: &ObjectScene) -> Result<SceneRenders, 
             o.model_spp,
             o.seed ^ 0xab5,
             &|origin, v, rng, scratch| {
-                model_ray(s, &light, &p, &sampler, model, origin, v, rng, scratch)
+                model_ray(
+                    s,
+                    &light,
+                    &p,
+                    &sampler,
+                    model,
+                    origin,
+                    v,
+                    rng,
+                    &mut scratch.hits,
+                )
             },
         );
         renders.push(Render {
