@@ -163,11 +163,22 @@ type PerCall<'a> = Box<dyn Fn(&Geometry) -> f32 + 'a>;
 type Batch<'a> = Box<dyn FnMut(&[Geometry]) -> f32 + 'a>;
 
 fn kernel_fns<'a>(p: &'a Prepared<'a>, o: Options) -> (PerCall<'a>, Batch<'a>) {
-    let per_call: PerCall<'a> = Box::new(move |g| p.evaluate(g, &o).orders_ge2().iter().sum());
+    evaluation_fns(
+        move |g| p.evaluate(g, &o),
+        move |gs, out| p.evaluate_many(gs, &o, out),
+    )
+}
+
+/// The timed calls of an evaluation `one` per geometry and `many` over a slice.
+fn evaluation_fns<'a>(
+    one: impl Fn(&Geometry) -> Evaluation + 'a,
+    many: impl Fn(&[Geometry], &mut [Evaluation]) -> usize + 'a,
+) -> (PerCall<'a>, Batch<'a>) {
+    let per_call: PerCall<'a> = Box::new(move |g| one(g).orders_ge2().iter().sum());
     let mut out = vec![Evaluation::default(); QUERIES];
     let batch: Batch<'a> = Box::new(move |gs| {
         out.resize(gs.len(), Evaluation::default());
-        p.evaluate_many(gs, &o, &mut out);
+        many(gs, &mut out);
         out.iter().map(|e| e.orders_ge2().iter().sum::<f32>()).sum()
     });
     (per_call, batch)
@@ -272,15 +283,11 @@ pub fn run(
         models.push((Model::Scene, a, b));
     }
     if let Some(own) = &owned {
-        let per_call: PerCall =
-            Box::new(move |g| own.evaluate(g, &eight).orders_ge2().iter().sum());
-        let mut out = vec![Evaluation::default(); QUERIES];
-        let batch: Batch = Box::new(move |gs| {
-            out.resize(gs.len(), Evaluation::default());
-            own.evaluate_many(gs, &eight, &mut out);
-            out.iter().map(|e| e.orders_ge2().iter().sum::<f32>()).sum()
-        });
-        models.push((Model::Owned, per_call, batch));
+        let (a, b) = evaluation_fns(
+            move |g| own.evaluate(g, &eight),
+            move |gs, out| own.evaluate_many(gs, &eight, out),
+        );
+        models.push((Model::Owned, a, b));
     }
     if let Some(po) = &other {
         let (a, b) = kernel_fns(po, eight);
