@@ -1957,11 +1957,7 @@ fn render_beam(a: RenderBeamArgs) -> Result<(), String> {
     o.supersample = a.supersample.unwrap_or(o.supersample);
     o.photons = a.photons.unwrap_or(o.photons);
     o.seed = a.seed.unwrap_or(o.seed);
-    // The command as given (every override in it).
-    let command = format!(
-        "cargo run --release -p baker -- {}",
-        std::env::args().skip(1).collect::<Vec<_>>().join(" ")
-    );
+    let command = as_invoked();
     let beam = render_beam(
         &o,
         &mut Progress::new("render-beam", "reference batches", false),
@@ -1970,10 +1966,23 @@ fn render_beam(a: RenderBeamArgs) -> Result<(), String> {
     let png = beam.png()?;
     sim::file::write_atomic(&a.out.join("beam.png"), &png).map_err(|e| format!("beam.png: {e}"))?;
     let md = beam.summary(&command, "beam.png");
-    sim::file::write_atomic(&a.out.join("summary.md"), md.as_bytes())
+    write_summary(&a.out, &md)
+}
+
+/// The command as given, every override in it (for the summaries' "Produced by").
+fn as_invoked() -> String {
+    format!(
+        "cargo run --release -p baker -- {}",
+        std::env::args().skip(1).collect::<Vec<_>>().join(" ")
+    )
+}
+
+/// Writes `md` as `summary.md` in `out`, prints it and where it went.
+fn write_summary(out: &std::path::Path, md: &str) -> Result<(), String> {
+    sim::file::write_atomic(&out.join("summary.md"), md.as_bytes())
         .map_err(|e| format!("summary.md: {e}"))?;
     println!("{md}");
-    println!("wrote {}", a.out.display());
+    println!("wrote {}", out.display());
     Ok(())
 }
 
@@ -1995,10 +2004,7 @@ fn render_objects(a: RenderArgs) -> Result<(), String> {
     o.model_spp = a.model_spp.unwrap_or(o.model_spp);
     o.reference_spp = a.reference_spp.unwrap_or(o.reference_spp);
     o.seed = a.seed.unwrap_or(o.seed);
-    let command = format!(
-        "cargo run --release -p baker -- {}",
-        std::env::args().skip(1).collect::<Vec<_>>().join(" ")
-    );
+    let command = as_invoked();
     let all = render_objects(&o, &mut Progress::new("render", "scenes", false))?;
     std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
     let mut images = Vec::new();
@@ -2017,9 +2023,5 @@ fn render_objects(a: RenderArgs) -> Result<(), String> {
     }
     let refs: Vec<&str> = images.iter().map(String::as_str).collect();
     let md = summary(&o, &all, &command, &refs);
-    sim::file::write_atomic(&a.out.join("summary.md"), md.as_bytes())
-        .map_err(|e| format!("summary.md: {e}"))?;
-    println!("{md}");
-    println!("wrote {}", a.out.display());
-    Ok(())
+    write_summary(&a.out, &md)
 }
