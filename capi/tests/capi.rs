@@ -73,19 +73,7 @@ fn geometry(i: u32) -> (TlGeometry, Geometry) {
 fn evaluation_is_the_kernels_bit_for_bit_singly_and_in_batches() {
     let mut p = null_mut();
     assert_eq!(unsafe { tl_prepare_default(&fig1(), &mut p) }, TlStatus::Ok);
-    let m = fig1();
-    let k = Prepared::try_new(
-        &Material {
-            sigma_t: m.sigma_t,
-            albedo: m.albedo,
-            g: m.g,
-            eta: m.eta,
-        },
-        &default_density(),
-        &default_coefficients(),
-        &default_profiles(),
-    )
-    .unwrap();
+    let k = kernel_fig1();
     let opts = tl_options_default();
     assert_eq!(opts.samples, Options::default().samples);
     let (geos, want): (Vec<_>, Vec<_>) = (0..40).map(geometry).unzip();
