@@ -119,8 +119,9 @@ pub struct TlGeometry {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TlOptions {
     /// Samples along the refracted outgoing ray per channel (0 gives zeros; at most 32 are
-    /// used by the quadrature model, whose inner rule grows with them: 16 samples are within
-    /// 5 % of the exact double scattering where 8 reach 21 %, at 2.1× the cost).
+    /// used by the quadrature model, whose inner rule grows with them: against the exact
+    /// double scattering 8 samples are off by 0.6 % in median and 8.5 % at worst, 16 samples by
+    /// 0.3 % and 5.2 %, at 2.1× the cost).
     pub samples: u32,
     /// Compute multiple scattering (orders ≥ 3).
     pub multiple: u8,

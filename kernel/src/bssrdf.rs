@@ -49,8 +49,8 @@
 //! each internally reflected flight weighted by the Fresnel reflectance of its own angle, by a
 //! fixed nested Gauss–Legendre quadrature (`crate::nested`: `samples` points along the ray,
 //! at most 32; three per inner strategy below 16 samples, four from 16, five from 32). Against
-//! the exact reference (`baker double-accuracy`, 200 geometries) its median error at 16
-//! samples is 0.3 % and its worst 4.9 %, at the default 8 samples 1.6 % and 21 % — against the
+//! the exact reference (`baker double-accuracy`, 200 geometries) its median error at the
+//! default 8 samples is 0.6 % and its worst 8.5 %, at 16 samples 0.3 % and 5.2 % — against the
 //! table model's 3.9 % and 74 % at 8 samples (and 2.3 % and 81 % at 256: the lobe's error,
 //! not the sampling's). Integrated over the surface it closes the energy of double scattering
 //! where the single lobe loses it (forward scattering near the incident axis, internal
@@ -341,9 +341,9 @@ pub enum DoubleModel {
     /// No table and no lobe: the two-collision integral itself by a fixed nested
     /// Gauss–Legendre quadrature (`crate::nested`), each arrival direction scattering with the
     /// material's `g` and each reflected flight with the Fresnel reflectance of its own angle;
-    /// `Options::samples` points along the outgoing ray, split between its two strategies as
-    /// the table model splits its samples (at most 16 Gauss–Legendre nodes in each, so 32 in
-    /// all), three nodes per inner strategy. The default.
+    /// `Options::samples` Gauss–Legendre points along the outgoing ray (at most 32) in a map
+    /// that follows the light's attenuation and the ray's closest approach to the incident
+    /// axis, three nodes per inner strategy below 16 points. The default.
     #[default]
     Quadrature,
 }
@@ -354,8 +354,9 @@ pub struct Options {
     /// Samples along the refracted outgoing ray per channel (0 gives zeros); with
     /// [`DoubleModel::Quadrature`] Gauss–Legendre nodes, at most 32 are used, and the inner
     /// integral's nodes grow with them (3 per strategy below 16, 4 from 16, 5 from 32): 16
-    /// samples cost 2.1× the default 8 (`baker bench-kernel`) and cut the worst error against
-    /// the exact double scattering from 21 % to 4.9 % (module docs).
+    /// samples cost 2.1× the default 8 (`baker bench-kernel`) and cut the median and worst
+    /// error against the exact double scattering from 0.6 % and 8.5 % to 0.3 % and 5.2 %
+    /// (module docs).
     pub samples: u32,
     /// Compute multiple scattering (orders ≥ 3). Ignored (zeros) without the `multiple`
     /// feature.
@@ -1229,6 +1230,11 @@ impl SinhMap {
             u_lo,
             span: u_hi - u_lo,
         }
+    }
+
+    /// The closest approach `c` and the width `h` (`[RHO_REG, 1]`).
+    pub(crate) fn centre_width(&self) -> (f32, f32) {
+        (self.center, self.h)
     }
 
     /// The point at `v = k/n ∈ [0, 1]` of the map (`s ≥ 0`; `k` and `n` apart so that the

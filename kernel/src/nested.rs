@@ -25,10 +25,16 @@
 //! first one's peak (forward or backward along the axis) — forward and backward versions
 //! weighted by how forward `g` is, so nothing jumps where `g` changes sign — the exponential
 //! `e^{−ρx}`, and a stand-in for the uniform density in `ψ`. Outer integral: `n` points
-//! along the ray, split as the table model splits its samples between its two strategies
-//! (`⌈n/2⌉` Gauss–Legendre nodes in `e^{−s}`, `⌊n/2⌋` in the sinh map around the ray's closest
-//! approach to the axis, which flattens the `1/ρ` peak; balance heuristic), separately around
-//! `a` and `a*`.
+//! along the ray, separately around `a` and `a*`: Gauss–Legendre in one map, `s = c + h sinh u`
+//! around the ray's closest approach `c` to the axis (which flattens the `1/ρ` peak), `u`
+//! uniform over `s ∈ [0, s_end]`, where `s_end` is where the shortest path through `P(s)`
+//! (`|P(s)|` in, `s` out) has lost `e^{−8}` against the exit point's ([`EnvelopeMap`]). That
+//! range follows the light: it reaches far along rays that run back toward the entry point, and
+//! a closest approach beyond it (whose peak the attenuation has removed) moves to its end. It
+//! replaced two strategies combined by the balance heuristic (`⌈n/2⌉` nodes in `e^{−s}`,
+//! `⌊n/2⌋` in the sinh map over `[0, c + 20]`), whose outer error at 8 points reached 19 %
+//! where this map's stays within 4 % (the same 1000 geometries, both with an exact inner
+//! integral).
 //!
 //! Four points of the outer integral are integrated at once, one per lane of a [`Vec4`]
 //! (SSE2 on x86_64, NEON on aarch64, plain `f32` elsewhere): every lane runs the same IEEE
@@ -480,13 +486,66 @@ fn inner(
     Vec4::select(v.is_finite_mask(), v, Vec4::ZERO)
 }
 
-/// Most points of the outer integral: [`MAX_OUTER_NODES`] in each of its two strategies.
+/// Most points of the outer integral: two panels of [`MAX_OUTER_NODES`].
 const MAX_OUTER: usize = 2 * MAX_OUTER_NODES as usize;
 
-/// `∫₀^∞ e^{−s} I(P(s)) ds` around one axis (module docs) with `n` points along the ray (the
-/// table model's split: `⌈n/2⌉` Gauss–Legendre nodes in `e^{−s}`, `⌊n/2⌋` in the sinh map, at
-/// most [`MAX_OUTER_NODES`] each), combined by the balance heuristic; the points are
-/// integrated four at a time (unused lanes at `s = 0` with weight 0).
+/// How far the outer integral runs: to where the attenuation of the shortest path through
+/// `P(s)`, `e^{−(s + |P(s)|)}`, has fallen by `e^{−ENVELOPE}` from its value at `s = 0`.
+pub const ENVELOPE: f32 = 8.0;
+
+/// The outer integral's map `s = c + h sinh u`, `u` uniform over `s ∈ [0, s_end]` (module docs).
+///
+/// `s_end` solves `s + |d + s·down| = |d| + ENVELOPE` (closed form; at least `ENVELOPE/2`):
+/// the light reaching `P(s)` has travelled at least `|P(s)|` from the entry point and then `s`
+/// to the exit, so beyond `s_end` every path is `e^{−ENVELOPE}` weaker than at the exit point.
+/// `c` is the ray's closest approach to the axis and `h` the sinh strategy's width
+/// ([`SinhMap`]); a closest approach beyond `s_end` moves to `s_end` and the width grows with
+/// the distance moved (up to 1), so the map changes continuously with the geometry.
+#[derive(Clone, Copy, Debug)]
+struct EnvelopeMap {
+    centre: f32,
+    h: f32,
+    u_lo: f32,
+    span: f32,
+}
+
+impl EnvelopeMap {
+    fn new(d: Vec3, axis: Vec3, down: Vec3) -> Self {
+        let peak = SinhMap::new(d, axis, down);
+        let (r, b) = (d.length(), d.dot(down));
+        let k = r + ENVELOPE;
+        // b + k ≥ ENVELOPE > 0 (|b| ≤ r).
+        let s_end = (k - r) * (k + r) / (2.0 * (b + k).max(ENVELOPE));
+        let s_end = if s_end.is_finite() {
+            s_end.max(0.5 * ENVELOPE)
+        } else {
+            0.5 * ENVELOPE
+        };
+        let (c, h) = peak.centre_width();
+        let centre = c.min(s_end);
+        let h = (h + (c - s_end).max(0.0)).min(1.0);
+        let u_lo = math::asinh(-centre / h);
+        let u_hi = math::asinh((s_end - centre) / h);
+        Self {
+            centre,
+            h,
+            u_lo,
+            span: u_hi - u_lo,
+        }
+    }
+
+    /// `(s, ds/dy)` at `y ∈ [0, 1]`.
+    fn at(&self, y: f32) -> (f32, f32) {
+        let sh = math::sinh(self.u_lo + self.span * y);
+        let s = (self.centre + self.h * sh).max(0.0);
+        (s, self.span * self.h * math::sqrt(1.0 + sh * sh))
+    }
+}
+
+/// `∫₀^∞ e^{−s} I(P(s)) ds` around one axis (module docs) with `n` points along the ray:
+/// Gauss–Legendre in the variable of [`EnvelopeMap`] (one panel up to [`MAX_OUTER_NODES`]
+/// points, two panels beyond, at most [`MAX_OUTER`] in all); the points are integrated four
+/// at a time (unused lanes at `s = 0` with weight 0).
 fn outer(
     d: Vec3,
     axis: Vec3,
@@ -497,58 +556,41 @@ fn outer(
     rotation: Option<f32>,
 ) -> f32 {
     let up = -down;
-    let map = SinhMap::new(d, axis, down);
+    let map = EnvelopeMap::new(d, axis, down);
     let inner_count = inner_nodes(n);
     let exps = inner_exponentials(inner_count);
-    let (n_exp, n_sinh) = (
-        n.div_ceil(2).min(MAX_OUTER_NODES),
-        (n / 2).min(MAX_OUTER_NODES),
-    );
+    let n = n.min(MAX_OUTER as u32);
+    let panels: [(u32, f32, f32); 2] = if n <= MAX_OUTER_NODES {
+        [(n, 0.0, 1.0), (0, 1.0, 1.0)]
+    } else {
+        [(n.div_ceil(2), 0.0, 0.5), (n / 2, 0.5, 1.0)]
+    };
     // Gauss–Legendre nodes, or with a rotation the stratified points (k + ξ)/count of weight
     // 1/count.
     let offset = crate::bssrdf::stratum_offset(rotation);
-    let stratified = |count: u32| -> [(f32, f32); MAX_OUTER_NODES as usize] {
-        core::array::from_fn(|k| ((k as f32 + offset) / count as f32, 1.0 / count as f32))
-    };
-    let rotated = rotation.is_some();
-    let unused = [(0.0, 0.0); MAX_OUTER_NODES as usize];
-    let (exp_nodes, sinh_nodes) = if rotated {
-        (stratified(n_exp), stratified(n_sinh))
-    } else {
-        (unused, unused)
-    };
-    fn nodes(count: u32, rotated: bool, strat: &[(f32, f32)]) -> &[(f32, f32)] {
-        if count == 0 {
-            &[]
-        } else if rotated {
-            strat.get(..count as usize).unwrap_or(&[])
-        } else {
-            gauss_legendre(count)
-        }
-    }
-    // A node of a strategy with c nodes and weight w_k stands for c·w_k of the balance
-    // heuristic's sum over both strategies' densities.
-    let points = nodes(n_exp, rotated, &exp_nodes)
-        .iter()
-        .map(|&(u, wk)| (-math::ln_1p(-u), n_exp as f32 * wk))
-        .chain(
-            nodes(n_sinh, rotated, &sinh_nodes)
-                .iter()
-                .map(|&(u, wk)| (map.at(u, 1.0), n_sinh as f32 * wk)),
-        );
     let mut ss = [[0.0f32; 4]; MAX_OUTER / 4];
     let mut ws = [[0.0f32; 4]; MAX_OUTER / 4];
     let mut count = 0;
-    for (s, w) in points {
-        if let Some((sv, wv)) = ss
-            .get_mut(count / 4)
-            .and_then(|l| l.get_mut(count % 4))
-            .zip(ws.get_mut(count / 4).and_then(|l| l.get_mut(count % 4)))
-        {
-            let att = decay(s);
-            let pdf = if n_sinh == 0 { 0.0 } else { map.pdf(s) };
-            (*sv, *wv) = (s, w * att / (n_exp as f32 * att + n_sinh as f32 * pdf));
-            count += 1;
+    for (m, lo, hi) in panels {
+        if m == 0 {
+            continue;
+        }
+        let stratified = (0..m).map(|k| ((k as f32 + offset) / m as f32, 1.0 / m as f32));
+        let fixed = gauss_legendre(m).iter().copied();
+        let nodes: &mut dyn Iterator<Item = (f32, f32)> = match rotation {
+            Some(_) => &mut { stratified },
+            None => &mut { fixed },
+        };
+        for (x, wk) in nodes {
+            if let Some((sv, wv)) = ss
+                .get_mut(count / 4)
+                .and_then(|l| l.get_mut(count % 4))
+                .zip(ws.get_mut(count / 4).and_then(|l| l.get_mut(count % 4)))
+            {
+                let (s, jac) = map.at(lo + (hi - lo) * x);
+                (*sv, *wv) = (s, (hi - lo) * wk * jac * decay(s));
+                count += 1;
+            }
         }
     }
     let mut total = Vec4::ZERO;
