@@ -18,10 +18,12 @@
 //!
 //! Inner integral: `t = z + ρ tan ψ` (`z`, `ρ` the coordinates of `P` along and around the axis)
 //! turns `dt/ℓ² = dψ/ρ`, and `x = tan(π/4 + ψ/2) ∈ [x₀, ∞)` makes every factor rational or
-//! exponential (`t + ℓ = z + ρx`). It is integrated by [`inner_nodes`]`(n)` Gauss–Legendre
-//! nodes (3 below 16 outer points, 4 from 16, 5 from 32) in each of these strategies, combined by the balance heuristic: a peaked density (`1/(1 +
+//! exponential (`t + ℓ = z + ρx`). It is integrated by Gauss–Legendre nodes in each of these
+//! strategies ([`inner_counts`]`(n)` per strategy), combined by the balance heuristic (each
+//! strategy weighted by its share times its nodes): a peaked density (`1/(1 +
 //! |x − c|/w)²`, inverted without transcendental functions) around the peak of the second
-//! phase function (the arrival direction that scatters straight into `up`), one around the
+//! phase function (the arrival direction that scatters straight into `up`; a narrow one near
+//! `ψ = π/2` at `ψ = π/2 − w`, where in `x` the integrand turns), one around the
 //! first one's peak (forward or backward along the axis) — forward and backward versions
 //! weighted by how forward `g` is, so nothing jumps where `g` changes sign — the exponential
 //! `e^{−ρx}`, and a stand-in for the uniform density in `ψ`. Outer integral: `n` points
@@ -49,19 +51,21 @@ use crate::bssrdf::{RHO_REG, SinhMap};
 use crate::math;
 use glam::{Vec3, Vec4};
 
-/// Most Gauss–Legendre nodes per strategy of the inner integral ([`inner_nodes`]).
+/// Most Gauss–Legendre nodes per strategy of the inner integral ([`inner_counts`]).
 pub const INNER_NODES: u32 = 5;
 
-/// Gauss–Legendre nodes per strategy of the inner integral for `n` outer points: 3 below 16,
-/// 4 from 16, 5 from 32. At 8 outer points the outer rule's error dominates; from 16 the inner
-/// rule's does (backward scattering with a large internally reflected share was 4–8 % high at 8
-/// and 16 points alike with 3 inner nodes), so the two grow together (`baker double-accuracy`
-/// measures each `samples`).
-pub fn inner_nodes(n: u32) -> u32 {
+/// Gauss–Legendre nodes of the inner integral's strategies — the exponential, the second phase
+/// function's peak, the first one's peak, uniform in ψ — for `n` outer points: `[5, 3, 3, 5]`
+/// below 16, 5 each from 16. Since the outer rule's envelope map (stop 27) the inner rule's
+/// error dominates at every `n`; the exponential and the uniform strategy are the two whose
+/// extra nodes measured best per cost (`baker double-accuracy`, 8 samples: 3 each gave 0.6 % /
+/// 8.5 % median / worst on its 200 geometries, these 0.4 % / 6.3 %, 5 each 0.2 % / 5.9 % at
+/// 1.4× the cost of 3 each). At 16 samples `[5, 4, 4, 5]` reached 9.9 % on 1000 other
+/// geometries where 5 each stays within 5.4 %.
+pub fn inner_counts(n: u32) -> [u32; 4] {
     match n {
-        0..16 => 3,
-        16..32 => 4,
-        _ => INNER_NODES,
+        0..16 => [5, 3, 3, 5],
+        _ => [INNER_NODES; 4],
     }
 }
 
@@ -283,11 +287,23 @@ impl Peak4 {
     }
 }
 
-/// `−ln(1 − u)` of the inner Gauss–Legendre nodes (the exponential strategy's inverse CDF).
-/// The first `count` entries are used; the rest are 0.
-fn inner_exponentials(count: u32) -> [f32; INNER_NODES as usize] {
-    let nodes = gauss_legendre(count);
-    core::array::from_fn(|k| nodes.get(k).map_or(0.0, |&(u, _)| -math::ln_1p(-u)))
+/// The inner rule: Gauss–Legendre nodes per strategy (exponential, second phase function's
+/// peak, first one's peak, uniform in ψ) and the exponential strategy's `−ln(1 − u)` of its
+/// nodes (its inverse CDF; the first `counts[0]` entries are used, the rest are 0).
+struct InnerRule {
+    counts: [u32; 4],
+    exps: [f32; INNER_NODES as usize],
+}
+
+impl InnerRule {
+    fn new(counts: [u32; 4]) -> Self {
+        let counts = counts.map(|c| c.min(INNER_NODES));
+        let nodes = gauss_legendre(counts[0]);
+        Self {
+            counts,
+            exps: core::array::from_fn(|k| nodes.get(k).map_or(0.0, |&(u, _)| -math::ln_1p(-u))),
+        }
+    }
 }
 
 /// [`decay`] of four lanes, for `x ≥ −88` (what the model passes: `t + ℓ ≥ 0` up to
@@ -400,7 +416,7 @@ fn inner(
     up: Vec3,
     g: f32,
     mirror: Option<(Vec3, f32)>,
-    (count, exps): (u32, &[f32; INNER_NODES as usize]),
+    rule: &InnerRule,
 ) -> Vec4 {
     let z = p.dot(axis);
     let radial = Points {
@@ -423,36 +439,55 @@ fn inner(
     // of up on the meridian plane for g > 0, and at the opposite direction for g < 0; in x
     // that is cos ψ/(1 − sin ψ), or an end of the range where the peak lies behind the axis.
     let cc = (ca * ca + cb * cb).sqrt();
-    let peak_x = |pc: Vec4, ps: f32| {
-        let behind = if ps < 0.0 { 0.0 } else { 1.0e4 };
+    let spread = 0.8 * gw + (2.0 * (Vec4::ONE - cc).max(Vec4::ZERO)).sqrt();
+    // A narrow peak within `spread` of ψ = π/2 (or behind the axis there) is placed at
+    // ψ = π/2 − spread, x = cot(spread/2): in x the integrand there rises to about that point
+    // and falls as 1/x² beyond it, which a density at the linearised x of the true peak (x → ∞,
+    // its width ∝ x²) misses — exits near the normal close to the entry point for forward g,
+    // 0.53 of the exact value at r = 0.01 mfp without the cap. Broad peaks (spread > 0.2) keep
+    // the linearised x, the cap moving away continuously (by e^{20(spread − 0.2)}, at the former
+    // 10⁴ from spread ≈ 0.6): for them the uniform strategy covers that end, and capping them
+    // measured worse (median 0.6 → 0.9 % on `double-accuracy`'s 200).
+    let x_cap = Vec4::from_array(spread.to_array().map(|w| {
+        let (sn, cs) = math::sin_cos(0.5 * w.min(3.0));
+        (cs / sn.max(1e-6) * math::exp(20.0 * (w - 0.2).clamp(0.0, 2.0))).min(1.0e4)
+    }));
+    let peak_x = |pc: Vec4, ps: Vec4| {
+        let behind = Vec4::select(ps.cmplt(Vec4::ZERO), Vec4::ZERO, x_cap);
         Vec4::select(
             pc.cmpgt(Vec4::ZERO),
-            pc / (cc - ps).max(Vec4::splat(1e-12)),
-            Vec4::splat(behind),
+            (pc / (cc - ps).max(Vec4::splat(1e-12))).min(x_cap),
+            behind,
         )
     };
-    let spread = 0.8 * gw + (2.0 * (Vec4::ONE - cc).max(Vec4::ZERO)).sqrt();
     let second =
         |x_peak: Vec4| Peak4::new(x_peak, spread * 0.5 * (Vec4::ONE + x_peak * x_peak), x0);
     let fixed = |w: f32| Peak4::new(Vec4::ZERO, Vec4::splat(w), x0);
     // Forward (g > 0) and backward (g < 0) strategies, each weighted by how forward the
     // material is; both near g = 0 so that nothing jumps where the sign of g changes.
     let forward = 0.5 + 0.5 * math::clamp(g / 0.2, -1.0, 1.0);
-    let strategies: [(Peak4, f32); 5] = [
-        (second(peak_x(ca, -cb)), forward),
-        (second(peak_x(-ca, cb)), 1.0 - forward),
+    let [n_exp, n_second, n_first, n_uniform] = rule.counts;
+    // (density, share of the strategy, its nodes); the balance heuristic weighs a strategy
+    // by share × nodes.
+    let strategies: [(Peak4, f32, u32); 5] = [
+        (second(peak_x(ca, Vec4::splat(-cb))), forward, n_second),
+        (
+            second(peak_x(-ca, Vec4::splat(cb))),
+            1.0 - forward,
+            n_second,
+        ),
         // The first phase function's peak: forward (x = 0) or backward (x → ∞, 1/x² tail).
-        (fixed(0.55 * gw), forward),
-        (fixed(2.0 / (1.1 * gw)), 1.0 - forward),
+        (fixed(0.55 * gw), forward, n_first),
+        (fixed(2.0 / (1.1 * gw)), 1.0 - forward, n_first),
         // Uniform in ψ is a Cauchy density in x; its 1/(1 + |x|)² stand-in.
-        (fixed(1.0), 1.0),
+        (fixed(1.0), 1.0, n_uniform),
     ];
     let lam = rho.max(Vec4::splat(0.3));
     let (rn, an) = mirror.map_or((Vec4::ZERO, 0.0), |(n, _)| (radial_dot(n), axis.dot(n)));
     let mut total = Vec4::ZERO;
-    // Balance heuristic over strategies of fractional counts c: each node of strategy j has
-    // weight c_j w_k, the density is Σ c_i p_i. A node outside its lane's [x₀, ∞) has weight
-    // 0 there, at x₀, where the integrand is finite.
+    // Balance heuristic over strategies of shares c and n nodes: node k of strategy j has
+    // weight c_j n_j w_k, the density is Σ c_i n_i p_i (the exponential's share is 1). A node
+    // outside its lane's [x₀, ∞) has weight 0 there, at x₀, where the integrand is finite.
     let mut add = |x: Vec4, weight: f32| {
         let keep = x.cmpge(x0) & x.is_finite_mask();
         let x = Vec4::select(keep, x, x0);
@@ -466,19 +501,23 @@ fn inner(
         if let Some((_, eta)) = mirror {
             v *= fresnel4((c * rn - s * an).abs(), 1.0 / eta);
         }
-        let mut density = lam * decay4(lam * (x - x0));
-        for (q, cq) in &strategies {
-            if *cq > 0.0 {
-                density += *cq * q.pdf(x);
+        let mut density = (n_exp as f32 * lam) * decay4(lam * (x - x0));
+        for (q, cq, nq) in &strategies {
+            if *cq > 0.0 && *nq > 0 {
+                density += (*cq * *nq as f32) * q.pdf(x);
             }
         }
         total += Vec4::select(keep, Vec4::splat(weight), Vec4::ZERO) * v / (den2 * density);
     };
-    for (&(u, wk), &e) in gauss_legendre(count).iter().zip(exps) {
-        add(x0 + e / lam, wk);
-        for (q, c) in &strategies {
-            if *c > 0.0 {
-                add(q.sample(u), c * wk);
+    if n_exp > 0 {
+        for (&(_, wk), &e) in gauss_legendre(n_exp).iter().zip(&rule.exps) {
+            add(x0 + e / lam, n_exp as f32 * wk);
+        }
+    }
+    for (q, c, nq) in &strategies {
+        if *c > 0.0 && *nq > 0 {
+            for &(u, wk) in gauss_legendre(*nq) {
+                add(q.sample(u), *c * *nq as f32 * wk);
             }
         }
     }
@@ -557,8 +596,7 @@ fn outer(
 ) -> f32 {
     let up = -down;
     let map = EnvelopeMap::new(d, axis, down);
-    let inner_count = inner_nodes(n);
-    let exps = inner_exponentials(inner_count);
+    let rule = InnerRule::new(inner_counts(n));
     let n = n.min(MAX_OUTER as u32);
     let panels: [(u32, f32, f32); 2] = if n <= MAX_OUTER_NODES {
         [(n, 0.0, 1.0), (0, 1.0, 1.0)]
@@ -601,7 +639,7 @@ fn outer(
             y: d.y + s * down.y,
             z: d.z + s * down.z,
         };
-        total += Vec4::from_array(*wl) * inner(p, axis, up, g, mirror, (inner_count, &exps));
+        total += Vec4::from_array(*wl) * inner(p, axis, up, g, mirror, &rule);
     }
     total.element_sum()
 }
