@@ -22,8 +22,7 @@
 //! strategies ([`inner_counts`]`(n)` per strategy), combined by the balance heuristic (each
 //! strategy weighted by its share times its nodes): a peaked density (`1/(1 +
 //! |x − c|/w)²`, inverted without transcendental functions) around the peak of the second
-//! phase function (the arrival direction that scatters straight into `up`; a narrow one near
-//! `ψ = π/2` at `ψ = π/2 − w`, where in `x` the integrand turns), one around the
+//! phase function (the arrival direction that scatters straight into `up`), one around the
 //! first one's peak (forward or backward along the axis) — forward and backward versions
 //! weighted by how forward `g` is, so nothing jumps where `g` changes sign — the exponential
 //! `e^{−ρx}`, and a stand-in for the uniform density in `ψ`. Outer integral: `n` points
@@ -440,24 +439,12 @@ fn inner(
     // that is cos ψ/(1 − sin ψ), or an end of the range where the peak lies behind the axis.
     let cc = (ca * ca + cb * cb).sqrt();
     let spread = 0.8 * gw + (2.0 * (Vec4::ONE - cc).max(Vec4::ZERO)).sqrt();
-    // A narrow peak within `spread` of ψ = π/2 (or behind the axis there) is placed at
-    // ψ = π/2 − spread, x = cot(spread/2): in x the integrand there rises to about that point
-    // and falls as 1/x² beyond it, which a density at the linearised x of the true peak (x → ∞,
-    // its width ∝ x²) misses — exits near the normal close to the entry point for forward g,
-    // 0.53 of the exact value at r = 0.01 mfp without the cap. Broad peaks (spread > 0.2) keep
-    // the linearised x, the cap moving away continuously (by e^{20(spread − 0.2)}, at the former
-    // 10⁴ from spread ≈ 0.6): for them the uniform strategy covers that end, and capping them
-    // measured worse (median 0.6 → 0.9 % on `double-accuracy`'s 200).
-    let x_cap = Vec4::from_array(spread.to_array().map(|w| {
-        let (sn, cs) = math::sin_cos(0.5 * w.min(3.0));
-        (cs / sn.max(1e-6) * math::exp(20.0 * (w - 0.2).clamp(0.0, 2.0))).min(1.0e4)
-    }));
-    let peak_x = |pc: Vec4, ps: Vec4| {
-        let behind = Vec4::select(ps.cmplt(Vec4::ZERO), Vec4::ZERO, x_cap);
+    let peak_x = |pc: Vec4, ps: f32| {
+        let behind = if ps < 0.0 { 0.0 } else { 1.0e4 };
         Vec4::select(
             pc.cmpgt(Vec4::ZERO),
-            (pc / (cc - ps).max(Vec4::splat(1e-12))).min(x_cap),
-            behind,
+            pc / (cc - ps).max(Vec4::splat(1e-12)),
+            Vec4::splat(behind),
         )
     };
     let second =
@@ -470,12 +457,8 @@ fn inner(
     // (density, share of the strategy, its nodes); the balance heuristic weighs a strategy
     // by share × nodes.
     let strategies: [(Peak4, f32, u32); 5] = [
-        (second(peak_x(ca, Vec4::splat(-cb))), forward, n_second),
-        (
-            second(peak_x(-ca, Vec4::splat(cb))),
-            1.0 - forward,
-            n_second,
-        ),
+        (second(peak_x(ca, -cb)), forward, n_second),
+        (second(peak_x(-ca, cb)), 1.0 - forward, n_second),
         // The first phase function's peak: forward (x = 0) or backward (x → ∞, 1/x² tail).
         (fixed(0.55 * gw), forward, n_first),
         (fixed(2.0 / (1.1 * gw)), 1.0 - forward, n_first),
@@ -483,6 +466,10 @@ fn inner(
         (fixed(1.0), 1.0, n_uniform),
     ];
     let lam = rho.max(Vec4::splat(0.3));
+    // Where every lane has λ = ρ the attenuation e^{−(z + ρx)} is e^{−(z + ρx₀)} times the
+    // exponential strategy's own e^{−λ(x − x₀)}: one exponential per node instead of two.
+    let shared = rho.cmpge(Vec4::splat(0.3)).all();
+    let base = decay4(z + rho * x0);
     let (rn, an) = mirror.map_or((Vec4::ZERO, 0.0), |(n, _)| (radial_dot(n), axis.dot(n)));
     let mut total = Vec4::ZERO;
     // Balance heuristic over strategies of shares c and n nodes: node k of strategy j has
@@ -497,11 +484,17 @@ fn inner(
         // The second phase function's division is folded into the last one (its
         // denominator is at least (1 − |g|)³ > 2e−22, the density's far above underflow).
         let (k2, den2) = henyey_greenstein4_parts(ca * c - cb * s, g);
-        let mut v = decay4(z + rho * x) * henyey_greenstein4(-s, g) * (2.0 * k2) * inv;
+        let e = decay4(lam * (x - x0));
+        let att = if shared {
+            base * e
+        } else {
+            decay4(z + rho * x)
+        };
+        let mut v = att * henyey_greenstein4(-s, g) * (2.0 * k2) * inv;
         if let Some((_, eta)) = mirror {
             v *= fresnel4((c * rn - s * an).abs(), 1.0 / eta);
         }
-        let mut density = (n_exp as f32 * lam) * decay4(lam * (x - x0));
+        let mut density = (n_exp as f32 * lam) * e;
         for (q, cq, nq) in &strategies {
             if *cq > 0.0 && *nq > 0 {
                 density += (*cq * *nq as f32) * q.pdf(x);
