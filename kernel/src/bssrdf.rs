@@ -353,9 +353,9 @@ pub enum DoubleModel {
 pub struct Options {
     /// Samples along the refracted outgoing ray per channel (0 gives zeros); with
     /// [`DoubleModel::Quadrature`] Gauss–Legendre nodes, at most 32 are used, and the inner
-    /// integral's nodes grow with them (`[5, 3, 3, 5]` per strategy below 16, 5 each from 16):
+    /// integral's nodes grow with them (3 to 5 per strategy below 16, 5 each from 16):
     /// 16 samples cost 2.0× the default 8 (`baker bench-kernel`) and cut the median and worst
-    /// error against the exact double scattering from 0.4 % and 6.3 % to 0.1 % and 3.7 %
+    /// error against the exact double scattering from 0.4 % and 5.7 % to 0.1 % and 3.7 %
     /// (module docs).
     pub samples: u32,
     /// Compute multiple scattering (orders ≥ 3). Ignored (zeros) without the `multiple`

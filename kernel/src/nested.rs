@@ -54,17 +54,19 @@ use glam::{Vec3, Vec4};
 pub const INNER_NODES: u32 = 5;
 
 /// Gauss–Legendre nodes of the inner integral's strategies — the exponential, the second phase
-/// function's peak, the first one's peak, uniform in ψ — for `n` outer points: `[5, 3, 3, 5]`
-/// below 16, 5 each from 16. Since the outer rule's envelope map (stop 27) the inner rule's
-/// error dominates at every `n`; the exponential and the uniform strategy are the two whose
-/// extra nodes measured best per cost (`baker double-accuracy`, 8 samples: 3 each gave 0.6 % /
-/// 8.5 % median / worst on its 200 geometries, these 0.4 % / 6.3 %, 5 each 0.2 % / 5.9 % at
-/// 1.4× the cost of 3 each). At 16 samples `[5, 4, 4, 5]` reached 9.9 % on 1000 other
-/// geometries where 5 each stays within 5.4 %.
-pub fn inner_counts(n: u32) -> [u32; 4] {
+/// function's peak (forward and backward alike), the first one's forward peak, its backward
+/// peak, uniform in ψ — for `n` outer points: `[5, 3, 3, 5, 5]` below 16, 5 each from 16. Since
+/// the outer rule's envelope map (stop 27) the inner rule's error dominates at every `n`; the
+/// exponential, the uniform and the backward first-peak strategy are the ones whose extra nodes
+/// measured best per cost (`baker double-accuracy`, 8 samples, median / worst on its 200
+/// geometries: 3 each 0.6 % / 8.5 %, `[5, 3, 3, 3, 5]` 0.4 % / 6.3 %, these 0.4 % / 5.7 %, 5
+/// each 0.2 % / 5.9 % at 1.4× the cost of 3 each; the backward strategies run only for
+/// `g < 0.2`). At 16 samples `[5, 4, 4, 4, 5]` reached 9.9 % on 1000 other geometries where 5
+/// each stays within 5.4 %.
+pub fn inner_counts(n: u32) -> [u32; 5] {
     match n {
-        0..16 => [5, 3, 3, 5],
-        _ => [INNER_NODES; 4],
+        0..16 => [5, 3, 3, 5, 5],
+        _ => [INNER_NODES; 5],
     }
 }
 
@@ -286,16 +288,16 @@ impl Peak4 {
     }
 }
 
-/// The inner rule: Gauss–Legendre nodes per strategy (exponential, second phase function's
-/// peak, first one's peak, uniform in ψ) and the exponential strategy's `−ln(1 − u)` of its
-/// nodes (its inverse CDF; the first `counts[0]` entries are used, the rest are 0).
+/// The inner rule: Gauss–Legendre nodes per strategy (as [`inner_counts`]) and the exponential
+/// strategy's `−ln(1 − u)` of its nodes (its inverse CDF; the first `counts[0]` entries are
+/// used, the rest are 0).
 struct InnerRule {
-    counts: [u32; 4],
+    counts: [u32; 5],
     exps: [f32; INNER_NODES as usize],
 }
 
 impl InnerRule {
-    fn new(counts: [u32; 4]) -> Self {
+    fn new(counts: [u32; 5]) -> Self {
         let counts = counts.map(|c| c.min(INNER_NODES));
         let nodes = gauss_legendre(counts[0]);
         Self {
@@ -453,7 +455,7 @@ fn inner(
     // Forward (g > 0) and backward (g < 0) strategies, each weighted by how forward the
     // material is; both near g = 0 so that nothing jumps where the sign of g changes.
     let forward = 0.5 + 0.5 * math::clamp(g / 0.2, -1.0, 1.0);
-    let [n_exp, n_second, n_first, n_uniform] = rule.counts;
+    let [n_exp, n_second, n_first, n_first_back, n_uniform] = rule.counts;
     // (density, share of the strategy, its nodes); the balance heuristic weighs a strategy
     // by share × nodes.
     let strategies: [(Peak4, f32, u32); 5] = [
@@ -461,7 +463,7 @@ fn inner(
         (second(peak_x(-ca, cb)), 1.0 - forward, n_second),
         // The first phase function's peak: forward (x = 0) or backward (x → ∞, 1/x² tail).
         (fixed(0.55 * gw), forward, n_first),
-        (fixed(2.0 / (1.1 * gw)), 1.0 - forward, n_first),
+        (fixed(2.0 / (1.1 * gw)), 1.0 - forward, n_first_back),
         // Uniform in ψ is a Cauchy density in x; its 1/(1 + |x|)² stand-in.
         (fixed(1.0), 1.0, n_uniform),
     ];
