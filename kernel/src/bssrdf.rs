@@ -48,9 +48,9 @@
 //! refracted outgoing ray, each arrival direction scattering with the material's own `g`, and
 //! each internally reflected flight weighted by the Fresnel reflectance of its own angle, by a
 //! fixed nested Gauss–Legendre quadrature (`crate::nested`: `samples` points along the ray,
-//! at most 32; three per inner strategy below 16 samples, four from 16, five from 32). Against
+//! at most 32; three to five per inner strategy below 16 samples, five from 16). Against
 //! the exact reference (`baker double-accuracy`, 200 geometries) its median error at the
-//! default 8 samples is 0.6 % and its worst 8.5 %, at 16 samples 0.3 % and 5.2 % — against the
+//! default 8 samples is 0.4 % and its worst 5.7 %, at 16 samples 0.1 % and 3.7 % — against the
 //! table model's 3.9 % and 74 % at 8 samples (and 2.3 % and 81 % at 256: the lobe's error,
 //! not the sampling's). Integrated over the surface it closes the energy of double scattering
 //! where the single lobe loses it (forward scattering near the incident axis, internal
@@ -343,7 +343,7 @@ pub enum DoubleModel {
     /// material's `g` and each reflected flight with the Fresnel reflectance of its own angle;
     /// `Options::samples` Gauss–Legendre points along the outgoing ray (at most 32) in a map
     /// that follows the light's attenuation and the ray's closest approach to the incident
-    /// axis, three nodes per inner strategy below 16 points. The default.
+    /// axis, three to five nodes per inner strategy below 16 points, five from 16. The default.
     #[default]
     Quadrature,
 }

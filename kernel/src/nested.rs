@@ -586,12 +586,11 @@ fn outer(
     down: Vec3,
     g: f32,
     mirror: Option<(Vec3, f32)>,
-    n: u32,
+    (n, rule): (u32, &InnerRule),
     rotation: Option<f32>,
 ) -> f32 {
     let up = -down;
     let map = EnvelopeMap::new(d, axis, down);
-    let rule = InnerRule::new(inner_counts(n));
     let n = n.min(MAX_OUTER as u32);
     let panels: [(u32, f32, f32); 2] = if n <= MAX_OUTER_NODES {
         [(n, 0.0, 1.0), (0, 1.0, 1.0)]
@@ -634,7 +633,7 @@ fn outer(
             y: d.y + s * down.y,
             z: d.z + s * down.z,
         };
-        total += Vec4::from_array(*wl) * inner(p, axis, up, g, mirror, &rule);
+        total += Vec4::from_array(*wl) * inner(p, axis, up, g, mirror, rule);
     }
     total.element_sum()
 }
@@ -658,10 +657,20 @@ pub(crate) fn line_integral(
     if n_outer == 0 {
         return 0.0;
     }
-    let mut total = outer(d, a, down, g, None, n_outer, rotation);
+    // The inner rule depends on the sample count only: one for both axes.
+    let rule = InnerRule::new(inner_counts(n_outer));
+    let mut total = outer(d, a, down, g, None, (n_outer, &rule), rotation);
     if let Some(eta) = reflected {
         let a_star = a - n * (2.0 * a.dot(n));
-        total += outer(d, a_star, down, g, Some((n, eta)), n_outer, rotation);
+        total += outer(
+            d,
+            a_star,
+            down,
+            g,
+            Some((n, eta)),
+            (n_outer, &rule),
+            rotation,
+        );
     }
     if total.is_finite() {
         total.max(0.0)
