@@ -1207,21 +1207,30 @@ pub(crate) struct SinhMap {
     span: f32,
 }
 
+/// The closest approach `c ≥ 0` of the ray `d + s·down` to the axis `t·axis` and the sinh
+/// map's width `h ∈ [RHO_REG, 1]` there: the miss distance over the sine of the angle between
+/// the two ([`SinhMap`], and the quadrature model's outer map).
+pub(crate) fn closest_approach(d: Vec3, axis: Vec3, down: Vec3) -> (f32, f32) {
+    let b = down.dot(axis);
+    let sin2 = (1.0 - b * b).max(0.0);
+    let (dr, dd) = (d.dot(axis), d.dot(down));
+    let s_star = if sin2 > 1e-6 {
+        (b * dr - dd) / sin2
+    } else {
+        0.0
+    };
+    let center = finite_or(s_star, 0.0).max(0.0);
+    let p = d + down * center;
+    let rho = (p - axis * p.dot(axis)).length();
+    (
+        center,
+        math::clamp(rho / math::sqrt(sin2).max(1e-6), RHO_REG, 1.0),
+    )
+}
+
 impl SinhMap {
     pub(crate) fn new(d: Vec3, axis: Vec3, down: Vec3) -> Self {
-        // Closest approach of the line d + s·down to the axis t·axis.
-        let b = down.dot(axis);
-        let sin2 = (1.0 - b * b).max(0.0);
-        let (dr, dd) = (d.dot(axis), d.dot(down));
-        let s_star = if sin2 > 1e-6 {
-            (b * dr - dd) / sin2
-        } else {
-            0.0
-        };
-        let center = finite_or(s_star, 0.0).max(0.0);
-        let p = d + down * center;
-        let rho = (p - axis * p.dot(axis)).length();
-        let h = math::clamp(rho / math::sqrt(sin2).max(1e-6), RHO_REG, 1.0);
+        let (center, h) = closest_approach(d, axis, down);
         let u_lo = math::asinh(-center / h);
         let u_hi = math::asinh(20.0 / h);
         Self {
@@ -1230,11 +1239,6 @@ impl SinhMap {
             u_lo,
             span: u_hi - u_lo,
         }
-    }
-
-    /// The closest approach `c` and the width `h` (`[RHO_REG, 1]`).
-    pub(crate) fn centre_width(&self) -> (f32, f32) {
-        (self.center, self.h)
     }
 
     /// The point at `v = k/n ∈ [0, 1]` of the map (`s ≥ 0`; `k` and `n` apart so that the

@@ -46,7 +46,7 @@
 //! Measured against `baker::exact` by `baker double-accuracy` (the closing note and
 //! `docs/double-scattering.md` quote it). Never panics, never allocates; finite for every input the BSSRDF passes.
 
-use crate::bssrdf::{RHO_REG, SinhMap};
+use crate::bssrdf::{RHO_REG, closest_approach};
 use crate::math;
 use glam::{Vec3, Vec4};
 
@@ -230,8 +230,9 @@ pub(crate) const GAUSS_LEGENDRE: [(f32, f32); 136] = [
 ];
 
 /// `e^{−x}`, and 0 beyond `x = 87` (below 2e−38, where libm's subnormals are not worth its
-/// call: they were a fifth of this model's time): one lane of [`decay4`].
-#[inline]
+/// call: they were a fifth of this model's time): one lane of [`decay4`] (the tests' scalar
+/// view of it).
+#[cfg(test)]
 fn decay(x: f32) -> f32 {
     decay4(Vec4::splat(x)).x
 }
@@ -296,14 +297,27 @@ struct InnerRule {
     exps: [f32; INNER_NODES as usize],
 }
 
+/// `−ln(1 − u)` of the five Gauss–Legendre nodes `u` on `[0, 1]` (the exponential strategy's
+/// nodes at [`INNER_NODES`], what every sample count uses; `libm::log1pf`'s bits, tested), so
+/// that no logarithm is taken per evaluation.
+const EXP_NODES_5: [f32; 5] = [
+    f32::from_bits(0x3d44_cbe8),
+    f32::from_bits(0x3e86_53f2),
+    f32::from_bits(0x3f31_7218),
+    f32::from_bits(0x3fbb_b17c),
+    f32::from_bits(0x4043_cf3b),
+];
+
 impl InnerRule {
     fn new(counts: [u32; 5]) -> Self {
         let counts = counts.map(|c| c.min(INNER_NODES));
         let nodes = gauss_legendre(counts[0]);
-        Self {
-            counts,
-            exps: core::array::from_fn(|k| nodes.get(k).map_or(0.0, |&(u, _)| -math::ln_1p(-u))),
-        }
+        let exps = if counts[0] == INNER_NODES {
+            EXP_NODES_5
+        } else {
+            core::array::from_fn(|k| nodes.get(k).map_or(0.0, |&(u, _)| -math::ln_1p(-u)))
+        };
+        Self { counts, exps }
     }
 }
 
@@ -533,7 +547,7 @@ pub const ENVELOPE: f32 = 8.0;
 /// the light reaching `P(s)` has travelled at least `|P(s)|` from the entry point and then `s`
 /// to the exit, so beyond `s_end` every path is `e^{−ENVELOPE}` weaker than at the exit point.
 /// `c` is the ray's closest approach to the axis and `h` the sinh strategy's width
-/// ([`SinhMap`]); a closest approach beyond `s_end` moves to `s_end` and the width grows with
+/// ([`closest_approach`]); a closest approach beyond `s_end` moves to `s_end` and the width grows with
 /// the distance moved (up to 1), so the map changes continuously with the geometry.
 #[derive(Clone, Copy, Debug)]
 struct EnvelopeMap {
@@ -545,7 +559,6 @@ struct EnvelopeMap {
 
 impl EnvelopeMap {
     fn new(d: Vec3, axis: Vec3, down: Vec3) -> Self {
-        let peak = SinhMap::new(d, axis, down);
         let (r, b) = (d.length(), d.dot(down));
         let k = r + ENVELOPE;
         // b + k ≥ ENVELOPE > 0 (|b| ≤ r).
@@ -555,7 +568,7 @@ impl EnvelopeMap {
         } else {
             0.5 * ENVELOPE
         };
-        let (c, h) = peak.centre_width();
+        let (c, h) = closest_approach(d, axis, down);
         let centre = c.min(s_end);
         let h = (h + (c - s_end).max(0.0)).min(1.0);
         let u_lo = math::asinh(-centre / h);
@@ -568,11 +581,14 @@ impl EnvelopeMap {
         }
     }
 
-    /// `(s, ds/dy)` at `y ∈ [0, 1]`.
-    fn at(&self, y: f32) -> (f32, f32) {
-        let sh = math::sinh(self.u_lo + self.span * y);
-        let s = (self.centre + self.h * sh).max(0.0);
-        (s, self.span * self.h * math::sqrt(1.0 + sh * sh))
+    /// `(s, ds/dy)` at four `y ∈ [0, 1]`: `sinh` and `cosh` from [`decay4`]'s `e^{±u}`
+    /// (`|u| ≤ 17` here: `h ≥ RHO_REG` and `s_end` is bounded), whose cancellation near `u = 0`
+    /// costs at most a few `1e−7·h` in `s`.
+    fn at4(&self, y: Vec4) -> (Vec4, Vec4) {
+        let u = self.u_lo + self.span * y;
+        let (ep, em) = (decay4(-u), decay4(u));
+        let s = (self.centre + (0.5 * self.h) * (ep - em)).max(Vec4::ZERO);
+        (s, (0.5 * self.span * self.h) * (ep + em))
     }
 }
 
@@ -600,7 +616,8 @@ fn outer(
     // Gauss–Legendre nodes, or with a rotation the stratified points (k + ξ)/count of weight
     // 1/count.
     let offset = crate::bssrdf::stratum_offset(rotation);
-    let mut ss = [[0.0f32; 4]; MAX_OUTER / 4];
+    // The map's variable y ∈ [0, 1] and the rule's weight per lane (unused lanes: weight 0).
+    let mut ys = [[0.0f32; 4]; MAX_OUTER / 4];
     let mut ws = [[0.0f32; 4]; MAX_OUTER / 4];
     let mut count = 0;
     for (m, lo, hi) in panels {
@@ -614,26 +631,26 @@ fn outer(
             None => &mut { fixed },
         };
         for (x, wk) in nodes {
-            if let Some((sv, wv)) = ss
+            if let Some((yv, wv)) = ys
                 .get_mut(count / 4)
                 .and_then(|l| l.get_mut(count % 4))
                 .zip(ws.get_mut(count / 4).and_then(|l| l.get_mut(count % 4)))
             {
-                let (s, jac) = map.at(lo + (hi - lo) * x);
-                (*sv, *wv) = (s, (hi - lo) * wk * jac * decay(s));
+                (*yv, *wv) = (lo + (hi - lo) * x, (hi - lo) * wk);
                 count += 1;
             }
         }
     }
     let mut total = Vec4::ZERO;
-    for (sl, wl) in ss.iter().zip(&ws).take(count.div_ceil(4)) {
-        let s = Vec4::from_array(*sl);
+    for (yl, wl) in ys.iter().zip(&ws).take(count.div_ceil(4)) {
+        let (s, jac) = map.at4(Vec4::from_array(*yl));
+        let w = Vec4::from_array(*wl) * jac * decay4(s);
         let p = Points {
             x: d.x + s * down.x,
             y: d.y + s * down.y,
             z: d.z + s * down.z,
         };
-        total += Vec4::from_array(*wl) * inner(p, axis, up, g, mirror, rule);
+        total += w * inner(p, axis, up, g, mirror, rule);
     }
     total.element_sum()
 }
@@ -746,6 +763,14 @@ mod tests {
         for eta in [1.0 / 1.5, 1.0 / 1.3, 1.0, 1.0 + 1e-6, 1.3, 1.5, 0.0, 1e5] {
             let (s, l) = (|c| fresnel_dielectric(c, eta), |c| fresnel4(c, eta));
             check(&mut sweep(-1.5, 1.5, 3001), &s, &l);
+        }
+    }
+
+    /// The exponential strategy's constants are the logarithms of its nodes, bit for bit.
+    #[test]
+    fn exponential_nodes_are_their_logarithms() {
+        for (&(u, _), e) in gauss_legendre(INNER_NODES).iter().zip(EXP_NODES_5) {
+            assert_eq!((-math::ln_1p(-u)).to_bits(), e.to_bits(), "at {u}");
         }
     }
 
