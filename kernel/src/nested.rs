@@ -247,6 +247,7 @@ pub(crate) fn gauss_legendre(n: u32) -> &'static [(f32, f32)] {
 /// Four lanes of the density `1/(2w (1 + |x − c|/w)²)` (a peak of width `w` at `c` with `1/x²`
 /// tails, whose CDF inverts without transcendental functions), each truncated to its own
 /// `[x₀, ∞)`.
+#[derive(Clone, Copy)]
 struct Peak4 {
     c: Vec4,
     w: Vec4,
@@ -258,6 +259,22 @@ struct Peak4 {
 }
 
 impl Peak4 {
+    const ZERO: Self = Self {
+        c: Vec4::ZERO,
+        w: Vec4::ZERO,
+        u0: Vec4::ZERO,
+        inv_w: Vec4::ZERO,
+        k: Vec4::ZERO,
+    };
+
+    /// The same density times `f` (for the balance heuristic's mixture).
+    fn scaled(&self, f: f32) -> Self {
+        Self {
+            k: self.k * f,
+            ..*self
+        }
+    }
+
     fn new(c: Vec4, w: Vec4, x0: Vec4) -> Self {
         let inv_w = w.recip();
         let y = (x0 - c) * inv_w;
@@ -322,7 +339,7 @@ impl InnerRule {
 }
 
 /// [`decay`] of four lanes, for `x ≥ −88` (what the model passes: `t + ℓ ≥ 0` up to
-/// rounding), 0 beyond 87: [`math::exp_fast`]'s reduction and polynomial, with `k` rounded to
+/// rounding), 0 beyond 87: [`math::exp_fast`]'s reduction and polynomial (evaluated in another order), with `k` rounded to
 /// nearest (even) by adding and subtracting `1.5·2²³` and `2^k` built from the bits of
 /// `k + 127 + 2²³`, so no lane leaves the float registers (`exp_fast` rounds ties away from
 /// zero, so the two can differ in the last bit where `−x log₂e` is a half-integer). Relative
@@ -336,13 +353,15 @@ fn decay4(x: Vec4) -> Vec4 {
     // |y log₂e| ≤ 127: k exact, f ∈ [−ln 2/2, ln 2/2].
     let k = (y * core::f32::consts::LOG2_E + ROUND) - ROUND;
     let f = (y - k * LN2_HI) - k * LN2_LO;
-    let p = Vec4::ONE
-        + f * (Vec4::ONE
-            + f * (Vec4::splat(0.5)
-                + f * (Vec4::splat(1.0 / 6.0)
-                    + f * (Vec4::splat(1.0 / 24.0)
-                        + f * (Vec4::splat(1.0 / 120.0)
-                            + f * (Vec4::splat(1.0 / 720.0) + f * (1.0 / 5040.0)))))));
+    // The degree-7 Taylor polynomial by Estrin's scheme: three levels of independent
+    // multiply-adds instead of Horner's chain of seven.
+    let f2 = f * f;
+    let f4 = f2 * f2;
+    let p01 = Vec4::ONE + f;
+    let p23 = 0.5 + f * (1.0 / 6.0);
+    let p45 = (1.0 / 24.0) + f * (1.0 / 120.0);
+    let p67 = (1.0 / 720.0) + f * (1.0 / 5040.0);
+    let p = (p01 + f2 * p23) + f4 * (p45 + f2 * p67);
     // k + 127 ∈ [1, 254] sits in the low mantissa bits of k + 127 + 2²³; shifted into the
     // exponent field (the higher bits fall off) it is the normal number 2^k.
     let biased = (k + (127.0 + 8_388_608.0)).to_array();
@@ -377,8 +396,8 @@ fn henyey_greenstein4_parts(mu: Vec4, g: f32) -> (f32, Vec4) {
 }
 
 /// [`crate::phase::henyey_greenstein`] of four cosines with one `g`, the same arithmetic lane
-/// by lane.
-#[inline]
+/// by lane (the tests' check of [`henyey_greenstein4_parts`]).
+#[cfg(test)]
 fn henyey_greenstein4(mu: Vec4, g: f32) -> Vec4 {
     let (k, den) = henyey_greenstein4_parts(mu, g);
     Vec4::splat(k) / den
@@ -482,16 +501,62 @@ fn inner(
         (fixed(1.0), 1.0, n_uniform),
     ];
     let lam = rho.max(Vec4::splat(0.3));
+    // Balance heuristic over strategies of shares c and n nodes: node k of strategy j has
+    // weight c_j n_j w_k, the density is Σ c_i n_i p_i (the exponential's share is 1). The
+    // nodes of every strategy first (at most 6 × INNER_NODES), then one loop over them; the
+    // active peaked densities with c_i n_i folded into their constants.
+    const MAX_NODES: usize = 6 * INNER_NODES as usize;
+    let mut nodes = [(Vec4::ZERO, 0.0f32); MAX_NODES];
+    let mut count = 0;
+    let mut push = |x: Vec4, w: f32| {
+        if let Some(slot) = nodes.get_mut(count) {
+            *slot = (x, w);
+            count += 1;
+        }
+    };
+    for (&(_, wk), &e) in gauss_legendre(n_exp)
+        .iter()
+        .zip(&rule.exps)
+        .take(n_exp as usize)
+    {
+        push(x0 + e / lam, n_exp as f32 * wk);
+    }
+    // One per strategy at most.
+    let mut peaks = [Peak4::ZERO; 5];
+    let mut n_peaks = 0;
+    for (q, c, nq) in &strategies {
+        if *c > 0.0 && *nq > 0 {
+            let cn = *c * *nq as f32;
+            for &(u, wk) in gauss_legendre(*nq) {
+                push(q.sample(u), cn * wk);
+            }
+            if let Some(slot) = peaks.get_mut(n_peaks) {
+                *slot = q.scaled(cn);
+                n_peaks += 1;
+            }
+        }
+    }
+    let peaks = peaks.get(..n_peaks).unwrap_or(&[]);
+    let nodes = nodes.get(..count).unwrap_or(&[]);
     // Where every lane has λ = ρ the attenuation e^{−(z + ρx)} is e^{−(z + ρx₀)} times the
     // exponential strategy's own e^{−λ(x − x₀)}: one exponential per node instead of two.
     let shared = rho.cmpge(Vec4::splat(0.3)).all();
     let base = decay4(z + rho * x0);
     let (rn, an) = mirror.map_or((Vec4::ZERO, 0.0), |(n, _)| (radial_dot(n), axis.dot(n)));
+    // The first phase function at −sin ψ: 1 + g² + 2g sin ψ is (1 − |g|)² + 4|g|·x²/(1 + x²)
+    // for g ≥ 0 and (1 − |g|)² + 4|g|/(1 + x²) for g < 0 (no cancellation, no clamp: the
+    // argument is a cosine by construction).
+    let g1 = crate::phase::clamp_g(g);
+    let (a1, b1, forward1) = {
+        let a = 1.0 - g1.abs();
+        (a * a, 4.0 * g1.abs(), g1 >= 0.0)
+    };
+    let k1 = (1.0 - g1) * (1.0 + g1) * (1.0 / (4.0 * core::f32::consts::PI));
+    let lam_exp = n_exp as f32 * lam;
     let mut total = Vec4::ZERO;
-    // Balance heuristic over strategies of shares c and n nodes: node k of strategy j has
-    // weight c_j n_j w_k, the density is Σ c_i n_i p_i (the exponential's share is 1). A node
-    // outside its lane's [x₀, ∞) has weight 0 there, at x₀, where the integrand is finite.
-    let mut add = |x: Vec4, weight: f32| {
+    // A node outside its lane's [x₀, ∞) has weight 0 there, at x₀, where the integrand is
+    // finite.
+    for &(x, weight) in nodes {
         let keep = x.cmpge(x0) & x.is_finite_mask();
         let x = Vec4::select(keep, x, x0);
         let x2 = x * x;
@@ -500,35 +565,22 @@ fn inner(
         // The second phase function's division is folded into the last one (its
         // denominator is at least (1 − |g|)³ > 2e−22, the density's far above underflow).
         let (k2, den2) = henyey_greenstein4_parts(ca * c - cb * s, g);
+        let d1 = a1 + b1 * if forward1 { x2 * inv } else { inv };
         let e = decay4(lam * (x - x0));
         let att = if shared {
             base * e
         } else {
             decay4(z + rho * x)
         };
-        let mut v = att * henyey_greenstein4(-s, g) * (2.0 * k2) * inv;
+        let mut v = att * (k1 * 2.0 * k2) * inv / (d1 * d1.sqrt());
         if let Some((_, eta)) = mirror {
             v *= fresnel4((c * rn - s * an).abs(), 1.0 / eta);
         }
-        let mut density = (n_exp as f32 * lam) * e;
-        for (q, cq, nq) in &strategies {
-            if *cq > 0.0 && *nq > 0 {
-                density += (*cq * *nq as f32) * q.pdf(x);
-            }
+        let mut density = lam_exp * e;
+        for q in peaks {
+            density += q.pdf(x);
         }
         total += Vec4::select(keep, Vec4::splat(weight), Vec4::ZERO) * v / (den2 * density);
-    };
-    if n_exp > 0 {
-        for (&(_, wk), &e) in gauss_legendre(n_exp).iter().zip(&rule.exps) {
-            add(x0 + e / lam, n_exp as f32 * wk);
-        }
-    }
-    for (q, c, nq) in &strategies {
-        if *c > 0.0 && *nq > 0 {
-            for &(u, wk) in gauss_legendre(*nq) {
-                add(q.sample(u), *c * *nq as f32 * wk);
-            }
-        }
     }
     let v = total / rho;
     Vec4::select(v.is_finite_mask(), v, Vec4::ZERO)
