@@ -19,16 +19,25 @@
 //! Inner integral: `t = z + ρ tan ψ` (`z`, `ρ` the coordinates of `P` along and around the axis)
 //! turns `dt/ℓ² = dψ/ρ`, and `x = tan(π/4 + ψ/2) ∈ [x₀, ∞)` makes every factor rational or
 //! exponential (`t + ℓ = z + ρx`). It is integrated by Gauss–Legendre nodes in each of these
-//! strategies ([`inner_counts`]`(n)` per strategy), combined by the balance heuristic (each
+//! strategies ([`inner_counts`]`(n)` per strategy, [`partial_counts`]`(n)` on the range of
+//! partial reflection below), combined by the balance heuristic (each
 //! strategy weighted by its share times its nodes): a peaked density (`1/(1 +
 //! |x − c|/w)²`, inverted without transcendental functions) around the peak of the second
 //! phase function (the arrival direction that scatters straight into `up`), one around the
 //! first one's peak (forward or backward along the axis) — forward and backward versions
 //! weighted by how forward `g` is, so nothing jumps where `g` changes sign — the exponential
-//! `e^{−ρx}`, and a stand-in for the uniform density in `ψ`. Outer integral: `n` points
+//! `e^{−ρx}`, and a stand-in for the uniform density in `ψ`; every density truncated to the
+//! range it integrates, in closed forms without cancellation. The reflected flights' range is
+//! split where they cross the critical angle (one point per lane, a root of a quadratic in `x`):
+//! total reflection before it (`R = 1`, no Fresnel term), partial beyond, each part with its own
+//! rule, so that no rule straddles the reflectance's square-root kink — the kink inside one rule
+//! was the largest error left at 8 points (up to 30 % of the reflected part; with `R ≡ 1` in
+//! kernel and reference alike the reflected part was within 0.3 %). Outer integral: `n` points
 //! along the ray, separately around `a` and `a*`: Gauss–Legendre in one map, `s = c + h sinh u`
-//! around the ray's closest approach `c` to the axis (which flattens the `1/ρ` peak), `u`
-//! uniform over `s ∈ [0, s_end]`, where `s_end` is where the shortest path through `P(s)`
+//! around the ray's closest approach `c` to the axis (which flattens the `1/ρ` peak; where the
+//! closest point of the axis' line lies behind the entry point, the closest approach to the
+//! entry point itself, since the first collisions lie on a half-line — for the mirror axis,
+//! which points out of the medium, that is the usual case), `u` uniform over `s ∈ [0, s_end]`, where `s_end` is where the shortest path through `P(s)`
 //! (`|P(s)|` in, `s` out) has lost `e^{−8}` against the exit point's ([`EnvelopeMap`]). That
 //! range follows the light: it reaches far along rays that run back toward the entry point, and
 //! a closest approach beyond it (whose peak the attenuation has removed) moves to its end. It
@@ -40,8 +49,8 @@
 //! Four points of the outer integral are integrated at once, one per lane of a [`Vec4`]
 //! (SSE2 on x86_64, NEON on aarch64, plain `f32` elsewhere): every lane runs the same IEEE
 //! arithmetic whatever the target, so results are the same on every target (the four-lane
-//! Henyey–Greenstein and Fresnel give the scalar functions' bits; the exponential is this
-//! module's own, tested against libm).
+//! Henyey–Greenstein and Fresnel give the scalar functions' bits; the exponential and the
+//! logarithm are this module's own, tested against libm).
 //!
 //! Measured against `baker::exact` by `baker double-accuracy` (the closing note and
 //! `docs/double-scattering.md` quote it). Never panics, never allocates; finite for every input the BSSRDF passes.
@@ -66,7 +75,19 @@ pub const INNER_NODES: u32 = 5;
 pub fn inner_counts(n: u32) -> [u32; 5] {
     match n {
         0..16 => [5, 3, 3, 5, 5],
-        _ => [INNER_NODES; 5],
+        _ => [5; 5],
+    }
+}
+
+/// Gauss–Legendre nodes per strategy (as [`inner_counts`]) on the reflected flights' range of
+/// partial reflection, beyond the critical angle's kink (module docs): `[4, 2, 2, 4, 4]` below
+/// 16 outer points, `[5, 3, 3, 5, 5]` from 16. Where the reflectance is small the range
+/// weighs less: one node fewer per strategy changed `baker double-accuracy`'s worst case at 8
+/// points by less than 0.1 % (three sets of 200 and 1000 geometries).
+pub fn partial_counts(n: u32) -> [u32; 5] {
+    match n {
+        0..16 => [4, 2, 2, 4, 4],
+        _ => [5, 3, 3, 5, 5],
     }
 }
 
@@ -246,15 +267,24 @@ pub(crate) fn gauss_legendre(n: u32) -> &'static [(f32, f32)] {
 
 /// Four lanes of the density `1/(2w (1 + |x − c|/w)²)` (a peak of width `w` at `c` with `1/x²`
 /// tails, whose CDF inverts without transcendental functions), each truncated to its own
-/// `[x₀, ∞)`.
+/// `[lo, hi]` (`hi` may be `∞`).
+///
+/// Everything is computed relative to `lo` without cancellation: with `y = (x − c)/w` the
+/// CDF is `½ + G(y)`, `G(y) = ½ y/(1 + |y|)`, and a range far from a wide peak (the second phase
+/// function's peak placed far beyond the range, `c ~ 1e4`, `w ~ 1e7`) has a mass of order
+/// `1e−8` that `G(y₁) − G(y₀)` would lose to rounding, and nodes `c + w·y` that would land
+/// anywhere in it.
 #[derive(Clone, Copy)]
 struct Peak4 {
     c: Vec4,
     w: Vec4,
-    /// CDF at `x₀`.
-    u0: Vec4,
     inv_w: Vec4,
-    /// `1/(2w)` over the mass left on `[x₀, ∞)` (0 if none).
+    lo: Vec4,
+    /// `y` at `lo`.
+    y0: Vec4,
+    /// The mass on `[lo, hi]`.
+    mass: Vec4,
+    /// `1/(2w)` over the mass (0 if none).
     k: Vec4,
 }
 
@@ -262,8 +292,10 @@ impl Peak4 {
     const ZERO: Self = Self {
         c: Vec4::ZERO,
         w: Vec4::ZERO,
-        u0: Vec4::ZERO,
         inv_w: Vec4::ZERO,
+        lo: Vec4::ZERO,
+        y0: Vec4::ZERO,
+        mass: Vec4::ZERO,
         k: Vec4::ZERO,
     };
 
@@ -275,29 +307,45 @@ impl Peak4 {
         }
     }
 
-    fn new(c: Vec4, w: Vec4, x0: Vec4) -> Self {
+    fn new(c: Vec4, w: Vec4, lo: Vec4, hi: Vec4) -> Self {
         let inv_w = w.recip();
-        let y = (x0 - c) * inv_w;
-        // CDF 0.5/(1 − y) below the peak, 1 − 0.5/(1 + y) above: one division for both.
-        let t = 0.5 / (Vec4::ONE + y.abs());
-        let below = y.cmplt(Vec4::ZERO);
-        let u0 = Vec4::select(below, t, Vec4::ONE - t);
-        let mass = Vec4::select(below, Vec4::ONE - t, t);
+        let y0 = (lo - c) * inv_w;
+        let y1 = (hi - c) * inv_w;
+        let d = (hi - lo) * inv_w;
+        // G(y₁) − G(y₀) = ½ (y₁ − y₀ − [2 y₀ y₁ if they straddle 0]) / ((1 + |y₀|)(1 + |y₁|));
+        // beyond a finite hi the mass left is ½ − G(y₀) = ½ / (1 + |y₀|) or 1 − that.
+        let straddle = y0.cmplt(Vec4::ZERO) & y1.cmpgt(Vec4::ZERO);
+        let extra = Vec4::select(straddle, -2.0 * y0 * y1, Vec4::ZERO);
+        let finite = 0.5 * (d + extra) / ((Vec4::ONE + y0.abs()) * (Vec4::ONE + y1.abs()));
+        let t = 0.5 / (Vec4::ONE + y0.abs());
+        let infinite = Vec4::select(y0.cmplt(Vec4::ZERO), Vec4::ONE - t, t);
+        let mass = Vec4::select(hi.is_finite_mask(), finite, infinite);
+        let mass = Vec4::select(mass.cmpgt(Vec4::ZERO), mass, Vec4::ZERO);
         Self {
             c,
             w,
-            u0,
             inv_w,
+            lo,
+            y0,
+            mass,
             k: Vec4::select(mass.cmpgt(Vec4::ZERO), 0.5 * inv_w / mass, Vec4::ZERO),
         }
     }
 
+    /// The node at `u ∈ (0, 1)` of the inverse CDF: on the side of the peak where `lo` lies
+    /// the distance from `lo` in closed form (no cancellation), past the peak `c + w·y`.
     fn sample(&self, u: f32) -> Vec4 {
-        let v = self.u0 + u * (Vec4::ONE - self.u0);
-        // The inverse CDF, 1 − 0.5/v below the peak and 0.5/(1 − v) − 1 above: one division.
-        let below = v.cmplt(Vec4::splat(0.5));
-        let t = 0.5 / Vec4::select(below, v, Vec4::ONE - v);
-        self.c + self.w * Vec4::select(below, Vec4::ONE - t, t - Vec4::ONE)
+        let m = u * self.mass;
+        let a = Vec4::ONE + self.y0.abs();
+        let two_m_a = 2.0 * m * a;
+        let above = self.y0.cmpge(Vec4::ZERO);
+        // y₀ ≥ 0: Δ = 2m a²/(1 − 2m a); y₀ < 0 while y stays ≤ 0: Δ = 2m a²/(1 + 2m a).
+        let delta = 2.0 * m * a * a / Vec4::select(above, Vec4::ONE - two_m_a, Vec4::ONE + two_m_a);
+        // Past the peak (y₀ < 0, target G = G(y₀) + m ≥ 0): y = 2G/(1 − 2G).
+        let g = 0.5 * self.y0 / a + m;
+        let crossed = !above & g.cmpge(Vec4::ZERO);
+        let y = 2.0 * g / (Vec4::ONE - 2.0 * g);
+        Vec4::select(crossed, self.c + self.w * y, self.lo + self.w * delta)
     }
 
     fn pdf(&self, x: Vec4) -> Vec4 {
@@ -306,17 +354,26 @@ impl Peak4 {
     }
 }
 
-/// The inner rule: Gauss–Legendre nodes per strategy (as [`inner_counts`]) and the exponential
-/// strategy's `−ln(1 − u)` of its nodes (its inverse CDF; the first `counts[0]` entries are
-/// used, the rest are 0).
+/// The inner rule: Gauss–Legendre nodes per strategy ([`inner_counts`]; `partial`: those of
+/// the reflected flights' range of partial reflection, [`partial_counts`]) and the exponential
+/// strategy's `−ln(1 − u)` of its nodes (its inverse CDF on an unbounded range; the first
+/// `counts[0]` or `partial[0]` entries are used).
 struct InnerRule {
     counts: [u32; 5],
+    partial: [u32; 5],
     exps: [f32; INNER_NODES as usize],
+    exps_partial: [f32; INNER_NODES as usize],
 }
 
-/// `−ln(1 − u)` of the five Gauss–Legendre nodes `u` on `[0, 1]` (the exponential strategy's
-/// nodes at [`INNER_NODES`], what every sample count uses; `libm::log1pf`'s bits, tested), so
-/// that no logarithm is taken per evaluation.
+/// `−ln(1 − u)` of the four and five Gauss–Legendre nodes `u` on `[0, 1]` (the exponential
+/// strategy's nodes at every sample count; `libm::log1pf`'s bits, tested), so that no
+/// logarithm is taken per evaluation.
+const EXP_NODES_4: [f32; 4] = [
+    f32::from_bits(0x3d93_5fbe),
+    f32::from_bits(0x3ecd_0d41),
+    f32::from_bits(0x3f8d_e7b8),
+    f32::from_bits(0x402a_b6d7),
+];
 const EXP_NODES_5: [f32; 5] = [
     f32::from_bits(0x3d44_cbe8),
     f32::from_bits(0x3e86_53f2),
@@ -325,16 +382,29 @@ const EXP_NODES_5: [f32; 5] = [
     f32::from_bits(0x4043_cf3b),
 ];
 
-impl InnerRule {
-    fn new(counts: [u32; 5]) -> Self {
-        let counts = counts.map(|c| c.min(INNER_NODES));
-        let nodes = gauss_legendre(counts[0]);
-        let exps = if counts[0] == INNER_NODES {
-            EXP_NODES_5
-        } else {
+/// `−ln(1 − u)` of the `n` Gauss–Legendre nodes (`n` clamped to `1 ..= INNER_NODES`), padded
+/// with zeros.
+fn exp_nodes(n: u32) -> [f32; INNER_NODES as usize] {
+    match n {
+        4 => core::array::from_fn(|k| EXP_NODES_4.get(k).copied().unwrap_or(0.0)),
+        5 => EXP_NODES_5,
+        _ => {
+            let nodes = gauss_legendre(n.min(INNER_NODES));
             core::array::from_fn(|k| nodes.get(k).map_or(0.0, |&(u, _)| -math::ln_1p(-u)))
-        };
-        Self { counts, exps }
+        }
+    }
+}
+
+impl InnerRule {
+    fn new(counts: [u32; 5], partial: [u32; 5]) -> Self {
+        let counts = counts.map(|c| c.min(INNER_NODES));
+        let partial = partial.map(|c| c.min(INNER_NODES));
+        Self {
+            counts,
+            partial,
+            exps: exp_nodes(counts[0]),
+            exps_partial: exp_nodes(partial[0]),
+        }
     }
 }
 
@@ -367,6 +437,24 @@ fn decay4(x: Vec4) -> Vec4 {
     let biased = (k + (127.0 + 8_388_608.0)).to_array();
     let scale = Vec4::from_array(biased.map(|b| f32::from_bits(b.to_bits() << 23)));
     Vec4::select(x.cmpgt(Vec4::splat(87.0)), Vec4::ZERO, p * scale)
+}
+
+/// `ln x` of four lanes for normal positive `x` (what the model passes: `(0, 1]` above
+/// `e^{−87}`): `x = m·2^k` with `m ∈ [√½, √2)` and `ln m = 2 atanh((m − 1)/(m + 1))` by its
+/// series to the 9th power (`|s| ≤ 0.172`); relative error below 3e−7 against libm (tested).
+#[inline]
+fn ln4(x: Vec4) -> Vec4 {
+    let bits = x.to_array().map(f32::to_bits);
+    // The exponent and the mantissa in [1, 2), then moved into [√½, √2).
+    let k = Vec4::from_array(bits.map(|b| ((b >> 23) & 0xff) as f32 - 127.0));
+    let m = Vec4::from_array(bits.map(|b| f32::from_bits((b & 0x007f_ffff) | 0x3f80_0000)));
+    let big = m.cmpgt(Vec4::splat(core::f32::consts::SQRT_2));
+    let m = Vec4::select(big, 0.5 * m, m);
+    let k = Vec4::select(big, k + Vec4::ONE, k);
+    let s = (m - Vec4::ONE) / (m + Vec4::ONE);
+    let s2 = s * s;
+    let p = Vec4::ONE + s2 * ((1.0 / 3.0) + s2 * (0.2 + s2 * ((1.0 / 7.0) + s2 * (1.0 / 9.0))));
+    k * core::f32::consts::LN_2 + 2.0 * s * p
 }
 
 /// `x` clamped to `[lo, hi]` per lane, as [`math::clamp`] for finite lanes.
@@ -482,106 +570,141 @@ fn inner(
             Vec4::splat(behind),
         )
     };
-    let second =
-        |x_peak: Vec4| Peak4::new(x_peak, spread * 0.5 * (Vec4::ONE + x_peak * x_peak), x0);
-    let fixed = |w: f32| Peak4::new(Vec4::ZERO, Vec4::splat(w), x0);
     // Forward (g > 0) and backward (g < 0) strategies, each weighted by how forward the
     // material is; both near g = 0 so that nothing jumps where the sign of g changes.
     let forward = 0.5 + 0.5 * math::clamp(g / 0.2, -1.0, 1.0);
-    let [n_exp, n_second, n_first, n_first_back, n_uniform] = rule.counts;
-    // (density, share of the strategy, its nodes); the balance heuristic weighs a strategy
-    // by share × nodes.
-    let strategies: [(Peak4, f32, u32); 5] = [
-        (second(peak_x(ca, -cb)), forward, n_second),
-        (second(peak_x(-ca, cb)), 1.0 - forward, n_second),
-        // The first phase function's peak: forward (x = 0) or backward (x → ∞, 1/x² tail).
-        (fixed(0.55 * gw), forward, n_first),
-        (fixed(2.0 / (1.1 * gw)), 1.0 - forward, n_first_back),
-        // Uniform in ψ is a Cauchy density in x; its 1/(1 + |x|)² stand-in.
-        (fixed(1.0), 1.0, n_uniform),
-    ];
-    let lam = rho.max(Vec4::splat(0.3));
-    // Balance heuristic over strategies of shares c and n nodes: node k of strategy j has
-    // weight c_j n_j w_k, the density is Σ c_i n_i p_i (the exponential's share is 1). The
-    // nodes of every strategy first (at most 6 × INNER_NODES), then one loop over them; the
-    // active peaked densities with c_i n_i folded into their constants.
-    const MAX_NODES: usize = 6 * INNER_NODES as usize;
-    let mut nodes = [(Vec4::ZERO, 0.0f32); MAX_NODES];
-    let mut count = 0;
-    let mut push = |x: Vec4, w: f32| {
-        if let Some(slot) = nodes.get_mut(count) {
-            *slot = (x, w);
-            count += 1;
-        }
-    };
-    for (&(_, wk), &e) in gauss_legendre(n_exp)
-        .iter()
-        .zip(&rule.exps)
-        .take(n_exp as usize)
-    {
-        push(x0 + e / lam, n_exp as f32 * wk);
-    }
-    // One per strategy at most.
-    let mut peaks = [Peak4::ZERO; 5];
-    let mut n_peaks = 0;
-    for (q, c, nq) in &strategies {
-        if *c > 0.0 && *nq > 0 {
-            let cn = *c * *nq as f32;
-            for &(u, wk) in gauss_legendre(*nq) {
-                push(q.sample(u), cn * wk);
-            }
-            if let Some(slot) = peaks.get_mut(n_peaks) {
-                *slot = q.scaled(cn);
-                n_peaks += 1;
-            }
-        }
-    }
-    let peaks = peaks.get(..n_peaks).unwrap_or(&[]);
-    let nodes = nodes.get(..count).unwrap_or(&[]);
-    // Where every lane has λ = ρ the attenuation e^{−(z + ρx)} is e^{−(z + ρx₀)} times the
-    // exponential strategy's own e^{−λ(x − x₀)}: one exponential per node instead of two.
-    let shared = rho.cmpge(Vec4::splat(0.3)).all();
-    let base = decay4(z + rho * x0);
     let (rn, an) = mirror.map_or((Vec4::ZERO, 0.0), |(n, _)| (radial_dot(n), axis.dot(n)));
-    // The first phase function at −sin ψ: 1 + g² + 2g sin ψ is (1 − |g|)² + 4|g|·x²/(1 + x²)
-    // for g ≥ 0 and (1 − |g|)² + 4|g|/(1 + x²) for g < 0 (no cancellation, no clamp: the
-    // argument is a cosine by construction).
+    let lam = rho.max(Vec4::splat(0.3));
+    let shared = rho.cmpge(Vec4::splat(0.3)).all();
     let g1 = crate::phase::clamp_g(g);
     let (a1, b1, forward1) = {
         let a = 1.0 - g1.abs();
         (a * a, 4.0 * g1.abs(), g1 >= 0.0)
     };
     let k1 = (1.0 - g1) * (1.0 + g1) * (1.0 / (4.0 * core::f32::consts::PI));
-    let lam_exp = n_exp as f32 * lam;
-    let mut total = Vec4::ZERO;
-    // A node outside its lane's [x₀, ∞) has weight 0 there, at x₀, where the integrand is
-    // finite.
-    for &(x, weight) in nodes {
-        let keep = x.cmpge(x0) & x.is_finite_mask();
-        let x = Vec4::select(keep, x, x0);
-        let x2 = x * x;
-        let inv = (Vec4::ONE + x2).recip();
-        let (s, c) = ((x2 - Vec4::ONE) * inv, 2.0 * x * inv);
-        // The second phase function's division is folded into the last one (its
-        // denominator is at least (1 − |g|)³ > 2e−22, the density's far above underflow).
-        let (k2, den2) = henyey_greenstein4_parts(ca * c - cb * s, g);
-        let d1 = a1 + b1 * if forward1 { x2 * inv } else { inv };
-        let e = decay4(lam * (x - x0));
-        let att = if shared {
-            base * e
-        } else {
-            decay4(z + rho * x)
+    let x_peak2 = [peak_x(ca, -cb), peak_x(-ca, cb)];
+    // The integral over [lo, hi] (per lane; hi may be ∞), every strategy truncated to it.
+    let range =
+        |lo: Vec4, hi: Vec4, reflect: Option<f32>, (counts, exps): ([u32; 5], &[f32])| -> Vec4 {
+            let [n_exp, n_second, n_first, n_first_back, n_uniform] = counts;
+            if !hi.cmpgt(lo).any() {
+                return Vec4::ZERO;
+            }
+            let second = |x_peak: Vec4| {
+                Peak4::new(x_peak, spread * 0.5 * (Vec4::ONE + x_peak * x_peak), lo, hi)
+            };
+            let fixed = |w: f32| Peak4::new(Vec4::ZERO, Vec4::splat(w), lo, hi);
+            let strategies: [(Peak4, f32, u32); 5] = [
+                (second(x_peak2[0]), forward, n_second),
+                (second(x_peak2[1]), 1.0 - forward, n_second),
+                (fixed(0.55 * gw), forward, n_first),
+                (fixed(2.0 / (1.1 * gw)), 1.0 - forward, n_first_back),
+                (fixed(1.0), 1.0, n_uniform),
+            ];
+            const MAX_NODES: usize = 6 * INNER_NODES as usize;
+            let mut nodes = [(Vec4::ZERO, Vec4::ZERO); MAX_NODES];
+            let mut count = 0;
+            let mut push = |x: Vec4, w: Vec4| {
+                if let Some(slot) = nodes.get_mut(count) {
+                    *slot = (x, w);
+                    count += 1;
+                }
+            };
+            let big_e = decay4(lam * (hi - lo));
+            let one_m_e = Vec4::ONE - big_e;
+            let truncated = big_e.cmpgt(Vec4::ZERO).any();
+            for (&(u, wk), &e) in gauss_legendre(n_exp).iter().zip(exps).take(n_exp as usize) {
+                let x = if truncated {
+                    lo - ln4(Vec4::ONE - u * one_m_e) / lam
+                } else {
+                    lo + e / lam
+                };
+                push(x, Vec4::splat(n_exp as f32 * wk));
+            }
+            let mut peaks = [Peak4::ZERO; 5];
+            let mut n_peaks = 0;
+            for (q, c, nq) in &strategies {
+                if *c > 0.0 && *nq > 0 {
+                    let cn = *c * *nq as f32;
+                    for &(u, wk) in gauss_legendre(*nq) {
+                        // No weight where the lane's truncated density has no mass.
+                        push(
+                            q.sample(u),
+                            Vec4::select(q.k.cmpgt(Vec4::ZERO), Vec4::splat(cn * wk), Vec4::ZERO),
+                        );
+                    }
+                    if let Some(slot) = peaks.get_mut(n_peaks) {
+                        *slot = q.scaled(cn);
+                        n_peaks += 1;
+                    }
+                }
+            }
+            let peaks = peaks.get(..n_peaks).unwrap_or(&[]);
+            let nodes = nodes.get(..count).unwrap_or(&[]);
+            let base = decay4(z + rho * lo);
+            let lam_exp = Vec4::select(
+                one_m_e.cmpgt(Vec4::ZERO),
+                n_exp as f32 * lam / one_m_e,
+                Vec4::ZERO,
+            );
+            let mut total = Vec4::ZERO;
+            let nonempty = hi.cmpgt(lo);
+            for &(x, weight) in nodes {
+                let keep = x.cmpge(lo) & x.cmple(hi) & x.is_finite_mask() & nonempty;
+                let x = Vec4::select(keep, x, x0);
+                let x2 = x * x;
+                let inv = (Vec4::ONE + x2).recip();
+                let (s, c) = ((x2 - Vec4::ONE) * inv, 2.0 * x * inv);
+                let (k2, den2) = henyey_greenstein4_parts(ca * c - cb * s, g);
+                let d1 = a1 + b1 * if forward1 { x2 * inv } else { inv };
+                let e = decay4(lam * (x - lo));
+                let att = if shared {
+                    base * e
+                } else {
+                    decay4(z + rho * x)
+                };
+                let mut v = att * (k1 * 2.0 * k2) * inv / (d1 * d1.sqrt());
+                if let Some(eta) = reflect {
+                    v *= fresnel4((c * rn - s * an).abs(), 1.0 / eta);
+                }
+                let mut density = lam_exp * e;
+                for q in peaks {
+                    density += q.pdf(x);
+                }
+                let term = v / (den2 * density);
+                total += Vec4::select(keep & term.is_finite_mask(), weight * term, Vec4::ZERO);
+            }
+            total
         };
-        let mut v = att * (k1 * 2.0 * k2) * inv / (d1 * d1.sqrt());
-        if let Some((_, eta)) = mirror {
-            v *= fresnel4((c * rn - s * an).abs(), 1.0 / eta);
+    let inf = Vec4::splat(f32::INFINITY);
+    let total = match mirror {
+        // The reflected flights (û·n < 0) see total reflection where |û·n| < k_c = cos θc,
+        // k_c = √(1 − 1/η²), and the Fresnel reflectance's square-root kink at |û·n| = k_c. In
+        // x, (û·n + k_c)(1 + x²) = (k_c − a_n) x² + 2 r_n x + (a_n + k_c), whose leading
+        // coefficient is negative (the refracted axis lies inside the critical cone, a_n > k_c)
+        // and whose roots have opposite signs: total reflection on [x₀, x_c] and partial
+        // beyond, x_c the positive root (none: total everywhere). Each part by its own rule.
+        Some((_, eta)) if eta > 1.0 => {
+            let kc = math::sqrt((1.0 - 1.0 / (eta * eta)).max(0.0));
+            let disc = rn * rn + an * an - kc * kc;
+            let dq = disc.max(Vec4::ZERO).sqrt();
+            let q = -(rn + Vec4::select(rn.cmplt(Vec4::ZERO), -dq, dq));
+            let root = (q / (kc - an)).max((an + kc) / q);
+            let xc = Vec4::select(
+                disc.cmpge(Vec4::ZERO) & root.is_finite_mask(),
+                root.max(x0),
+                inf,
+            );
+            range(x0, xc, None, (rule.counts, &rule.exps))
+                + range(xc, inf, Some(eta), (rule.partial, &rule.exps_partial))
         }
-        let mut density = lam_exp * e;
-        for q in peaks {
-            density += q.pdf(x);
-        }
-        total += Vec4::select(keep, Vec4::splat(weight), Vec4::ZERO) * v / (den2 * density);
-    }
+        _ => range(
+            x0,
+            inf,
+            mirror.map(|(_, eta)| eta),
+            (rule.counts, &rule.exps),
+        ),
+    };
     let v = total / rho;
     Vec4::select(v.is_finite_mask(), v, Vec4::ZERO)
 }
@@ -599,7 +722,8 @@ pub const ENVELOPE: f32 = 8.0;
 /// the light reaching `P(s)` has travelled at least `|P(s)|` from the entry point and then `s`
 /// to the exit, so beyond `s_end` every path is `e^{−ENVELOPE}` weaker than at the exit point.
 /// `c` is the ray's closest approach to the axis and `h` the sinh strategy's width
-/// ([`closest_approach`]); a closest approach beyond `s_end` moves to `s_end` and the width grows with
+/// ([`closest_approach`]), or where the axis' closest point lies behind its start (`t < 0`) the
+/// closest approach to the start and that miss distance (clamped to `[RHO_REG, 1]`); a closest approach beyond `s_end` moves to `s_end` and the width grows with
 /// the distance moved (up to 1), so the map changes continuously with the geometry.
 #[derive(Clone, Copy, Debug)]
 struct EnvelopeMap {
@@ -621,6 +745,15 @@ impl EnvelopeMap {
             0.5 * ENVELOPE
         };
         let (c, h) = closest_approach(d, axis, down);
+        // The first collisions lie on the half-line t ≥ 0: where the line's closest point is
+        // behind its start, the ray passes closest to the start itself.
+        let (c, h) = if (d + down * c).dot(axis) < 0.0 {
+            let sp = (-d.dot(down)).max(0.0);
+            let m = (d + down * sp).length();
+            (sp, math::clamp(m, RHO_REG, 1.0))
+        } else {
+            (c, h)
+        };
         let centre = c.min(s_end);
         let h = (h + (c - s_end).max(0.0)).min(1.0);
         let u_lo = math::asinh(-centre / h);
@@ -727,7 +860,7 @@ pub(crate) fn line_integral(
         return 0.0;
     }
     // The inner rule depends on the sample count only: one for both axes.
-    let rule = InnerRule::new(inner_counts(n_outer));
+    let rule = InnerRule::new(inner_counts(n_outer), partial_counts(n_outer));
     let mut total = outer(d, a, down, g, None, (n_outer, &rule), rotation);
     if let Some(eta) = reflected {
         let a_star = a - n * (2.0 * a.dot(n));
@@ -818,11 +951,120 @@ mod tests {
         }
     }
 
+    /// The four-lane logarithm against libm over `(0, 1]` and beyond, relative.
+    #[test]
+    fn ln4_matches_libm() {
+        let mut x = 1.0e-37f32;
+        while x < 4.0 {
+            let v = ln4(Vec4::new(x, x * 1.0001, x * 1.37, x * 1.9)).to_array();
+            for (k, f) in [1.0f32, 1.0001, 1.37, 1.9].iter().enumerate() {
+                let e = math::ln(x * f);
+                assert!(
+                    (v[k] - e).abs() <= 5e-7 * e.abs() + 1e-12,
+                    "at {}: {} vs {e}",
+                    x * f,
+                    v[k]
+                );
+            }
+            x *= 1.013;
+        }
+        assert_eq!(ln4(Vec4::ONE).x, 0.0);
+    }
+
+    /// The truncated peak's mass and nodes against its closed form in f64, also where the
+    /// range is a sliver of a wide, far peak (where `G(y₁) − G(y₀)` in f32 would be rounding).
+    #[test]
+    fn truncated_peaks_keep_their_mass_and_nodes() {
+        let cdf = |x: f64, c: f64, w: f64| {
+            let y = (x - c) / w;
+            if y < 0.0 {
+                0.5 / (1.0 - y)
+            } else {
+                1.0 - 0.5 / (1.0 + y)
+            }
+        };
+        let cases: [(f32, f32, f32, f32); 8] = [
+            (0.0, 1.0, 0.3, f32::INFINITY),
+            (0.0, 0.011, 0.02, 5.0),
+            (2.0, 0.5, 0.1, 7.0),
+            (2.0, 0.5, 2.5, 3.0),
+            (1.0e4, 5.0e7, 10.0, 10.5),
+            (1.0e4, 5.0e7, 10.0, f32::INFINITY),
+            (3.0, 1.0e-3, 0.5, 2.9),
+            (0.5, 2.0, 1.0, 1.0 + 1e-4),
+        ];
+        for (c, w, lo, hi) in cases {
+            let q = Peak4::new(
+                Vec4::splat(c),
+                Vec4::splat(w),
+                Vec4::splat(lo),
+                Vec4::splat(hi),
+            );
+            let (cd, wd) = (f64::from(c), f64::from(w));
+            let c0 = cdf(f64::from(lo), cd, wd);
+            let mass = if hi.is_finite() {
+                // The closed-form difference without cancellation, as the kernel does.
+                let (y0, y1) = ((f64::from(lo) - cd) / wd, (f64::from(hi) - cd) / wd);
+                let g = |y: f64| 0.5 * y / (1.0 + y.abs());
+                g(y1) - g(y0)
+            } else {
+                1.0 - c0
+            };
+            let m = f64::from(q.mass.x);
+            assert!(
+                (m / mass - 1.0).abs() < 1e-5,
+                "{c} {w} [{lo}, {hi}]: {m} vs {mass}"
+            );
+            for &(u, _) in gauss_legendre(5) {
+                let x = q.sample(u).x;
+                assert!(x >= lo && x <= hi, "{c} {w} [{lo}, {hi}] at {u}: {x}");
+                // The node's distance from lo against the f64 inverse of the mass it leaves.
+                let y0 = (f64::from(lo) - cd) / wd;
+                let target = u as f64 * mass;
+                let a = 1.0 + y0.abs();
+                let exact = if y0 >= 0.0 {
+                    f64::from(lo) + wd * 2.0 * target * a * a / (1.0 - 2.0 * target * a)
+                } else if 0.5 * y0 / a + target <= 0.0 {
+                    f64::from(lo) + wd * 2.0 * target * a * a / (1.0 + 2.0 * target * a)
+                } else {
+                    let g = 0.5 * y0 / a + target;
+                    cd + wd * 2.0 * g / (1.0 - 2.0 * g)
+                };
+                // Independently of the closed forms: the CDF's own increment.
+                if mass > 1e-3 {
+                    let inc = cdf(f64::from(x), cd, wd) - c0;
+                    assert!(
+                        (inc - target).abs() < 2e-6,
+                        "{c} {w} at {u}: {inc} vs {target}"
+                    );
+                }
+                let span = if hi.is_finite() {
+                    f64::from(hi - lo)
+                } else {
+                    1.0 + (exact - f64::from(lo))
+                };
+                assert!(
+                    (f64::from(x) - exact).abs() <= 1e-5 * span + 1e-6 * exact.abs(),
+                    "{c} {w} [{lo}, {hi}] at {u}: {x} vs {exact}"
+                );
+            }
+        }
+    }
+
     /// The exponential strategy's constants are the logarithms of its nodes, bit for bit.
     #[test]
     fn exponential_nodes_are_their_logarithms() {
-        for (&(u, _), e) in gauss_legendre(INNER_NODES).iter().zip(EXP_NODES_5) {
+        for (&(u, _), e) in gauss_legendre(5).iter().zip(EXP_NODES_5) {
             assert_eq!((-math::ln_1p(-u)).to_bits(), e.to_bits(), "at {u}");
+        }
+        for (&(u, _), e) in gauss_legendre(4).iter().zip(EXP_NODES_4) {
+            assert_eq!((-math::ln_1p(-u)).to_bits(), e.to_bits(), "at {u}");
+        }
+        for n in 1..=INNER_NODES {
+            let e = exp_nodes(n);
+            for (k, &(u, _)) in gauss_legendre(n).iter().enumerate() {
+                assert_eq!(e[k].to_bits(), (-math::ln_1p(-u)).to_bits(), "n {n} at {u}");
+            }
         }
     }
 
