@@ -289,16 +289,6 @@ struct Peak4 {
 }
 
 impl Peak4 {
-    const ZERO: Self = Self {
-        c: Vec4::ZERO,
-        w: Vec4::ZERO,
-        inv_w: Vec4::ZERO,
-        lo: Vec4::ZERO,
-        y0: Vec4::ZERO,
-        mass: Vec4::ZERO,
-        k: Vec4::ZERO,
-    };
-
     /// The same density times `f` (for the balance heuristic's mixture).
     fn scaled(&self, f: f32) -> Self {
         Self {
@@ -601,17 +591,34 @@ fn inner(
                 (fixed(2.0 / (1.1 * gw)), 1.0 - forward, n_first_back),
                 (fixed(1.0), 1.0, n_uniform),
             ];
-            const MAX_NODES: usize = 6 * INNER_NODES as usize;
-            let mut nodes = [(Vec4::ZERO, Vec4::ZERO); MAX_NODES];
-            let mut count = 0;
-            let mut push = |x: Vec4, w: Vec4| {
-                if let Some(slot) = nodes.get_mut(count) {
-                    *slot = (x, w);
-                    count += 1;
-                }
-            };
+            // The balance heuristic's mixture: each active density times share × nodes.
+            let active = strategies.map(|(_, c, nq)| c > 0.0 && nq > 0);
+            let peaks = strategies.map(|(q, c, nq)| q.scaled(c * nq as f32));
             let big_e = decay4(lam * (hi - lo));
             let one_m_e = Vec4::ONE - big_e;
+            let node = Node {
+                lo,
+                hi,
+                x0,
+                z,
+                rho,
+                lam,
+                shared,
+                base: decay4(z + rho * lo),
+                lam_exp: Vec4::select(
+                    one_m_e.cmpgt(Vec4::ZERO),
+                    n_exp as f32 * lam / one_m_e,
+                    Vec4::ZERO,
+                ),
+                ca,
+                cb,
+                g,
+                first: (a1, b1, k1, forward1),
+                reflect: reflect.map(|eta| (rn, an, eta)),
+                peaks: &peaks,
+                active,
+            };
+            let mut total = Vec4::ZERO;
             let truncated = big_e.cmpgt(Vec4::ZERO).any();
             for (&(u, wk), &e) in gauss_legendre(n_exp).iter().zip(exps).take(n_exp as usize) {
                 let x = if truncated {
@@ -619,60 +626,17 @@ fn inner(
                 } else {
                     lo + e / lam
                 };
-                push(x, Vec4::splat(n_exp as f32 * wk));
+                total += node.term(x, Vec4::splat(n_exp as f32 * wk));
             }
-            let mut peaks = [Peak4::ZERO; 5];
-            let mut n_peaks = 0;
-            for (q, c, nq) in &strategies {
-                if *c > 0.0 && *nq > 0 {
+            for ((q, c, nq), on) in strategies.iter().zip(active) {
+                if on {
                     let cn = *c * *nq as f32;
+                    // No weight where the lane's truncated density has no mass.
+                    let w = Vec4::select(q.k.cmpgt(Vec4::ZERO), Vec4::splat(cn), Vec4::ZERO);
                     for &(u, wk) in gauss_legendre(*nq) {
-                        // No weight where the lane's truncated density has no mass.
-                        push(
-                            q.sample(u),
-                            Vec4::select(q.k.cmpgt(Vec4::ZERO), Vec4::splat(cn * wk), Vec4::ZERO),
-                        );
-                    }
-                    if let Some(slot) = peaks.get_mut(n_peaks) {
-                        *slot = q.scaled(cn);
-                        n_peaks += 1;
+                        total += node.term(q.sample(u), w * wk);
                     }
                 }
-            }
-            let peaks = peaks.get(..n_peaks).unwrap_or(&[]);
-            let nodes = nodes.get(..count).unwrap_or(&[]);
-            let base = decay4(z + rho * lo);
-            let lam_exp = Vec4::select(
-                one_m_e.cmpgt(Vec4::ZERO),
-                n_exp as f32 * lam / one_m_e,
-                Vec4::ZERO,
-            );
-            let mut total = Vec4::ZERO;
-            let nonempty = hi.cmpgt(lo);
-            for &(x, weight) in nodes {
-                let keep = x.cmpge(lo) & x.cmple(hi) & x.is_finite_mask() & nonempty;
-                let x = Vec4::select(keep, x, x0);
-                let x2 = x * x;
-                let inv = (Vec4::ONE + x2).recip();
-                let (s, c) = ((x2 - Vec4::ONE) * inv, 2.0 * x * inv);
-                let (k2, den2) = henyey_greenstein4_parts(ca * c - cb * s, g);
-                let d1 = a1 + b1 * if forward1 { x2 * inv } else { inv };
-                let e = decay4(lam * (x - lo));
-                let att = if shared {
-                    base * e
-                } else {
-                    decay4(z + rho * x)
-                };
-                let mut v = att * (k1 * 2.0 * k2) * inv / (d1 * d1.sqrt());
-                if let Some(eta) = reflect {
-                    v *= fresnel4((c * rn - s * an).abs(), 1.0 / eta);
-                }
-                let mut density = lam_exp * e;
-                for q in peaks {
-                    density += q.pdf(x);
-                }
-                let term = v / (den2 * density);
-                total += Vec4::select(keep & term.is_finite_mask(), weight * term, Vec4::ZERO);
             }
             total
         };
@@ -707,6 +671,73 @@ fn inner(
     };
     let v = total / rho;
     Vec4::select(v.is_finite_mask(), v, Vec4::ZERO)
+}
+
+/// What one node of the inner rule needs on one range `[lo, hi]` of [`inner`]: the four
+/// lanes' geometry, the first phase function's constants `(a, b, k, forward)`, the reflected
+/// flights' `(r_n, a_n, η)` where the Fresnel term applies, and the balance heuristic's mixture.
+struct Node<'a> {
+    lo: Vec4,
+    hi: Vec4,
+    x0: Vec4,
+    z: Vec4,
+    rho: Vec4,
+    lam: Vec4,
+    shared: bool,
+    /// `e^{−(z + ρ·lo)}`.
+    base: Vec4,
+    /// The exponential strategy's density factor: nodes × `λ/(1 − e^{−λ(hi − lo)})`.
+    lam_exp: Vec4,
+    ca: Vec4,
+    cb: f32,
+    g: f32,
+    first: (f32, f32, f32, bool),
+    reflect: Option<(Vec4, f32, f32)>,
+    peaks: &'a [Peak4; 5],
+    active: [bool; 5],
+}
+
+impl Node<'_> {
+    /// The weighted integrand over the mixture density at `x` (four lanes); 0 in a lane where
+    /// `x` lies outside its range, the range is empty, or the value is not finite. With `t + ℓ = z + ρx` and
+    /// `sin ψ = (x² − 1)/(x² + 1)`, `cos ψ = 2x/(x² + 1)`.
+    #[inline(always)]
+    fn term(&self, x: Vec4, weight: Vec4) -> Vec4 {
+        let keep =
+            x.cmpge(self.lo) & x.cmple(self.hi) & self.hi.cmpgt(self.lo) & x.is_finite_mask();
+        let x = Vec4::select(keep, x, self.x0);
+        let x2 = x * x;
+        let inv = (Vec4::ONE + x2).recip();
+        let (s, c) = ((x2 - Vec4::ONE) * inv, 2.0 * x * inv);
+        // The second phase function's division is folded into the last one (its
+        // denominator is at least (1 − |g|)³ > 2e−22, the density's far above underflow).
+        let (k2, den2) = henyey_greenstein4_parts(self.ca * c - self.cb * s, self.g);
+        // The first phase function at −sin ψ: 1 + g² + 2g sin ψ is (1 − |g|)² + 4|g|·x²/(1 + x²)
+        // for g ≥ 0 and (1 − |g|)² + 4|g|/(1 + x²) for g < 0 (no cancellation, no clamp: the
+        // argument is a cosine by construction).
+        let (a1, b1, k1, forward1) = self.first;
+        let d1 = a1 + b1 * if forward1 { x2 * inv } else { inv };
+        let e = decay4(self.lam * (x - self.lo));
+        // Where every lane has λ = ρ the attenuation e^{−(z + ρx)} is e^{−(z + ρ·lo)} times
+        // the exponential strategy's own e^{−λ(x − lo)}: one exponential per node.
+        let att = if self.shared {
+            self.base * e
+        } else {
+            decay4(self.z + self.rho * x)
+        };
+        let mut v = att * (k1 * 2.0 * k2) * inv / (d1 * d1.sqrt());
+        if let Some((rn, an, eta)) = self.reflect {
+            v *= fresnel4((c * rn - s * an).abs(), 1.0 / eta);
+        }
+        let mut density = self.lam_exp * e;
+        for (q, &on) in self.peaks.iter().zip(&self.active) {
+            if on {
+                density += q.pdf(x);
+            }
+        }
+        let term = weight * v / (den2 * density);
+        Vec4::select(keep & term.is_finite_mask(), term, Vec4::ZERO)
+    }
 }
 
 /// Most points of the outer integral: two panels of [`MAX_OUTER_NODES`].
