@@ -110,23 +110,23 @@ fn channel0(p: &Prepared<'_>, opts: &Options, wi: Vec3, xo: Vec3, wo: Vec3) -> [
 
 /// [`region`] for any model `f(xo, ωo) → [v₀, v₁]` (radiance per unit incident power, entry at
 /// the origin, beam's horizontal component along `+x`, normal `+z`).
-pub fn region_of(
+pub fn region_of<const N: usize>(
     r_lo: f64,
     r_hi: f64,
     th_lo: f64,
     th_hi: f64,
     res: Resolution,
-    mut f: impl FnMut(Vec3, Vec3) -> [f64; 2],
-) -> [f64; 2] {
+    mut f: impl FnMut(Vec3, Vec3) -> [f64; N],
+) -> [f64; N] {
     let rs = radial_nodes(r_lo, r_hi, res.r);
     let ths = panels(th_lo, th_hi, res.theta_s);
     let mus = panels(0.0, 1.0, res.mu);
     let dphi = std::f64::consts::TAU / res.phi as f64;
-    let mut acc = [0.0f64; 2];
+    let mut acc = [0.0f64; N];
     for &(r, wr) in &rs {
         for &(th, wt) in &ths {
             let xo = Vec3::new((r * th.cos()) as f32, (r * th.sin()) as f32, 0.0);
-            let mut hemi = [0.0f64; 2];
+            let mut hemi = [0.0f64; N];
             for &(mu, wm) in &mus {
                 let sin = (1.0 - mu * mu).max(0.0).sqrt();
                 for k in 0..res.phi {
@@ -139,12 +139,13 @@ pub fn region_of(
                         mu as f32,
                     );
                     let v = f(xo, wo);
-                    hemi[0] += wm * mu * v[0];
-                    hemi[1] += wm * mu * v[1];
+                    for (h, x) in hemi.iter_mut().zip(v) {
+                        *h += wm * mu * x;
+                    }
                 }
             }
-            for c in 0..2 {
-                acc[c] += 2.0 * wr * wt * hemi[c] * dphi;
+            for (a, h) in acc.iter_mut().zip(hemi) {
+                *a += 2.0 * wr * wt * h * dphi;
             }
         }
     }
@@ -457,4 +458,73 @@ pub fn sector_share_deviation(
         }
     }
     d
+}
+
+/// Radii bounding the pieces of [`double_against_exact`]'s surface (mean free paths).
+pub const EXACT_BINS: [f64; 8] = [0.0, 0.1, 0.3, 1.0, 3.0, 10.0, 100.0, R_OUTER];
+
+/// Double scattering's energy leaving the whole surface into the whole hemisphere, per unit
+/// incident power (`σt = 1`, channel 0): the kernel's with each of `opts` and `crate::exact`'s
+/// (direct and internally reflected flights, at `tol`), all on the same nodes — [`region_of`]
+/// over the pieces `EXACT_BINS` × two halves of `|θs|` with [`Resolution::BASE`] but 8 points in
+/// `φo` (57 344 exits). The nodes are the same, so a ratio is the kernel's pointwise error
+/// weighted by where the energy leaves, without the simulator's noise and with most of the
+/// integration's own error (the log singularity's, ~2 % of either total at this resolution)
+/// common to both. Returns `([kernel per option], exact)` (at most 7 options); `threads`
+/// workers over the 14 pieces, `progress(done, 14)` after each.
+pub fn double_against_exact<const K: usize>(
+    m: &crate::reference64::Channel64,
+    theta_i_deg: f64,
+    opts: &[Options; K],
+    tol: crate::exact::Tolerance,
+    threads: usize,
+    progress: impl FnMut(usize, usize),
+) -> ([f64; K], f64) {
+    use std::f64::consts::PI;
+    const { assert!(K <= 7, "at most 7 kernel options") };
+    let p = crate::compare::grey_unit(m.albedo, m.g, m.eta);
+    let wi = crate::compare::incident(theta_i_deg);
+    let d64 = |v: Vec3| glam::DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
+    let res = Resolution {
+        phi: 8,
+        ..Resolution::BASE
+    };
+    let pieces: Vec<(f64, f64, f64, f64)> = EXACT_BINS
+        .windows(2)
+        .flat_map(|w| [(w[0], w[1], 0.0, 0.5 * PI), (w[0], w[1], 0.5 * PI, PI)])
+        .collect();
+    let parts = crate::parallel::map(
+        pieces.len(),
+        threads,
+        |i| {
+            let (lo, hi, t0, t1) = pieces[i];
+            // K kernels, then the exact value.
+            let v: [f64; 8] = region_of(lo, hi, t0, t1, res, |xo, wo| {
+                let mut out = [0.0; 8];
+                for (o, opt) in out.iter_mut().zip(opts) {
+                    *o = channel0(&p, opt, wi, xo, wo)[0];
+                }
+                let geo = crate::reference64::Geometry64 {
+                    xi: glam::DVec3::ZERO,
+                    wi: d64(wi),
+                    xo: d64(xo),
+                    wo: d64(wo),
+                    n: glam::DVec3::Z,
+                };
+                out[7] = crate::exact::double(m, &geo, tol).total();
+                out
+            });
+            v
+        },
+        progress,
+    );
+    let mut kernel = [0.0; K];
+    let mut exact = 0.0;
+    for v in &parts {
+        for (k, x) in kernel.iter_mut().zip(v) {
+            *k += x;
+        }
+        exact += v[7];
+    }
+    (kernel, exact)
 }

@@ -62,6 +62,11 @@ enum Command {
     /// profile model's worst radial bin and sector share against the issue's 5 % goals; the
     /// exit directions.
     Energy(EnergyArgs),
+    /// Double scattering's energy (R2) of the kernel against the exact reference (baker::exact)
+    /// integrated over the surface and the hemisphere on the same nodes: noise-free, for the
+    /// energy issue's seven materials (or given ones), at 8 and 16 samples and with the table
+    /// model (about a minute per material on 2 threads)
+    DoubleEnergy(DoubleEnergyArgs),
     /// Validate baked tables and scene blobs with the kernel's own loaders (header, sizes,
     /// checksum, payload, shape of their kind); exit 2 if any is invalid.
     Check(CheckArgs),
@@ -457,6 +462,16 @@ struct EvalArgs {
 }
 
 #[derive(Args)]
+struct DoubleEnergyArgs {
+    /// Materials as albedo,g,eta,theta_i (repeatable); default: the energy issue's seven.
+    #[arg(long, allow_hyphen_values = true)]
+    material: Vec<String>,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
 struct DoubleAccuracyArgs {
     /// Number of random geometries.
     #[arg(long, default_value_t = 200)]
@@ -668,6 +683,7 @@ fn main() {
         Command::Profile(a) => profile(a),
         Command::Eval(a) => eval(a),
         Command::DoubleAccuracy(a) => double_accuracy(a),
+        Command::DoubleEnergy(a) => double_energy(a),
         Command::Energy(a) => energy_closure(a),
         Command::Check(a) => check(a),
         Command::Report(a) => report(a),
@@ -1703,11 +1719,10 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn energy_closure(a: EnergyArgs) -> Result<(), String> {
-    use baker::dipole::{BetterDipole, ClassicalDipole, Medium};
-    use baker::energy;
-    let list: Vec<[f64; 4]> = if a.material.is_empty() {
-        vec![
+/// The energy issue's seven materials `(α, g, η, θi)`, or the given ones.
+fn energy_materials(given: &[String]) -> Result<Vec<[f64; 4]>, String> {
+    if given.is_empty() {
+        Ok(vec![
             [0.9, 0.0, 1.0, 0.0],
             [0.9, 0.0, 1.0, 60.0],
             [0.95, 0.3, 1.3, 0.0],
@@ -1715,10 +1730,71 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
             [0.8, -0.3, 1.5, 30.0],
             [0.99, 0.7, 1.2, 70.0],
             [0.999, 0.9, 1.4, 0.0],
-        ]
+        ])
     } else {
-        parse_materials(&a.material, "albedo,g,eta,theta_i")?
+        parse_materials(given, "albedo,g,eta,theta_i")
+    }
+}
+
+fn double_energy(a: DoubleEnergyArgs) -> Result<(), String> {
+    use translucent::{DoubleModel, Options};
+    let list = energy_materials(&a.material)?;
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let double = |samples, double_model| Options {
+        samples,
+        multiple: false,
+        double_model,
+        ..Options::default()
     };
+    let opts = [
+        double(8, DoubleModel::Quadrature),
+        double(16, DoubleModel::Quadrature),
+        double(8, DoubleModel::Table),
+    ];
+    println!(
+        "Double scattering integrated over the surface and the hemisphere on the same 57 344 exits \
+         (`baker::energy::double_against_exact`): the kernel over `baker::exact` (Tolerance::FAST).\n"
+    );
+    println!(
+        "| α, g, η, θi | R₂ exact (these nodes) | default, 8 samples / exact | 16 samples / exact | table model, 8 samples / exact | seconds |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for [albedo, g, eta, theta] in list {
+        let m = baker::reference64::Channel64 {
+            sigma_t: 1.0,
+            albedo,
+            g,
+            eta,
+        };
+        let start = std::time::Instant::now();
+        let mut report = progress_printer(
+            format!("double-energy {albedo},{g},{eta},{theta}"),
+            "pieces",
+            false,
+        );
+        let (kernel, exact) = baker::energy::double_against_exact(
+            &m,
+            theta,
+            &opts,
+            baker::exact::Tolerance::FAST,
+            threads,
+            |done, total| report(done as u64, total as u64, start.elapsed().as_secs_f64()),
+        );
+        println!(
+            "| {albedo}, {g}, {eta}, {theta}° | {exact:.6} | {:.4} | {:.4} | {:.4} | {:.0} |",
+            kernel[0] / exact,
+            kernel[1] / exact,
+            kernel[2] / exact,
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+fn energy_closure(a: EnergyArgs) -> Result<(), String> {
+    use baker::dipole::{BetterDipole, ClassicalDipole, Medium};
+    use baker::energy;
+    let list = energy_materials(&a.material)?;
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let double_model = a.double.model();
     let resolution = if a.fine {
