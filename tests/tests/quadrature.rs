@@ -3,13 +3,13 @@
 //!
 //! Tolerances. The model is the exact two-collision integral evaluated by a fixed nested
 //! Gauss–Legendre quadrature, so its error is the quadrature's: `baker double-accuracy`
-//! measures it over 200 seeded off-singular geometries at median 0.4 %, worst 5.7 % with 8
-//! samples (8 outer nodes in the envelope map, inner nodes `[5, 3, 3, 5, 5]` per strategy) and
-//! 0.1 %, 3.7 % with 16 (5 inner nodes each). The test takes the first 60 of the same
-//! geometries and requires the goal for the median (2 %) at both; for the worst, at 8
-//! samples the measured worst rounded up (6 %, a regression guard: 21.4 % before the envelope
-//! map, 8.5 % with 3 inner nodes per strategy) and at 16 the goal (5 %). The
-//! computation is deterministic, so there is no noise to allow for.
+//! measures it over 200 seeded off-singular geometries at median 0.4 %, worst 3.4 % with 8
+//! samples (8 outer nodes in the envelope map, inner nodes `[5, 3, 3, 5, 5]` per strategy,
+//! `[4, 2, 2, 4, 4]` on the reflected flights' range of partial reflection) and 0.1 %, 1.1 %
+//! with 16. The test takes the first 60 of the same geometries and requires the goals
+//! at both: 2 % for the median, 5 % for the worst (before the critical-angle split the 8-sample
+//! worst was 5.7 % and the guard 6 %). The computation is deterministic, so there is no noise
+//! to allow for.
 //! `cargo test -p translucent-tests --test quadrature -- --nocapture` prints the figures.
 
 use baker::double_accuracy::{cases, kernel_geometry, prepared};
@@ -36,7 +36,7 @@ fn agrees_with_the_exact_double_scattering() {
         .take(60)
         .map(|c| exact::double(&c.channel(), &c.geometry(), Tolerance::FINE).total())
         .collect();
-    for (samples, worst_guard) in [(8, 0.06), (16, 0.05)] {
+    for (samples, worst_guard) in [(8, 0.05), (16, 0.05)] {
         let mut errors: Vec<(f64, usize)> = cases(200, 2026)
             .iter()
             .zip(&exact)
