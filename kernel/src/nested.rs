@@ -67,8 +67,8 @@ pub const INNER_NODES: u32 = 5;
 /// peak, uniform in ψ — for `n` outer points: `[5, 3, 3, 5, 5]` below 16, 5 each from 16. Since
 /// the outer rule's envelope map (stop 27) the inner rule's error dominates at every `n`; the
 /// exponential, the uniform and the backward first-peak strategy are the ones whose extra nodes
-/// measured best per cost (`baker double-accuracy`, 8 samples, median / worst on its 200
-/// geometries: 3 each 0.6 % / 8.5 %, `[5, 3, 3, 3, 5]` 0.4 % / 6.3 %, these 0.4 % / 5.7 %, 5
+/// measured best per cost (stop 27, before the critical-angle split: `baker double-accuracy`, 8
+/// samples, median / worst on its 200 geometries: 3 each 0.6 % / 8.5 %, `[5, 3, 3, 3, 5]` 0.4 % / 6.3 %, these 0.4 % / 5.7 %, 5
 /// each 0.2 % / 5.9 % at 1.4× the cost of 3 each; the backward strategies run only for
 /// `g < 0.2`). At 16 samples `[5, 4, 4, 4, 5]` reached 9.9 % on 1000 other geometries where 5
 /// each stays within 5.4 %.
@@ -82,8 +82,10 @@ pub fn inner_counts(n: u32) -> [u32; 5] {
 /// Gauss–Legendre nodes per strategy (as [`inner_counts`]) on the reflected flights' range of
 /// partial reflection, beyond the critical angle's kink (module docs): `[4, 2, 2, 4, 4]` below
 /// 16 outer points, `[5, 3, 3, 5, 5]` from 16. Where the reflectance is small the range
-/// weighs less: one node fewer per strategy changed `baker double-accuracy`'s worst case at 8
-/// points by less than 0.1 % (three sets of 200 and 1000 geometries).
+/// weighs less: one node fewer per strategy than [`inner_counts`] changed `baker
+/// double-accuracy`'s worst case at 8 points by at most 0.11 % (3.37 / 4.88 / 4.96 % against
+/// 3.26 / 4.90 / 4.94 % on its 200 and two sets of 1000), and at 16 points `[5, 3, 3, 5, 5]`
+/// measured the same as 5 each (1.1 / 2.5 / 1.5 %).
 pub fn partial_counts(n: u32) -> [u32; 5] {
     match n {
         0..16 => [4, 2, 2, 4, 4],
