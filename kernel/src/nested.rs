@@ -586,21 +586,29 @@ fn inner(
                 Peak4::new(x_peak, spread * 0.5 * (Vec4::ONE + x_peak * x_peak), lo, hi)
             };
             let fixed = |w: f32| Peak4::new(Vec4::ZERO, Vec4::splat(w), lo, hi);
+            // (density, share of the strategy, its nodes); the balance heuristic weighs a
+            // strategy by share × nodes.
             let strategies: [(Peak4, f32, u32); 5] = [
                 (second(x_peak2[0]), forward, n_second),
                 (second(x_peak2[1]), 1.0 - forward, n_second),
+                // The first phase function's peak: forward (x = 0) or backward (x → ∞, 1/x²
+                // tail).
                 (fixed(0.55 * gw), forward, n_first),
                 (fixed(2.0 / (1.1 * gw)), 1.0 - forward, n_first_back),
+                // Uniform in ψ is a Cauchy density in x; its 1/(1 + |x|)² stand-in.
                 (fixed(1.0), 1.0, n_uniform),
             ];
-            // The balance heuristic's mixture: each active density times share × nodes.
+            // Balance heuristic over strategies of shares c and n nodes: node k of strategy j
+            // has weight c_j n_j w_k, the density is Σ c_i n_i p_i (the exponential's share is
+            // 1): each active density times share × nodes.
             let active = strategies.map(|(_, c, nq)| c > 0.0 && nq > 0);
             let peaks = strategies.map(|(q, c, nq)| q.scaled(c * nq as f32));
             let big_e = decay4(lam * (hi - lo));
             let one_m_e = Vec4::ONE - big_e;
             let node = Node {
                 lo,
-                hi,
+                // An empty range keeps no node.
+                hi: Vec4::select(hi.cmpgt(lo), hi, Vec4::NEG_INFINITY),
                 x0,
                 z,
                 rho,
@@ -680,6 +688,7 @@ fn inner(
 /// flights' `(r_n, a_n, η)` where the Fresnel term applies, and the balance heuristic's mixture.
 struct Node<'a> {
     lo: Vec4,
+    /// `−∞` in a lane whose range is empty.
     hi: Vec4,
     x0: Vec4,
     z: Vec4,
@@ -705,8 +714,7 @@ impl Node<'_> {
     /// `sin ψ = (x² − 1)/(x² + 1)`, `cos ψ = 2x/(x² + 1)`.
     #[inline(always)]
     fn term(&self, x: Vec4, weight: Vec4) -> Vec4 {
-        let keep =
-            x.cmpge(self.lo) & x.cmple(self.hi) & self.hi.cmpgt(self.lo) & x.is_finite_mask();
+        let keep = x.cmpge(self.lo) & x.cmple(self.hi) & x.is_finite_mask();
         let x = Vec4::select(keep, x, self.x0);
         let x2 = x * x;
         let inv = (Vec4::ONE + x2).recip();
