@@ -484,7 +484,6 @@ pub fn double_against_exact<const K: usize>(
     const { assert!(K <= 7, "at most 7 kernel options") };
     let p = crate::compare::grey_unit(m.albedo, m.g, m.eta);
     let wi = crate::compare::incident(theta_i_deg);
-    let d64 = |v: Vec3| glam::DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
     let res = Resolution {
         phi: 8,
         ..Resolution::BASE
@@ -506,9 +505,9 @@ pub fn double_against_exact<const K: usize>(
                 }
                 let geo = crate::reference64::Geometry64 {
                     xi: glam::DVec3::ZERO,
-                    wi: d64(wi),
-                    xo: d64(xo),
-                    wo: d64(wo),
+                    wi: wi.as_dvec3(),
+                    xo: xo.as_dvec3(),
+                    wo: wo.as_dvec3(),
                     n: glam::DVec3::Z,
                 };
                 out[7] = crate::exact::double(m, &geo, tol).total();

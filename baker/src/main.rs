@@ -65,7 +65,7 @@ enum Command {
     /// Double scattering's energy (R2) of the kernel against the exact reference (baker::exact)
     /// integrated over the surface and the hemisphere on the same nodes: noise-free, for the
     /// energy issue's seven materials (or given ones), at 8 and 16 samples and with the table
-    /// model (about a minute per material on 2 threads)
+    /// model (one to four minutes per material on 2 threads; η > 1 costs the most)
     DoubleEnergy(DoubleEnergyArgs),
     /// Validate baked tables and scene blobs with the kernel's own loaders (header, sizes,
     /// checksum, payload, shape of their kind); exit 2 if any is invalid.
