@@ -250,6 +250,28 @@ pub fn kernel_geometry(c: &Case) -> Geometry {
     }
 }
 
+/// The `g` where the kernel's inner rule below 16 samples gives its forward peaks five nodes
+/// instead of three (the kernel's `nested::inner_counts`), so that its value steps there.
+pub const RULE_STEP_G: f32 = 0.7;
+
+/// Per case (its albedo, η and geometry, `g` replaced) the default kernel's double scattering
+/// with `g` = [`RULE_STEP_G`] over the same just below it (the next `f32` down): the step of
+/// the value where the inner rule changes (the phase function itself changes by ~1e−7 there).
+pub fn rule_step(cases: &[Case]) -> Vec<f64> {
+    let opts = variants()[0].1;
+    let below = f32::from_bits(RULE_STEP_G.to_bits() - 1);
+    cases
+        .iter()
+        .map(|c| {
+            let at = |g: f32| {
+                let p = prepared(&Case { g: g.into(), ..*c });
+                f64::from(p.evaluate_channel(&kernel_geometry(c), &opts, 0).0)
+            };
+            at(RULE_STEP_G) / at(below)
+        })
+        .collect()
+}
+
 /// Median and worst of `|ratio − 1|`, and the median ratio, over `ratios` (empty: NaNs).
 pub fn spread(ratios: &[f64]) -> (f64, f64, f64) {
     if ratios.is_empty() {

@@ -1607,15 +1607,25 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
     let prepared: Vec<_> = cases.iter().map(da::prepared).collect();
     let geos: Vec<_> = cases.iter().map(da::kernel_geometry).collect();
     let variants = da::variants();
-    let mut nanos = vec![0u128; variants.len()];
+    // All cases, and the strongly forward ones alone (whose inner rule has more nodes).
+    let forward: Vec<usize> = (0..cases.len())
+        .filter(|&i| cases[i].g >= f64::from(da::RULE_STEP_G))
+        .collect();
+    let all: Vec<usize> = (0..cases.len()).collect();
+    let subsets = [&all, &forward];
+    let mut nanos = vec![[0u128; 2]; variants.len()];
     let mut sink = 0.0f32;
     for _ in 0..20 {
         for (k, (_, opts)) in variants.iter().enumerate() {
-            let t = std::time::Instant::now();
-            for (p, g) in prepared.iter().zip(&geos) {
-                sink += std::hint::black_box(p.evaluate(std::hint::black_box(g), opts)).double[0];
+            for (j, subset) in subsets.iter().enumerate() {
+                let t = std::time::Instant::now();
+                for &i in subset.iter() {
+                    let (p, g) = (&prepared[i], &geos[i]);
+                    sink +=
+                        std::hint::black_box(p.evaluate(std::hint::black_box(g), opts)).double[0];
+                }
+                nanos[k][j] += t.elapsed().as_nanos();
             }
-            nanos[k] += t.elapsed().as_nanos();
         }
     }
     std::hint::black_box(sink);
@@ -1645,11 +1655,27 @@ fn double_accuracy(a: DoubleAccuracyArgs) -> Result<(), String> {
         md += &da::lobe_summary(&rows, &a.lobes, &values);
         let _ = writeln!(md, "\n(K-arc model: {:.0} s.)", t.elapsed().as_secs_f64());
     }
-    md += "\n| model | ns per RGB evaluation (one thread, mean of 20 rounds) |\n|---|---|\n";
+    let (step_med, step_worst, _) = da::spread(&da::rule_step(&cases));
+    let _ = writeln!(
+        md,
+        "\nStep of the default (8 samples) where its inner rule changes at g = {}: every \
+         geometry with g set to it over the same just below it, median {:.2} %, worst {:.2} %.",
+        da::RULE_STEP_G,
+        100.0 * step_med,
+        100.0 * step_worst
+    );
+    let _ = writeln!(
+        md,
+        "\n| model | ns per RGB evaluation, all {} | g ≥ {} ({}) |\n|---|---|---|",
+        cases.len(),
+        da::RULE_STEP_G,
+        forward.len()
+    );
     for (k, (label, _)) in variants.iter().enumerate() {
-        let ns = nanos[k] as f64 / (20 * cases.len()) as f64;
-        let _ = writeln!(md, "| {label} | {ns:.0} |");
+        let ns = |j: usize| nanos[k][j] as f64 / (20 * subsets[j].len().max(1)) as f64;
+        let _ = writeln!(md, "| {label} | {:.0} | {:.0} |", ns(0), ns(1));
     }
+    md += "\n(One thread, mean of 20 interleaved rounds.)\n";
     let mut csv = format!(
         "albedo,g,eta,theta_i,r,theta_s,theta_o,phi_o,exact_direct,exact_reflected,{}\n",
         da::COLUMNS.join(",")

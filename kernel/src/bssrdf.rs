@@ -51,7 +51,7 @@
 //! at most 32; two to five per inner strategy below 16 samples, three to five from 16; the
 //! internally reflected flights' range split at the critical angle). Against the exact
 //! reference (`baker double-accuracy`, 200 geometries) its median error at the default 8
-//! samples is 0.4 % and its worst 3.4 %, at 16 samples 0.1 % and 1.1 % — against the
+//! samples is 0.3 % and its worst 3.4 %, at 16 samples 0.1 % and 1.1 % — against the
 //! table model's 3.9 % and 74 % at 8 samples (and 2.3 % and 81 % at 256: the lobe's error,
 //! not the sampling's). Integrated over the surface it closes the energy of double scattering
 //! where the single lobe loses it (forward scattering near the incident axis, internal
@@ -356,7 +356,7 @@ pub struct Options {
     /// [`DoubleModel::Quadrature`] Gauss–Legendre nodes, at most 32 are used, and the inner
     /// integral's nodes grow with them (2 to 5 per strategy below 16, 3 to 5 from 16):
     /// 16 samples cost 1.9× the default 8 (`baker bench-kernel`) and cut the median and worst
-    /// error against the exact double scattering from 0.4 % and 3.4 % to 0.1 % and 1.1 %
+    /// error against the exact double scattering from 0.3 % and 3.4 % to 0.1 % and 1.1 %
     /// (module docs).
     pub samples: u32,
     /// Compute multiple scattering (orders ≥ 3). Ignored (zeros) without the `multiple`

@@ -19,7 +19,7 @@
 //! Inner integral: `t = z + ρ tan ψ` (`z`, `ρ` the coordinates of `P` along and around the axis)
 //! turns `dt/ℓ² = dψ/ρ`, and `x = tan(π/4 + ψ/2) ∈ [x₀, ∞)` makes every factor rational or
 //! exponential (`t + ℓ = z + ρx`). It is integrated by Gauss–Legendre nodes in each of these
-//! strategies ([`inner_counts`]`(n)` per strategy, [`partial_counts`]`(n)` on the range of
+//! strategies ([`inner_counts`]`(n, g)` per strategy, [`partial_counts`]`(n)` on the range of
 //! partial reflection below), combined by the balance heuristic (each
 //! strategy weighted by its share times its nodes): a peaked density (`1/(1 +
 //! |x − c|/w)²`, inverted without transcendental functions) around the peak of the second
@@ -64,20 +64,32 @@ pub const INNER_NODES: u32 = 5;
 
 /// Gauss–Legendre nodes of the inner integral's strategies — the exponential, the second phase
 /// function's peak (forward and backward alike), the first one's forward peak, its backward
-/// peak, uniform in ψ — for `n` outer points: `[5, 3, 3, 5, 5]` below 16, 5 each from 16. Since
-/// the outer rule's envelope map (stop 27) the inner rule's error dominates at every `n`; the
-/// exponential, the uniform and the backward first-peak strategy are the ones whose extra nodes
-/// measured best per cost (stop 27, before the critical-angle split: `baker double-accuracy`, 8
-/// samples, median / worst on its 200 geometries: 3 each 0.6 % / 8.5 %, `[5, 3, 3, 3, 5]` 0.4 % / 6.3 %, these 0.4 % / 5.7 %, 5
+/// peak, uniform in ψ — for `n` outer points and asymmetry `g`: `[5, 3, 3, 5, 5]` below 16
+/// (5 each where `g ≥ 0.7`), 5 each from 16. Since the outer rule's envelope map (stop 27) the
+/// inner rule's error dominates at every `n`; the exponential, the uniform and the backward
+/// first-peak strategy are the ones whose extra nodes measured best per cost (stop 27, before
+/// the critical-angle split: `baker double-accuracy`, 8 samples, median / worst on its 200
+/// geometries: 3 each 0.6 % / 8.5 %, `[5, 3, 3, 3, 5]` 0.4 % / 6.3 %, these 0.4 % / 5.7 %, 5
 /// each 0.2 % / 5.9 % at 1.4× the cost of 3 each; the backward strategies run only for
-/// `g < 0.2`). At 16 samples `[5, 4, 4, 4, 5]` reached 9.9 % on 1000 other geometries where 5
-/// each stays within 5.4 %.
-pub fn inner_counts(n: u32) -> [u32; 5] {
+/// `g < 0.2`). For strongly forward scattering the two forward peaks are narrow and need the
+/// fifth node too (stop 29: the `g ≥ 0.7` class's worst at 8 samples 2.4 / 4.3 / 3.4 % →
+/// 2.0 / 2.5 / 2.2 % on the 200 and the two sets of 1000, and the milk-like material's R₂ from
+/// 0.985 to 1.002 of exact; 4 nodes, without one at the peak's centre, made the worst case
+/// worse). At 16 samples `[5, 4, 4, 4, 5]` reached 9.9 % on 1000 other geometries where 5 each
+/// stays within 5.4 %.
+///
+/// The count steps at `g = 0.7`, so the value does too, by the difference between two rules'
+/// quadrature errors (`baker double-accuracy` prints it beside the rest).
+pub fn inner_counts(n: u32, g: f32) -> [u32; 5] {
     match n {
-        0..16 => [5, 3, 3, 5, 5],
+        0..16 if g < FORWARD_PEAK_G => [5, 3, 3, 5, 5],
         _ => [5; 5],
     }
 }
+
+/// The `g` from which the forward peak strategies get 5 nodes below 16 outer points
+/// ([`inner_counts`]).
+pub const FORWARD_PEAK_G: f32 = 0.7;
 
 /// Gauss–Legendre nodes per strategy (as [`inner_counts`]) on the reflected flights' range of
 /// partial reflection, beyond the critical angle's kink (module docs): `[4, 2, 2, 4, 4]` below
@@ -900,8 +912,8 @@ pub(crate) fn line_integral(
     if n_outer == 0 {
         return 0.0;
     }
-    // The inner rule depends on the sample count only: one for both axes.
-    let rule = InnerRule::new(inner_counts(n_outer), partial_counts(n_outer));
+    // The inner rule depends on the sample count and `g` only: one for both axes.
+    let rule = InnerRule::new(inner_counts(n_outer, g), partial_counts(n_outer));
     let mut total = outer(d, a, down, g, None, (n_outer, &rule), rotation);
     if let Some(eta) = reflected {
         let a_star = a - n * (2.0 * a.dot(n));
@@ -1010,6 +1022,29 @@ mod tests {
             x *= 1.013;
         }
         assert_eq!(ln4(Vec4::ONE).x, 0.0);
+    }
+
+    /// The node counts at their edges: the step at `g = 0.7` below 16 outer points only, none
+    /// at 16 and beyond, the same for every `g` on either side (also NaN, which the BSSRDF
+    /// never passes, and the clamp's ±1), and the partial range one node fewer below 16.
+    #[test]
+    fn node_counts_step_where_documented() {
+        let below = f32::from_bits(FORWARD_PEAK_G.to_bits() - 1);
+        for n in [0, 1, 8, 15] {
+            for g in [-1.0, -0.5, 0.0, 0.2, below] {
+                assert_eq!(inner_counts(n, g), [5, 3, 3, 5, 5], "n {n}, g {g}");
+            }
+            for g in [FORWARD_PEAK_G, 0.95, 1.0, f32::NAN] {
+                assert_eq!(inner_counts(n, g), [5; 5], "n {n}, g {g}");
+            }
+            assert_eq!(partial_counts(n), [4, 2, 2, 4, 4]);
+        }
+        for n in [16, 32, u32::MAX] {
+            for g in [-1.0, 0.0, below, FORWARD_PEAK_G, 1.0] {
+                assert_eq!(inner_counts(n, g), [5; 5], "n {n}, g {g}");
+            }
+            assert_eq!(partial_counts(n), [5, 3, 3, 5, 5]);
+        }
     }
 
     /// The truncated peak's mass and nodes against its closed form in f64, also where the

@@ -3,9 +3,9 @@
 //!
 //! Tolerances. The model is the exact two-collision integral evaluated by a fixed nested
 //! Gauss–Legendre quadrature, so its error is the quadrature's: `baker double-accuracy`
-//! measures it over 200 seeded off-singular geometries at median 0.4 %, worst 3.4 % with 8
+//! measures it over 200 seeded off-singular geometries at median 0.3 %, worst 3.4 % with 8
 //! samples (8 outer nodes in the envelope map, inner nodes `[5, 3, 3, 5, 5]` per strategy,
-//! `[4, 2, 2, 4, 4]` on the reflected flights' range of partial reflection) and 0.1 %, 1.1 %
+//! 5 each for `g ≥ 0.7`, `[4, 2, 2, 4, 4]` on the reflected flights' range of partial reflection) and 0.1 %, 1.1 %
 //! with 16. The test takes the first 60 of the same geometries and requires the goals
 //! at both: 2 % for the median, 5 % for the worst (before the critical-angle split the 8-sample
 //! worst was 5.7 % and the guard 6 %). The computation is deterministic, so there is no noise

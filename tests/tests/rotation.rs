@@ -70,7 +70,7 @@ fn rotated_evaluations_average_to_the_integral() {
             let (mean8, se8) = rotated_mean(c, base, 4000, 7 + i as u64);
             // The reference: the table model converged at 4096 fixed samples; the quadrature's
             // outer integral converged by its own rotated mean at 15 samples, the most that keep
-            // the inner rule of 8 samples (`[5, 3, 3, 5, 5]` nodes per strategy below 16: the
+            // the inner rule of 8 samples (`nested::inner_counts` per strategy below 16: the
             // rotation averages the outer rule only), printed beside the exact value.
             let (reference, se_ref, allowance) = match model {
                 DoubleModel::Table => {
