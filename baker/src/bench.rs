@@ -124,6 +124,9 @@ pub struct Bench {
     pub rows: Vec<Row>,
     /// Rounds measured.
     pub rounds: usize,
+    /// The default 8 samples' four-lane integrand evaluations of double scattering per RGB
+    /// evaluation of the material timed (`Prepared::double_evaluations`).
+    pub double_evaluations: u32,
 }
 
 impl Bench {
@@ -351,7 +354,11 @@ pub fn run(
             ),
         })
         .collect();
-    Ok(Bench { rows, rounds })
+    Ok(Bench {
+        rows,
+        rounds,
+        double_evaluations: p.double_evaluations(&eight),
+    })
 }
 
 /// The speed goal: one RGB evaluation at the default quality (8 samples) in at most this many
@@ -381,6 +388,17 @@ pub fn table(b: &Bench) -> String {
             r.per_call,
             r.batch,
             r.ratio
+        );
+    }
+    if let Some(d) = b.get(Model::DoubleOnly) {
+        let n = b.double_evaluations;
+        let _ = writeln!(
+            md,
+            "\nWork: double scattering at the default 8 samples evaluates its integrand {n} times \
+             per RGB evaluation, four lanes each (`Prepared::double_evaluations`: {} per \
+             channel); the double-only row's batch time is {:.1} ns per four-lane evaluation.",
+            n / 3,
+            d.batch / f64::from(n.max(1))
         );
     }
     if let Some(k8) = b.get(Model::Kernel(8)) {

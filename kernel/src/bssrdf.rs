@@ -917,6 +917,24 @@ impl<'a> Prepared<'a> {
         self.validity
     }
 
+    /// What one [`Prepared::evaluate`] of double scattering with [`DoubleModel::Quadrature`]
+    /// (the default) costs: its four-lane integrand evaluations over the three channels
+    /// (channels sharing `σt` share one integration), fixed by `opts.samples`, the material's
+    /// `g` and `η` and `opts.image_source` — the same for every geometry, up to ranges empty in
+    /// all four lanes, which are skipped, and geometries where no light crosses, which cost
+    /// nothing (an upper bound). 0 for the table model and for `samples = 0`. Never panics.
+    pub fn double_evaluations(&self, opts: &Options) -> u32 {
+        if opts.double_model != DoubleModel::Quadrature {
+            return 0;
+        }
+        let image = cfg!(feature = "image-source") && opts.image_source && self.eta != 1.0;
+        let per_channel =
+            crate::nested::evaluations(opts.samples, self.g, image.then_some(self.eta));
+        let s = self.sigma_t;
+        let distinct = 1 + u32::from(s[1] != s[0]) + u32::from(s[2] != s[0] && s[2] != s[1]);
+        distinct * per_channel
+    }
+
     /// `S(xi, ωi; xo, ωo)` per channel (module docs). Directions need not be unit (they are
     /// normalised; zero or non-finite directions give zeros). `ωi` not pointing into the surface
     /// or `ωo` not pointing out gives zeros, as does total internal reflection. The results are

@@ -726,6 +726,8 @@ impl Node<'_> {
     /// `sin ψ = (x² − 1)/(x² + 1)`, `cos ψ = 2x/(x² + 1)`.
     #[inline(always)]
     fn term(&self, x: Vec4, weight: Vec4) -> Vec4 {
+        #[cfg(test)]
+        tests::count_term(self.g);
         let keep = x.cmpge(self.lo) & x.cmple(self.hi) & x.is_finite_mask();
         let x = Vec4::select(keep, x, self.x0);
         let x2 = x * x;
@@ -934,11 +936,94 @@ pub(crate) fn line_integral(
     }
 }
 
+/// Four-lane integrand evaluations ([`Node::term`] calls) of one [`line_integral`] with `n`
+/// outer points, asymmetry `g` and `reflected` as there: what its cost scales with. An upper
+/// bound: a range empty in all four lanes (the partial reflection of a lane step wholly within
+/// the critical cone) is skipped. `n = 0` gives 0.
+pub(crate) fn evaluations(n: u32, g: f32, reflected: Option<f32>) -> u32 {
+    let steps = n.min(MAX_OUTER as u32).div_ceil(4);
+    // The strategies' shares as `inner` weighs them: forward and backward by how forward `g`
+    // is, the exponential and the uniform always.
+    let forward = 0.5 + 0.5 * math::clamp(g / 0.2, -1.0, 1.0);
+    let per_range = |c: [u32; 5]| {
+        let c = c.map(|k| k.min(INNER_NODES));
+        let shares = [forward, 1.0 - forward, forward, 1.0 - forward, 1.0];
+        let counts = [c[1], c[1], c[2], c[3], c[4]];
+        c[0] + counts
+            .iter()
+            .zip(shares)
+            .filter(|&(&k, share)| share > 0.0 && k > 0)
+            .map(|(&k, _)| k)
+            .sum::<u32>()
+    };
+    let full = per_range(inner_counts(n, g));
+    let mirror = match reflected {
+        None => 0,
+        Some(eta) if eta > 1.0 => full + per_range(partial_counts(n)),
+        Some(_) => full,
+    };
+    steps * (full + mirror)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::fresnel::fresnel_dielectric;
     use crate::phase::henyey_greenstein;
+    use core::sync::atomic::{AtomicU32, Ordering};
+
+    /// The bits of the one `g` whose [`Node::term`] calls are counted (no other test uses
+    /// them: values a few ulps off round numbers), and the count.
+    static COUNTED_G: AtomicU32 = AtomicU32::new(u32::MAX);
+    static TERMS: AtomicU32 = AtomicU32::new(0);
+
+    pub(super) fn count_term(g: f32) {
+        if g.to_bits() == COUNTED_G.load(Ordering::Relaxed) {
+            TERMS.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    /// [`evaluations`] is the number of [`Node::term`] calls of [`line_integral`], counted, at
+    /// every class of `g` (backward, both, forward, strongly forward), without reflection and
+    /// with it below and above `η = 1`, sample counts from 0 to beyond the most used: equal,
+    /// and at `η > 1` never below it (where the partial reflection's range is empty in all
+    /// four lanes of a step it is skipped; this geometry has such steps).
+    #[test]
+    fn evaluations_count_the_integrand_calls() {
+        let ulps = |x: f32, k: u32| f32::from_bits(x.to_bits() + k);
+        let d = Vec3::new(0.7, 0.2, 0.0);
+        let a = Vec3::new(0.3, 0.0, -1.0).normalize();
+        let down = Vec3::new(-0.2, 0.1, -1.0).normalize();
+        for g in [ulps(-0.5, 3), ulps(0.05, 3), ulps(0.3, 3), ulps(0.9, 3)] {
+            for reflected in [None, Some(ulps(1.0 / 1.3, 3)), Some(ulps(1.3, 3))] {
+                for n in [0, 1, 3, 4, 8, 15, 16, 17, 31, 32, 40] {
+                    COUNTED_G.store(g.to_bits(), Ordering::Relaxed);
+                    TERMS.store(0, Ordering::Relaxed);
+                    let opts = crate::Options {
+                        samples: n,
+                        ..crate::Options::default()
+                    };
+                    let v = line_integral(d, a, down, Vec3::Z, g, reflected, &opts);
+                    let counted = TERMS.load(Ordering::Relaxed);
+                    let bound = evaluations(n, g, reflected);
+                    assert!(v.is_finite());
+                    assert!(
+                        counted <= bound,
+                        "g {g}, {reflected:?}, n {n}: {counted} > {bound}"
+                    );
+                    // Only the partial reflection's range (η > 1) can be empty in all lanes.
+                    if reflected.is_none_or(|eta| eta < 1.0) {
+                        assert_eq!(counted, bound, "g {g}, {reflected:?}, n {n}");
+                    }
+                }
+            }
+        }
+        COUNTED_G.store(u32::MAX, Ordering::Relaxed);
+        // The figures the docs quote: 8 samples, g = 0.3, η = 1.3 with internal reflection.
+        assert_eq!(evaluations(8, 0.3, Some(1.3)), 2 * (16 + 16 + 12));
+        assert_eq!(evaluations(8, 0.9, Some(1.3)), 2 * (20 + 20 + 12));
+        assert_eq!(evaluations(0, 0.3, Some(1.3)), 0);
+    }
 
     /// The four-lane twins give the scalar functions' bits in every lane, over sweeps that
     /// cover their domains and edges (the clamps, total reflection, η = 1); the exponential

@@ -191,3 +191,53 @@ fn continuous_across_special_values() {
     let d = rel(&at(&grey(0.3, 1.0 + 1e-6), &geo, &opts), &one);
     assert!(d < 1e-4, "η 1 + 1e-6: {d}");
 }
+
+/// `Prepared::double_evaluations`: fixed by the options and the material, three times one
+/// channel's work for three distinct `σt` and once for a grey one, the internally reflected
+/// flights' ranges only at `η ≠ 1` with the image source on, zero for the table model and for
+/// no samples; and the evaluation costs about what it says (timed in `baker bench-kernel`, not
+/// here).
+#[test]
+fn double_evaluations_follow_the_rule() {
+    let prepare = |m: &Material| {
+        Prepared::new(
+            m,
+            &default_density(),
+            &default_coefficients(),
+            &default_profiles(),
+        )
+    };
+    let three = prepare(&grey(0.3, 1.3));
+    let one = prepare(&Material {
+        sigma_t: [1.0; 3],
+        ..grey(0.3, 1.3)
+    });
+    let opts = quadrature(8);
+    // Two steps of four outer points; per point the direct range (16 nodes at g = 0.3), the
+    // totally reflected (16) and the partially reflected one (12).
+    assert_eq!(one.double_evaluations(&opts), 2 * (16 + 16 + 12));
+    assert_eq!(three.double_evaluations(&opts), 3 * 2 * (16 + 16 + 12));
+    let no_image = Options {
+        image_source: false,
+        ..opts
+    };
+    assert_eq!(one.double_evaluations(&no_image), 2 * 16);
+    let matched = prepare(&Material {
+        sigma_t: [1.0; 3],
+        ..grey(0.3, 1.0)
+    });
+    assert_eq!(matched.double_evaluations(&opts), 2 * 16);
+    assert_eq!(one.double_evaluations(&quadrature(0)), 0);
+    let table = Options {
+        double_model: DoubleModel::Table,
+        ..opts
+    };
+    assert_eq!(one.double_evaluations(&table), 0);
+    // More samples, more work, never less.
+    let mut last = 0;
+    for n in 1..=40 {
+        let w = one.double_evaluations(&quadrature(n));
+        assert!(w >= last, "samples {n}: {w} < {last}");
+        last = w;
+    }
+}
