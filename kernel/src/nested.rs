@@ -531,6 +531,13 @@ impl Points {
     }
 }
 
+/// The share of the forward (`g > 0`) peak strategies of the inner rule, `1 −` it the backward
+/// ones' (`g < 0`): 1 from `g = 0.2`, 0 from `−0.2`, linear between, so that both run near
+/// `g = 0` and nothing jumps where the sign of `g` changes.
+fn forward_share(g: f32) -> f32 {
+    0.5 + 0.5 * math::clamp(g / 0.2, -1.0, 1.0)
+}
+
 /// `I(P) = (1/ρ) ∫ e^{−t−ℓ} p(−sin ψ) p(û·up) [R(|û·n|)] dψ` around `axis` (`mirror`: the
 /// normal and `η` of the reflected flights) at four points `P` at once (one per [`Vec4`]
 /// lane), integrated in `x = tan(π/4 + ψ/2) ∈ [x₀, ∞)`, where `sin ψ = (x² − 1)/(x² + 1)`,
@@ -574,9 +581,7 @@ fn inner(
             Vec4::splat(behind),
         )
     };
-    // Forward (g > 0) and backward (g < 0) strategies, each weighted by how forward the
-    // material is; both near g = 0 so that nothing jumps where the sign of g changes.
-    let forward = 0.5 + 0.5 * math::clamp(g / 0.2, -1.0, 1.0);
+    let forward = forward_share(g);
     let (rn, an) = mirror.map_or((Vec4::ZERO, 0.0), |(n, _)| (radial_dot(n), axis.dot(n)));
     let lam = rho.max(Vec4::splat(0.3));
     let shared = rho.cmpge(Vec4::splat(0.3)).all();
@@ -942,9 +947,8 @@ pub(crate) fn line_integral(
 /// the critical cone) is skipped. `n = 0` gives 0.
 pub(crate) fn evaluations(n: u32, g: f32, reflected: Option<f32>) -> u32 {
     let steps = n.min(MAX_OUTER as u32).div_ceil(4);
-    // The strategies' shares as `inner` weighs them: forward and backward by how forward `g`
-    // is, the exponential and the uniform always.
-    let forward = 0.5 + 0.5 * math::clamp(g / 0.2, -1.0, 1.0);
+    // The strategies' shares as `inner` weighs them; the exponential and the uniform always.
+    let forward = forward_share(g);
     let per_range = |c: [u32; 5]| {
         let c = c.map(|k| k.min(INNER_NODES));
         let shares = [forward, 1.0 - forward, forward, 1.0 - forward, 1.0];
