@@ -111,6 +111,12 @@ int main(int argc, char **argv) {
   TlValidity v;
   check(tl_prepared_validity(p, &v) == TL_STATUS_OK && v.physical && v.profiles,
         "validity of the Figure 1 material");
+  TlOptions defaults = tl_options_default();
+  uint32_t work = 0;
+  check(tl_prepared_double_evaluations(p, &defaults, &work) == TL_STATUS_OK && work > 0,
+        "tl_prepared_double_evaluations");
+  fprintf(stderr, "double scattering: %u four-lane integrand evaluations per RGB evaluation\n",
+          (unsigned)work);
   run("default", p);
 
   /* A scene blob from bytes; the bytes are copied, so they can be freed at once. */

@@ -232,6 +232,19 @@ void tl_prepared_free(struct TlPrepared *prepared);
 // `prepared` is null or a live `TlPrepared*`; `out` is null or valid for one write.
 enum TlStatus tl_prepared_validity(const struct TlPrepared *prepared, struct TlValidity *out);
 
+// The work of one [`tl_evaluate`]'s double scattering with the default quadrature model, for
+// `options`: its four-lane integrand evaluations over the three channels (the kernel's
+// `Prepared::double_evaluations`: fixed by the options and the material, the same for every
+// geometry, an upper bound), written to `out`; 0 for the table model and for `samples = 0`.
+// What the evaluation's cost scales with, for budgeting.
+//
+// # Safety
+// `prepared` is null or a live `TlPrepared*`; `options` is null or points to a `TlOptions`;
+// `out` is null or valid for one write.
+enum TlStatus tl_prepared_double_evaluations(const struct TlPrepared *prepared,
+                                             const struct TlOptions *options,
+                                             uint32_t *out);
+
 // Evaluates `prepared` at one geometry (the kernel's `Prepared::evaluate`: finite,
 // non-negative results for every input). Allocates nothing.
 //

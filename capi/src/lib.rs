@@ -493,6 +493,31 @@ pub unsafe extern "C" fn tl_prepared_validity(
     TlStatus::Ok
 }
 
+/// The work of one [`tl_evaluate`]'s double scattering with the default quadrature model, for
+/// `options`: its four-lane integrand evaluations over the three channels (the kernel's
+/// `Prepared::double_evaluations`: fixed by the options and the material, the same for every
+/// geometry, an upper bound), written to `out`; 0 for the table model and for `samples = 0`.
+/// What the evaluation's cost scales with, for budgeting.
+///
+/// # Safety
+/// `prepared` is null or a live `TlPrepared*`; `options` is null or points to a `TlOptions`;
+/// `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_prepared_double_evaluations(
+    prepared: *const TlPrepared,
+    options: *const TlOptions,
+    out: *mut u32,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(p), Some(o), Some(out)) =
+        (unsafe { (prepared.as_ref(), options.as_ref(), out.as_mut()) })
+    else {
+        return TlStatus::NullPointer;
+    };
+    *out = p.prepared.get().double_evaluations(&to_options(o));
+    TlStatus::Ok
+}
+
 /// The pointer checks of the single-query evaluations, then `eval` of the checked values into
 /// `out`.
 ///

@@ -122,6 +122,27 @@ fn evaluation_is_the_kernels_bit_for_bit_singly_and_in_batches() {
     let mut v = TlValidity::default();
     assert_eq!(unsafe { tl_prepared_validity(p, &mut v) }, TlStatus::Ok);
     assert_eq!((v.physical, v.profiles, v.channel_profiles), (1, 1, [1; 3]));
+    // The work figure is the kernel's, for the default and the paper's options alike.
+    for (o, ko) in [
+        (opts, Options::default()),
+        (tl_options_paper(), Options::paper()),
+    ] {
+        let mut n = u32::MAX;
+        assert_eq!(
+            unsafe { tl_prepared_double_evaluations(p, &o, &mut n) },
+            TlStatus::Ok
+        );
+        assert_eq!(n, k.double_evaluations(&ko));
+    }
+    let mut n = 0;
+    assert!(unsafe { tl_prepared_double_evaluations(p, &opts, &mut n) } == TlStatus::Ok && n > 0);
+    for status in [
+        unsafe { tl_prepared_double_evaluations(null(), &opts, &mut n) },
+        unsafe { tl_prepared_double_evaluations(p, null(), &mut n) },
+        unsafe { tl_prepared_double_evaluations(p, &opts, null_mut()) },
+    ] {
+        assert_eq!(status, TlStatus::NullPointer);
+    }
     unsafe { tl_prepared_free(p) };
 }
 
