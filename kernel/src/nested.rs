@@ -538,6 +538,23 @@ fn forward_share(g: f32) -> f32 {
     0.5 + 0.5 * math::clamp(g / 0.2, -1.0, 1.0)
 }
 
+/// The inner rule's five peaked strategies — the second phase function's forward and backward
+/// peaks, the first one's forward and backward peaks, the uniform stand-in — as (share, nodes)
+/// for the forward share `forward` ([`forward_share`]) and a rule's `counts` (as
+/// [`inner_counts`]; `counts[0]` is the exponential strategy's, always active); a strategy
+/// whose share is 0 has 0 nodes (inactive).
+fn peak_strategies(forward: f32, counts: [u32; 5]) -> [(f32, u32); 5] {
+    let [_, n_second, n_first, n_first_back, n_uniform] = counts;
+    [
+        (forward, n_second),
+        (1.0 - forward, n_second),
+        (forward, n_first),
+        (1.0 - forward, n_first_back),
+        (1.0, n_uniform),
+    ]
+    .map(|(c, n)| (c, if c > 0.0 { n } else { 0 }))
+}
+
 /// `I(P) = (1/ρ) ∫ e^{−t−ℓ} p(−sin ψ) p(û·up) [R(|û·n|)] dψ` around `axis` (`mirror`: the
 /// normal and `η` of the reflected flights) at four points `P` at once (one per [`Vec4`]
 /// lane), integrated in `x = tan(π/4 + ψ/2) ∈ [x₀, ∞)`, where `sin ψ = (x² − 1)/(x² + 1)`,
@@ -595,7 +612,7 @@ fn inner(
     // The integral over [lo, hi] (per lane; hi may be ∞), every strategy truncated to it.
     let range =
         |lo: Vec4, hi: Vec4, reflect: Option<f32>, (counts, exps): ([u32; 5], &[f32])| -> Vec4 {
-            let [n_exp, n_second, n_first, n_first_back, n_uniform] = counts;
+            let n_exp = counts[0];
             if !hi.cmpgt(lo).any() {
                 return Vec4::ZERO;
             }
@@ -603,23 +620,26 @@ fn inner(
                 Peak4::new(x_peak, spread * 0.5 * (Vec4::ONE + x_peak * x_peak), lo, hi)
             };
             let fixed = |w: f32| Peak4::new(Vec4::ZERO, Vec4::splat(w), lo, hi);
-            // (density, share of the strategy, its nodes); the balance heuristic weighs a
-            // strategy by share × nodes.
-            let strategies: [(Peak4, f32, u32); 5] = [
-                (second(x_peak2[0]), forward, n_second),
-                (second(x_peak2[1]), 1.0 - forward, n_second),
+            // The peaked strategies' densities in [`peak_strategies`]' order.
+            let density = |j: usize| match j {
+                0 => second(x_peak2[0]),
+                1 => second(x_peak2[1]),
                 // The first phase function's peak: forward (x = 0) or backward (x → ∞, 1/x²
                 // tail).
-                (fixed(0.55 * gw), forward, n_first),
-                (fixed(2.0 / (1.1 * gw)), 1.0 - forward, n_first_back),
+                2 => fixed(0.55 * gw),
+                3 => fixed(2.0 / (1.1 * gw)),
                 // Uniform in ψ is a Cauchy density in x; its 1/(1 + |x|)² stand-in.
-                (fixed(1.0), 1.0, n_uniform),
-            ];
+                _ => fixed(1.0),
+            };
             // Balance heuristic over strategies of shares c and n nodes: node k of strategy j
             // has weight c_j n_j w_k, the density is Σ c_i n_i p_i (the exponential's share is
-            // 1): each active density times share × nodes.
-            let active = strategies.map(|(_, c, nq)| c > 0.0 && nq > 0);
-            let peaks = strategies.map(|(q, c, nq)| q.scaled(c * nq as f32));
+            // 1). Each active density is built once, times share × nodes (its nodes do not
+            // depend on the factor); inactive ones are not built.
+            let strategies = peak_strategies(forward, counts);
+            let peaks: [Option<Peak4>; 5] = core::array::from_fn(|j| {
+                let (c, nq) = strategies[j];
+                (nq > 0).then(|| density(j).scaled(c * nq as f32))
+            });
             let big_e = decay4(lam * (hi - lo));
             let one_m_e = Vec4::ONE - big_e;
             let node = Node {
@@ -643,7 +663,6 @@ fn inner(
                 first: (a1, b1, k1, forward1),
                 reflect: reflect.map(|eta| (rn, an, eta)),
                 peaks: &peaks,
-                active,
             };
             let mut total = Vec4::ZERO;
             let truncated = big_e.cmpgt(Vec4::ZERO).any();
@@ -655,12 +674,13 @@ fn inner(
                 };
                 total += node.term(x, Vec4::splat(n_exp as f32 * wk));
             }
-            for ((q, c, nq), on) in strategies.iter().zip(active) {
-                if on {
-                    let cn = *c * *nq as f32;
-                    // No weight where the lane's truncated density has no mass.
+            for (q, &(c, nq)) in peaks.iter().zip(&strategies) {
+                if let Some(q) = q {
+                    // No weight where the lane's truncated density has no mass (the scaled
+                    // `k` is positive where the density's is: the factor is).
+                    let cn = c * nq as f32;
                     let w = Vec4::select(q.k.cmpgt(Vec4::ZERO), Vec4::splat(cn), Vec4::ZERO);
-                    for &(u, wk) in gauss_legendre(*nq) {
+                    for &(u, wk) in gauss_legendre(nq) {
                         total += node.term(q.sample(u), w * wk);
                     }
                 }
@@ -721,8 +741,8 @@ struct Node<'a> {
     g: f32,
     first: (f32, f32, f32, bool),
     reflect: Option<(Vec4, f32, f32)>,
-    peaks: &'a [Peak4; 5],
-    active: [bool; 5],
+    /// The active peaked densities, each times its share × nodes.
+    peaks: &'a [Option<Peak4>; 5],
 }
 
 impl Node<'_> {
@@ -759,10 +779,8 @@ impl Node<'_> {
             v *= fresnel4((c * rn - s * an).abs(), 1.0 / eta);
         }
         let mut density = self.lam_exp * e;
-        for (q, &on) in self.peaks.iter().zip(&self.active) {
-            if on {
-                density += q.pdf(x);
-            }
+        for q in self.peaks.iter().flatten() {
+            density += q.pdf(x);
         }
         let term = weight * v / (den2 * density);
         Vec4::select(keep & term.is_finite_mask(), term, Vec4::ZERO)
@@ -947,17 +965,13 @@ pub(crate) fn line_integral(
 /// the critical cone) is skipped. `n = 0` gives 0.
 pub(crate) fn evaluations(n: u32, g: f32, reflected: Option<f32>) -> u32 {
     let steps = n.min(MAX_OUTER as u32).div_ceil(4);
-    // The strategies' shares as `inner` weighs them; the exponential and the uniform always.
     let forward = forward_share(g);
+    // The exponential strategy's nodes and the active peaked ones', as `inner` runs them.
     let per_range = |c: [u32; 5]| {
         let c = c.map(|k| k.min(INNER_NODES));
-        let shares = [forward, 1.0 - forward, forward, 1.0 - forward, 1.0];
-        let counts = [c[1], c[1], c[2], c[3], c[4]];
-        c[0] + counts
+        c[0] + peak_strategies(forward, c)
             .iter()
-            .zip(shares)
-            .filter(|&(&k, share)| share > 0.0 && k > 0)
-            .map(|(&k, _)| k)
+            .map(|&(_, k)| k)
             .sum::<u32>()
     };
     let full = per_range(inner_counts(n, g));
