@@ -927,11 +927,14 @@ impl<'a> Prepared<'a> {
         if opts.double_model != DoubleModel::Quadrature {
             return 0;
         }
-        let image = cfg!(feature = "image-source") && opts.image_source && self.eta != 1.0;
-        let per_channel =
-            crate::nested::evaluations(opts.samples, self.g, image.then_some(self.eta));
+        let per_channel = crate::nested::evaluations(opts.samples, self.g, self.reflected(opts));
+        // As `evaluate_channels` shares them: a channel whose σt an earlier one has is free.
         let s = self.sigma_t;
-        let distinct = 1 + u32::from(s[1] != s[0]) + u32::from(s[2] != s[0] && s[2] != s[1]);
+        let distinct = s
+            .iter()
+            .enumerate()
+            .filter(|&(c, x)| !s.iter().take(c).any(|e| e == x))
+            .count() as u32;
         distinct * per_channel
     }
 
@@ -1131,13 +1134,19 @@ impl<'a> Prepared<'a> {
         out
     }
 
+    /// `Some(η)` where the internally reflected flights are integrated (`η ≠ 1`, the image
+    /// source on and compiled in), `None` where not.
+    fn reflected(&self, opts: &Options) -> Option<f32> {
+        (cfg!(feature = "image-source") && opts.image_source && self.eta != 1.0).then_some(self.eta)
+    }
+
     /// `∫₀^∞ c₃(P(s)) p_P(−down) e^{−s} ds` in reduced units, `P(s) = d + s·down` relative to
     /// the entry point, `ri` the refracted incident direction.
     fn line_integral(&self, d: Vec3, ri: Vec3, down: Vec3, n: Vec3, opts: &Options) -> f32 {
         let samples = opts.samples;
-        let image = cfg!(feature = "image-source") && opts.image_source && self.eta != 1.0;
+        let reflected = self.reflected(opts);
+        let image = reflected.is_some();
         if opts.double_model == DoubleModel::Quadrature {
-            let reflected = image.then_some(self.eta);
             return crate::nested::line_integral(d, ri, down, n, self.g, reflected, opts);
         }
         let up = -down;
