@@ -620,26 +620,24 @@ fn inner(
                 Peak4::new(x_peak, spread * 0.5 * (Vec4::ONE + x_peak * x_peak), lo, hi)
             };
             let fixed = |w: f32| Peak4::new(Vec4::ZERO, Vec4::splat(w), lo, hi);
-            // The peaked strategies' densities in [`peak_strategies`]' order.
-            let density = |j: usize| match j {
-                0 => second(x_peak2[0]),
-                1 => second(x_peak2[1]),
+            // (density, share of the strategy, its nodes) in [`peak_strategies`]' order; the
+            // balance heuristic weighs a strategy by share × nodes.
+            let [s0, s1, s2, s3, s4] = peak_strategies(forward, counts);
+            let strategies: [(Peak4, f32, u32); 5] = [
+                (second(x_peak2[0]), s0.0, s0.1),
+                (second(x_peak2[1]), s1.0, s1.1),
                 // The first phase function's peak: forward (x = 0) or backward (x → ∞, 1/x²
                 // tail).
-                2 => fixed(0.55 * gw),
-                3 => fixed(2.0 / (1.1 * gw)),
+                (fixed(0.55 * gw), s2.0, s2.1),
+                (fixed(2.0 / (1.1 * gw)), s3.0, s3.1),
                 // Uniform in ψ is a Cauchy density in x; its 1/(1 + |x|)² stand-in.
-                _ => fixed(1.0),
-            };
+                (fixed(1.0), s4.0, s4.1),
+            ];
             // Balance heuristic over strategies of shares c and n nodes: node k of strategy j
             // has weight c_j n_j w_k, the density is Σ c_i n_i p_i (the exponential's share is
-            // 1). Each active density is built once, times share × nodes (its nodes do not
-            // depend on the factor); inactive ones are not built.
-            let strategies = peak_strategies(forward, counts);
-            let peaks: [Option<Peak4>; 5] = core::array::from_fn(|j| {
-                let (c, nq) = strategies[j];
-                (nq > 0).then(|| density(j).scaled(c * nq as f32))
-            });
+            // 1): each active density times share × nodes.
+            let active = strategies.map(|(_, _, nq)| nq > 0);
+            let peaks = strategies.map(|(q, c, nq)| q.scaled(c * nq as f32));
             let big_e = decay4(lam * (hi - lo));
             let one_m_e = Vec4::ONE - big_e;
             let node = Node {
@@ -663,6 +661,7 @@ fn inner(
                 first: (a1, b1, k1, forward1),
                 reflect: reflect.map(|eta| (rn, an, eta)),
                 peaks: &peaks,
+                active,
             };
             let mut total = Vec4::ZERO;
             let truncated = big_e.cmpgt(Vec4::ZERO).any();
@@ -674,13 +673,12 @@ fn inner(
                 };
                 total += node.term(x, Vec4::splat(n_exp as f32 * wk));
             }
-            for (q, &(c, nq)) in peaks.iter().zip(&strategies) {
-                if let Some(q) = q {
-                    // No weight where the lane's truncated density has no mass (the scaled
-                    // `k` is positive where the density's is: the factor is).
-                    let cn = c * nq as f32;
+            for ((q, c, nq), on) in strategies.iter().zip(active) {
+                if on {
+                    let cn = *c * *nq as f32;
+                    // No weight where the lane's truncated density has no mass.
                     let w = Vec4::select(q.k.cmpgt(Vec4::ZERO), Vec4::splat(cn), Vec4::ZERO);
-                    for &(u, wk) in gauss_legendre(nq) {
+                    for &(u, wk) in gauss_legendre(*nq) {
                         total += node.term(q.sample(u), w * wk);
                     }
                 }
@@ -741,8 +739,8 @@ struct Node<'a> {
     g: f32,
     first: (f32, f32, f32, bool),
     reflect: Option<(Vec4, f32, f32)>,
-    /// The active peaked densities, each times its share × nodes.
-    peaks: &'a [Option<Peak4>; 5],
+    peaks: &'a [Peak4; 5],
+    active: [bool; 5],
 }
 
 impl Node<'_> {
@@ -779,8 +777,10 @@ impl Node<'_> {
             v *= fresnel4((c * rn - s * an).abs(), 1.0 / eta);
         }
         let mut density = self.lam_exp * e;
-        for q in self.peaks.iter().flatten() {
-            density += q.pdf(x);
+        for (q, &on) in self.peaks.iter().zip(&self.active) {
+            if on {
+                density += q.pdf(x);
+            }
         }
         let term = weight * v / (den2 * density);
         Vec4::select(keep & term.is_finite_mask(), term, Vec4::ZERO)
