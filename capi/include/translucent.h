@@ -52,7 +52,7 @@ typedef struct TlOptions {
   // Samples along the refracted outgoing ray per channel (0 gives zeros; at most 32 are
   // used by the quadrature model, whose inner rule grows with them: against the exact
   // double scattering 8 samples are off by 0.3 % in median and 3.4 % at worst, 16 samples by
-  // 0.1 % and 1.1 %, at 1.9× the cost).
+  // 0.1 % and 1.1 %, at 2.0× the cost).
   uint32_t samples;
   // Compute multiple scattering (orders ≥ 3).
   uint8_t multiple;

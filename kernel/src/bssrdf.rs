@@ -355,7 +355,7 @@ pub struct Options {
     /// Samples along the refracted outgoing ray per channel (0 gives zeros); with
     /// [`DoubleModel::Quadrature`] Gauss–Legendre nodes, at most 32 are used, and the inner
     /// integral's nodes grow with them (2 to 5 per strategy below 16, 3 to 5 from 16):
-    /// 16 samples cost 1.9× the default 8 (`baker bench-kernel`) and cut the median and worst
+    /// 16 samples cost 2.0× the default 8 (`baker bench-kernel`) and cut the median and worst
     /// error against the exact double scattering from 0.3 % and 3.4 % to 0.1 % and 1.1 %
     /// (module docs).
     pub samples: u32,
