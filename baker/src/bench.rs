@@ -60,6 +60,8 @@ pub enum Model {
     /// The kernel at 8 samples with a profile table given at run time (`--profiles`: an older
     /// or another bake, timed in the same run as the default).
     OtherProfiles,
+    /// The material baked (`translucent::baked`, default options): one table lookup.
+    Baked,
     /// The classical dipole in `f32` with the kernel's `f32` Fresnel: the reference.
     Classical32,
     /// The better dipole in `f32`.
@@ -81,6 +83,7 @@ impl Model {
             Model::Scene => "kernel, 8 samples, from the scene blob one.blob".into(),
             Model::Owned => "kernel, 8 samples, the same blob held owned (OwnedPrepared)".into(),
             Model::OtherProfiles => "kernel, 8 samples, the --profiles table".into(),
+            Model::Baked => "kernel, baked table (translucent::baked, from 8 samples)".into(),
             Model::Classical32 => "classical dipole, f32 (reference)".into(),
             Model::Better32 => "better dipole, f32".into(),
             Model::Classical64 => "classical dipole, f64 (baker)".into(),
@@ -187,6 +190,21 @@ fn evaluation_fns<'a>(
     (per_call, batch)
 }
 
+fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+fn baked_fns<'a>(b: &'a translucent::baked::Baked<'a>) -> (PerCall<'a>, Batch<'a>) {
+    let per_call: PerCall<'a> = Box::new(move |g| b.evaluate(g).iter().sum());
+    let mut out = vec![[0.0f32; 3]; QUERIES];
+    let batch: Batch<'a> = Box::new(move |gs| {
+        out.resize(gs.len(), [0.0; 3]);
+        b.evaluate_many(gs, &mut out);
+        out.iter().map(|v| v.iter().sum::<f32>()).sum()
+    });
+    (per_call, batch)
+}
+
 fn dipole_fns<'a>(f: impl Fn(usize, f32, f32, f32) -> f32 + Copy + 'a) -> (PerCall<'a>, Batch<'a>) {
     let rgb = move |g: &Geometry| -> [f32; 3] {
         let r = (g.xo - g.xi).length();
@@ -248,6 +266,20 @@ pub fn run(
         samples: 8,
         ..Default::default()
     };
+    let unit = Prepared::new(
+        &Material {
+            sigma_t: [1.0; 3],
+            ..MATERIAL
+        },
+        &density,
+        &coeffs,
+        &default_profiles(),
+    );
+    let r_max = translucent::baked::default_r_max(&unit);
+    let table = crate::baked::bake(&unit, &eight, r_max, default_threads(), |_, _| {});
+    let baked = translucent::baked::Baked::new(&table, r_max, MATERIAL.sigma_t, MATERIAL.eta)
+        .map_err(|e| format!("baked table: {e}"))?;
+    let baked = &baked;
     let mut models: Vec<(Model, PerCall, Batch)> = Vec::new();
     for &n in samples {
         let o = Options {
@@ -296,6 +328,8 @@ pub fn run(
         let (a, b) = kernel_fns(po, eight);
         models.push((Model::OtherProfiles, a, b));
     }
+    let (a, b) = baked_fns(baked);
+    models.push((Model::Baked, a, b));
     let (cd32, bd32, cd, bd) = (&cd32, &bd32, &cd, &bd);
     let (a, b) = dipole_fns(move |c, r, ci, co| cd32[c].bssrdf(r, ci, co));
     models.push((Model::Classical32, a, b));
@@ -414,6 +448,19 @@ pub fn table(b: &Bench) -> String {
             }
         );
     }
+    if let Some(bk) = b.get(Model::Baked) {
+        let _ = writeln!(
+            md,
+            "The same material baked (`translucent::baked`, one lookup in a {} KiB table baked              from the default 8 samples; its accuracy is `baker baked-accuracy`'s, not the              default's): {:.1}× — {}.",
+            translucent::baked::LEN * 2 / 1024,
+            bk.ratio,
+            if bk.ratio <= GOAL_RATIO {
+                "within the goal's time"
+            } else {
+                "beyond the goal's time"
+            }
+        );
+    }
     md
 }
 
@@ -459,14 +506,15 @@ mod tests {
     #[test]
     fn one_round_times_every_model() {
         let b = run(&[1, 8], 1, None, |_, _| {}).expect("no table given");
-        // Two sample counts, double only, paper, table model, scene, owned, four dipoles.
-        assert_eq!(b.rows.len(), 2 + 5 + 4);
+        // Two sample counts, double only, paper, table model, scene, owned, baked, four dipoles.
+        assert_eq!(b.rows.len(), 2 + 6 + 4);
         for r in &b.rows {
             assert!(r.per_call > 0.0 && r.batch > 0.0 && r.ratio > 0.0, "{r:?}");
         }
         assert_eq!(b.get(Model::Classical32).map(|r| r.ratio), Some(1.0));
         assert!(b.get(Model::Scene).is_some() && b.get(Model::Table).is_some());
-        assert!(b.get(Model::Owned).is_some());
+        assert!(b.get(Model::Owned).is_some() && b.get(Model::Baked).is_some());
         assert!(table(&b).contains("Goal: the default quality (8 samples)"));
+        assert!(table(&b).contains("The same material baked"));
     }
 }

@@ -4,6 +4,7 @@
 
 pub mod accuracy;
 pub mod bake;
+pub mod baked;
 pub mod bench;
 pub mod coefficients;
 pub mod compare;

@@ -62,6 +62,11 @@ enum Command {
     /// profile model's worst radial bin and sector share against the issue's 5 % goals; the
     /// exit directions.
     Energy(EnergyArgs),
+    /// Materials baked into per-material lookup tables (`translucent::baked`): bake time, the
+    /// lookup against the evaluation it was baked from and (double scattering baked alone)
+    /// against the exact double scattering at seeded geometries, and the energy of orders >= 2
+    /// against the simulator's.
+    BakedAccuracy(BakedAccuracyArgs),
     /// Double scattering's energy (R2) of the kernel against the exact reference (baker::exact)
     /// integrated over the surface and the hemisphere on the same nodes: noise-free, for the
     /// energy issue's seven materials (or given ones), at 8 and 16 samples and with the table
@@ -528,6 +533,29 @@ struct EnergyArgs {
 }
 
 #[derive(Args)]
+struct BakedAccuracyArgs {
+    /// Materials as albedo,g,eta,theta_i (repeatable); default: the energy issue's seven.
+    #[arg(long, allow_hyphen_values = true)]
+    material: Vec<String>,
+    /// Seeded geometries per material (`double-accuracy`'s distribution, the material's own
+    /// albedo, g and eta).
+    #[arg(long, default_value_t = 200)]
+    cases: usize,
+    /// Seed of the geometries.
+    #[arg(long, default_value_t = 2026)]
+    seed: u64,
+    /// Reference photons per material for the energy (0: no simulator).
+    #[arg(long, default_value_t = 200_000)]
+    photons: u64,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress lines on stderr
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
 struct StudyArgs {
     /// A small study (fewer g, 10× fewer photons; about 2 minutes).
     #[arg(long)]
@@ -685,6 +713,7 @@ fn main() {
         Command::DoubleAccuracy(a) => double_accuracy(a),
         Command::DoubleEnergy(a) => double_energy(a),
         Command::Energy(a) => energy_closure(a),
+        Command::BakedAccuracy(a) => baked_accuracy(a),
         Command::Check(a) => check(a),
         Command::Report(a) => report(a),
         Command::BakeScene(a) => bake_scene(a),
@@ -1812,6 +1841,125 @@ fn double_energy(a: DoubleEnergyArgs) -> Result<(), String> {
             kernel[1] / exact,
             kernel[2] / exact,
             start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
+    use baker::baked::{self as bk, agreement};
+    use baker::double_accuracy as da;
+    use translucent::baked::{Baked, default_r_max};
+    let list = energy_materials(&a.material)?;
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let full = translucent::Options::default();
+    let double_only = translucent::Options {
+        multiple: false,
+        ..full
+    };
+    let geometries = da::cases(a.cases, a.seed);
+    println!(
+        "Baked tables (`translucent::baked`, {} f16 values, {} KiB) against their sources: \
+         pointwise at {} seeded geometries per material (`double-accuracy`'s distribution, seed \
+         {}; median / worst |baked/source − 1| where the source is ≥ 1e−3 of its largest, and \
+         Σ|baked − source| / Σ source), the double-only bake against the exact double \
+         scattering (`baker::exact`, Tolerance::FINE) beside the default evaluation's, and \
+         orders ≥ 2 integrated over the surface and the hemisphere (as `baker energy`).\n",
+        translucent::baked::LEN,
+        translucent::baked::LEN * 2 / 1024,
+        a.cases,
+        a.seed
+    );
+    println!(
+        "| α, g, η, θi | r_max (mfp) | bake s | orders ≥ 2: baked / default (median / worst / weighted) | double: baked / exact | double: default / exact | R≥2 baked / default | ∫\\|baked − default\\| / R≥2 default | R≥2 baked / simulator | R≥2 default / simulator |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for [albedo, g, eta, theta] in list {
+        let p = baker::compare::grey_unit(albedo, g, eta);
+        let r_max = default_r_max(&p);
+        let label = format!("baked-accuracy {albedo},{g},{eta},{theta}");
+        let start = std::time::Instant::now();
+        let mut report = progress_printer(format!("{label}: bake"), "jobs", a.quiet);
+        let table = bk::bake(&p, &full, r_max, threads, |d, n| {
+            report(d as u64, n as u64, 0.0)
+        });
+        let bake_seconds = start.elapsed().as_secs_f64();
+        let mut report = progress_printer(format!("{label}: double-only bake"), "jobs", a.quiet);
+        let table2 = bk::bake(&p, &double_only, r_max, threads, |d, n| {
+            report(d as u64, n as u64, 0.0)
+        });
+        let b = Baked::new(&table, r_max, [1.0; 3], eta as f32).map_err(|e| e.to_string())?;
+        let b2 = Baked::new(&table2, r_max, [1.0; 3], eta as f32).map_err(|e| e.to_string())?;
+        let cases = bk::with_material(&geometries, albedo, g, eta);
+        let mut report = progress_printer(format!("{label}: exact"), "cases", a.quiet);
+        let rows = baker::parallel::map(
+            cases.len(),
+            threads,
+            |i| {
+                let c = &cases[i];
+                let geo = da::kernel_geometry(c);
+                let e = p.evaluate(&geo, &full);
+                let d = p.evaluate(&geo, &double_only).double[0];
+                let exact = baker::exact::double(
+                    &c.channel(),
+                    &c.geometry(),
+                    baker::exact::Tolerance::FINE,
+                )
+                .total();
+                (
+                    (bk::baked_at(&b, c), f64::from(e.orders_ge2()[0])),
+                    (bk::baked_at(&b2, c), exact),
+                    (f64::from(d), exact),
+                )
+            },
+            |d, n| report(d as u64, n as u64, 0.0),
+        );
+        let (all, dbl, dflt) = (
+            agreement(&rows.iter().map(|r| r.0).collect::<Vec<_>>()),
+            agreement(&rows.iter().map(|r| r.1).collect::<Vec<_>>()),
+            agreement(&rows.iter().map(|r| r.2).collect::<Vec<_>>()),
+        );
+        // Baked, source and |baked − source| over the surface and the hemisphere.
+        let [e_baked, e_source, l1] = bk::surface_integrals(theta, threads, |geo| {
+            let (x, y) = (
+                f64::from(b.evaluate(geo)[0]),
+                f64::from(p.evaluate(geo, &full).orders_ge2()[0]),
+            );
+            [x, y, (x - y).abs()]
+        });
+        let (vs_sim, src_sim) = if a.photons > 0 {
+            let cfg = sim::Config::totals(
+                sim::Material { albedo, g, eta },
+                theta,
+                a.photons,
+                7,
+                threads,
+            );
+            let out = sim::run(&cfg, |_, _, _| {})?;
+            let s = &out.angles[0];
+            let truth = s.analog[1].value + s.ge3[0].value;
+            (
+                format!("{:.3}", e_baked / truth),
+                format!("{:.3}", e_source / truth),
+            )
+        } else {
+            ("–".into(), "–".into())
+        };
+        let f = |x: bk::Agreement| {
+            format!(
+                "{:.1} % / {:.1} % / {:.1} %",
+                100.0 * x.median,
+                100.0 * x.worst,
+                100.0 * x.weighted
+            )
+        };
+        println!(
+            "| {albedo}, {g}, {eta}, {theta}° | {r_max:.0} | {bake_seconds:.1} | {} | {} | {} | {:.4} | {:.1} % | {vs_sim} | {src_sim} |",
+            f(all),
+            f(dbl),
+            f(dflt),
+            e_baked / e_source,
+            100.0 * l1 / e_source
         );
     }
     Ok(())

@@ -34,7 +34,13 @@ typedef enum TlStatus {
   TL_STATUS_BAD_SURFACE_ALBEDO = 8,
   // The material has no profile table to sample exit points from.
   TL_STATUS_NO_PROFILE = 9,
+  // A baked table that cannot be evaluated: not `tl_baked_len()` values, a value negative,
+  // infinite or NaN, or `r_max`, `σt` or `η` not finite and positive.
+  TL_STATUS_BAD_BAKED = 10,
 } TlStatus;
+
+// A baked material (opaque; the kernel's `baked::Baked`): owns a copy of its values.
+typedef struct TlBaked TlBaked;
 
 // A prepared material (opaque): owns what it reads.
 typedef struct TlPrepared TlPrepared;
@@ -244,6 +250,73 @@ enum TlStatus tl_prepared_validity(const struct TlPrepared *prepared, struct TlV
 enum TlStatus tl_prepared_double_evaluations(const struct TlPrepared *prepared,
                                              const struct TlOptions *options,
                                              uint32_t *out);
+
+// The number of f16 values (`uint16_t`) of a baked table (the kernel's `baked::LEN`).
+size_t tl_baked_len(void);
+
+// The values of one angle node of a baked table (`baked::NODE_LEN`): what
+// [`tl_baked_bake`] fills per node.
+size_t tl_baked_node_len(void);
+
+// The angle nodes of a baked table (`baked::ANGLE_NODES`): `tl_baked_len()` is this times
+// `tl_baked_node_len()`.
+size_t tl_baked_angle_nodes(void);
+
+// The kernel's `baked::default_r_max` for `prepared` (mean free paths), written to `out`.
+//
+// # Safety
+// `prepared` is null or a live `TlPrepared*`; `out` is null or valid for one write.
+enum TlStatus tl_baked_default_r_max(const struct TlPrepared *prepared, float *out);
+
+// Bakes angle nodes `first, first + 1, …` of `prepared` with `options` into `values` (`len`
+// of them: as many whole nodes of `tl_baked_node_len()` values as fit, up to the last of
+// `tl_baked_angle_nodes()`), writing how many nodes it filled to `filled` (the kernel's
+// `baked::bake`; 0 for an `r_max` that is not finite and positive). A whole table is
+// `first = 0` into `tl_baked_len()` values; threads may bake disjoint ranges into their own
+// parts of one buffer. Seconds per whole table on one core. Allocates nothing.
+//
+// # Safety
+// `prepared` is null or a live `TlPrepared*`; `options` is null or points to a `TlOptions`;
+// `values` is null or valid for `len` writes; `filled` is null or valid for one write.
+enum TlStatus tl_baked_bake(const struct TlPrepared *prepared,
+                            const struct TlOptions *options,
+                            float r_max,
+                            size_t first,
+                            uint16_t *values,
+                            size_t len,
+                            size_t *filled);
+
+// A baked material from `len` values (a complete bake: `tl_baked_len()` of them, copied),
+// the bake's `r_max` and the `σt` per channel (per scene unit) and `η` it is evaluated with,
+// taken from `material` (its albedo and `g` are the bake's and are not read). Writes a new
+// `TlBaked*` to `out` (free it with [`tl_baked_free`]), or a null pointer and
+// `TL_STATUS_BAD_BAKED` when the kernel's `Baked::new` refuses it.
+//
+// # Safety
+// `values` is null or valid for `len` reads; `material` is null or points to a `TlMaterial`;
+// `out` is null or valid for one write.
+enum TlStatus tl_baked_new(const uint16_t *values,
+                           size_t len,
+                           float r_max,
+                           const struct TlMaterial *material,
+                           struct TlBaked **out);
+
+// Frees a `TlBaked*` from [`tl_baked_new`]; null is ignored.
+//
+// # Safety
+// `baked` is null or a `TlBaked*` not freed yet.
+void tl_baked_free(struct TlBaked *baked);
+
+// Orders ≥ 2 of `baked` at one geometry (three floats into `out`, 1/(unit²·sr) per unit
+// incident power; the kernel's `Baked::evaluate`: finite and non-negative for every input).
+// Allocates nothing.
+//
+// # Safety
+// `baked` is null or a live `TlBaked*`; `geometry` is null or points to a `TlGeometry`;
+// `out` is null or valid for three float writes.
+enum TlStatus tl_baked_evaluate(const struct TlBaked *baked,
+                                const struct TlGeometry *geometry,
+                                float *out);
 
 // Evaluates `prepared` at one geometry (the kernel's `Prepared::evaluate`: finite,
 // non-negative results for every input). Allocates nothing.

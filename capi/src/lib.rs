@@ -56,6 +56,9 @@ pub enum TlStatus {
     BadSurfaceAlbedo = 8,
     /// The material has no profile table to sample exit points from.
     NoProfile = 9,
+    /// A baked table that cannot be evaluated: not `tl_baked_len()` values, a value negative,
+    /// infinite or NaN, or `r_max`, `σt` or `η` not finite and positive.
+    BadBaked = 10,
 }
 
 /// A vector (`x, y, z`).
@@ -197,6 +200,11 @@ pub struct TlProbe {
     pub r: f32,
 }
 
+/// A baked material (opaque; the kernel's `baked::Baked`): owns a copy of its values.
+pub struct TlBaked {
+    baked: translucent::owned::OwnedBaked,
+}
+
 /// A scene blob loaded from bytes (opaque): owns a copy of them.
 pub struct TlScene {
     scene: SharedScene,
@@ -297,6 +305,9 @@ pub extern "C" fn tl_status_message(status: TlStatus) -> *const c_char {
             "the surface albedo is outside what the material can reflect (0 to the reflectance at albedo 1)\0"
         }
         TlStatus::NoProfile => "the material has no profile table to sample exit points from\0",
+        TlStatus::BadBaked => {
+            "the baked table is incomplete or holds a bad value, or r_max, sigma_t or eta is not finite and positive\0"
+        }
     };
     s.as_ptr().cast()
 }
@@ -515,6 +526,152 @@ pub unsafe extern "C" fn tl_prepared_double_evaluations(
         return TlStatus::NullPointer;
     };
     *out = p.prepared.get().double_evaluations(&to_options(o));
+    TlStatus::Ok
+}
+
+/// The number of f16 values (`uint16_t`) of a baked table (the kernel's `baked::LEN`).
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_baked_len() -> usize {
+    translucent::baked::LEN
+}
+
+/// The values of one angle node of a baked table (`baked::NODE_LEN`): what
+/// [`tl_baked_bake`] fills per node.
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_baked_node_len() -> usize {
+    translucent::baked::NODE_LEN
+}
+
+/// The angle nodes of a baked table (`baked::ANGLE_NODES`): `tl_baked_len()` is this times
+/// `tl_baked_node_len()`.
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_baked_angle_nodes() -> usize {
+    translucent::baked::ANGLE_NODES
+}
+
+/// The kernel's `baked::default_r_max` for `prepared` (mean free paths), written to `out`.
+///
+/// # Safety
+/// `prepared` is null or a live `TlPrepared*`; `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_baked_default_r_max(
+    prepared: *const TlPrepared,
+    out: *mut f32,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(p), Some(out)) = (unsafe { prepared.as_ref() }, unsafe { out.as_mut() }) else {
+        return TlStatus::NullPointer;
+    };
+    *out = translucent::baked::default_r_max(&p.prepared.get());
+    TlStatus::Ok
+}
+
+/// Bakes angle nodes `first, first + 1, …` of `prepared` with `options` into `values` (`len`
+/// of them: as many whole nodes of `tl_baked_node_len()` values as fit, up to the last of
+/// `tl_baked_angle_nodes()`), writing how many nodes it filled to `filled` (the kernel's
+/// `baked::bake`; 0 for an `r_max` that is not finite and positive). A whole table is
+/// `first = 0` into `tl_baked_len()` values; threads may bake disjoint ranges into their own
+/// parts of one buffer. Seconds per whole table on one core. Allocates nothing.
+///
+/// # Safety
+/// `prepared` is null or a live `TlPrepared*`; `options` is null or points to a `TlOptions`;
+/// `values` is null or valid for `len` writes; `filled` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_baked_bake(
+    prepared: *const TlPrepared,
+    options: *const TlOptions,
+    r_max: f32,
+    first: usize,
+    values: *mut u16,
+    len: usize,
+    filled: *mut usize,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(p), Some(o), Some(filled)) =
+        (unsafe { (prepared.as_ref(), options.as_ref(), filled.as_mut()) })
+    else {
+        return TlStatus::NullPointer;
+    };
+    if values.is_null() {
+        return TlStatus::NullPointer;
+    }
+    // SAFETY: the caller guarantees `values` is valid for `len` writes.
+    let out = unsafe { std::slice::from_raw_parts_mut(values, len) };
+    *filled = translucent::baked::bake(&p.prepared.get(), &to_options(o), r_max, first, out);
+    TlStatus::Ok
+}
+
+/// A baked material from `len` values (a complete bake: `tl_baked_len()` of them, copied),
+/// the bake's `r_max` and the `σt` per channel (per scene unit) and `η` it is evaluated with,
+/// taken from `material` (its albedo and `g` are the bake's and are not read). Writes a new
+/// `TlBaked*` to `out` (free it with [`tl_baked_free`]), or a null pointer and
+/// `TL_STATUS_BAD_BAKED` when the kernel's `Baked::new` refuses it.
+///
+/// # Safety
+/// `values` is null or valid for `len` reads; `material` is null or points to a `TlMaterial`;
+/// `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_baked_new(
+    values: *const u16,
+    len: usize,
+    r_max: f32,
+    material: *const TlMaterial,
+    out: *mut *mut TlBaked,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(m), Some(out)) = (unsafe { material.as_ref() }, unsafe { out.as_mut() }) else {
+        return TlStatus::NullPointer;
+    };
+    *out = std::ptr::null_mut();
+    if values.is_null() {
+        return TlStatus::NullPointer;
+    }
+    // SAFETY: the caller guarantees `values` is valid for `len` reads.
+    let v = unsafe { std::slice::from_raw_parts(values, len) };
+    match translucent::owned::OwnedBaked::new(v.to_vec(), r_max, m.sigma_t, m.eta) {
+        Ok(baked) => {
+            *out = Box::into_raw(Box::new(TlBaked { baked }));
+            TlStatus::Ok
+        }
+        Err(_) => TlStatus::BadBaked,
+    }
+}
+
+/// Frees a `TlBaked*` from [`tl_baked_new`]; null is ignored.
+///
+/// # Safety
+/// `baked` is null or a `TlBaked*` not freed yet.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_baked_free(baked: *mut TlBaked) {
+    if !baked.is_null() {
+        // SAFETY: the caller guarantees it came from `Box::into_raw` here and is freed once.
+        drop(unsafe { Box::from_raw(baked) });
+    }
+}
+
+/// Orders ≥ 2 of `baked` at one geometry (three floats into `out`, 1/(unit²·sr) per unit
+/// incident power; the kernel's `Baked::evaluate`: finite and non-negative for every input).
+/// Allocates nothing.
+///
+/// # Safety
+/// `baked` is null or a live `TlBaked*`; `geometry` is null or points to a `TlGeometry`;
+/// `out` is null or valid for three float writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_baked_evaluate(
+    baked: *const TlBaked,
+    geometry: *const TlGeometry,
+    out: *mut f32,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref` checks null.
+    let (Some(b), Some(g)) = (unsafe { baked.as_ref() }, unsafe { geometry.as_ref() }) else {
+        return TlStatus::NullPointer;
+    };
+    if out.is_null() {
+        return TlStatus::NullPointer;
+    }
+    let v = b.baked.evaluate(&to_geometry(g));
+    // SAFETY: the caller guarantees `out` is valid for three writes.
+    unsafe { std::ptr::copy_nonoverlapping(v.as_ptr(), out, 3) };
     TlStatus::Ok
 }
 

@@ -216,7 +216,7 @@ fn every_error_code_and_no_crash_on_null_or_bad_bytes() {
                 .all(|x| x.is_finite() && *x >= 0.0)
         );
         tl_prepared_free(p);
-        for k in 0..10 {
+        for k in 0..11 {
             let msg = std::ffi::CStr::from_ptr(tl_status_message(std::mem::transmute::<
                 i32,
                 TlStatus,
@@ -306,6 +306,7 @@ fn handles_are_send_and_sync() {
     fn both<T: Send + Sync>() {}
     both::<TlPrepared>();
     both::<TlScene>();
+    both::<TlBaked>();
     println!(
         "size_of TlPrepared {} (Prepared {}), TlScene {}",
         std::mem::size_of::<TlPrepared>(),
@@ -446,5 +447,79 @@ fn the_probe_sampler_is_the_kernels_and_outlives_its_material() {
             TlStatus::NullPointer
         );
         tl_prepared_free(q);
+    }
+}
+
+/// The baked table through C: the bake of a node is the kernel's, a table is refused or
+/// accepted as the kernel's `Baked::new` does, and evaluation is the kernel's bit for bit.
+#[test]
+fn baked_tables_are_the_kernels() {
+    use translucent::baked::{self, Baked};
+    let m = fig1();
+    unsafe {
+        let mut p = null_mut();
+        assert_eq!(tl_prepare_default(&m, &mut p), TlStatus::Ok);
+        let mut r_max = 0.0f32;
+        assert_eq!(tl_baked_default_r_max(p, &mut r_max), TlStatus::Ok);
+        assert_eq!(r_max, baked::default_r_max(&kernel_fig1()));
+        assert_eq!(tl_baked_len(), tl_baked_angle_nodes() * tl_baked_node_len());
+        // One angle node through C and through the kernel.
+        let opts = tl_options_default();
+        let mut node = vec![0u16; tl_baked_node_len()];
+        let mut filled = 0usize;
+        let status = tl_baked_bake(
+            p,
+            &opts,
+            r_max,
+            59,
+            node.as_mut_ptr(),
+            node.len(),
+            &mut filled,
+        );
+        assert_eq!((status, filled), (TlStatus::Ok, 1));
+        let mut want = vec![0u16; baked::NODE_LEN];
+        baked::bake(&kernel_fig1(), &Options::default(), r_max, 59, &mut want);
+        assert_eq!(node, want);
+        let status = tl_baked_bake(p, &opts, r_max, 0, std::ptr::null_mut(), 4, &mut filled);
+        assert_eq!(status, TlStatus::NullPointer);
+        // A table: that node in place, the rest a constant.
+        let mut values = vec![translucent::table::encode_f16(0.5); baked::LEN];
+        values[59 * baked::NODE_LEN..60 * baked::NODE_LEN].copy_from_slice(&node);
+        let mut b = null_mut();
+        assert_eq!(
+            tl_baked_new(values.as_ptr(), values.len() - 1, r_max, &m, &mut b),
+            TlStatus::BadBaked
+        );
+        assert!(b.is_null());
+        let bad = TlMaterial { eta: f32::NAN, ..m };
+        assert_eq!(
+            tl_baked_new(values.as_ptr(), values.len(), r_max, &bad, &mut b),
+            TlStatus::BadBaked
+        );
+        assert_eq!(
+            tl_baked_new(null(), 0, r_max, &m, &mut b),
+            TlStatus::NullPointer
+        );
+        assert_eq!(
+            tl_baked_new(values.as_ptr(), values.len(), r_max, &m, &mut b),
+            TlStatus::Ok
+        );
+        let kernel = Baked::new(&values, r_max, m.sigma_t, m.eta).unwrap();
+        for i in 0..64 {
+            let (g, g_) = geometry(i);
+            let mut out = [f32::NAN; 3];
+            assert_eq!(tl_baked_evaluate(b, &g, out.as_mut_ptr()), TlStatus::Ok);
+            let k = kernel.evaluate(&g_);
+            assert_eq!(out.map(f32::to_bits), k.map(f32::to_bits), "geometry {i}");
+        }
+        let (g, _) = geometry(1);
+        assert_eq!(tl_baked_evaluate(b, &g, null_mut()), TlStatus::NullPointer);
+        assert_eq!(
+            tl_baked_evaluate(null(), &g, [0.0f32; 3].as_mut_ptr()),
+            TlStatus::NullPointer
+        );
+        tl_baked_free(b);
+        tl_baked_free(null_mut());
+        tl_prepared_free(p);
     }
 }

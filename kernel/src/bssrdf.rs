@@ -787,6 +787,25 @@ impl<'a> Prepared<'a> {
         }
     }
 
+    /// This material with `σt = 1` in every channel: lengths in mean free paths, and the
+    /// three channels share one double-scattering integral ([`crate::baked`]'s bake).
+    pub(crate) fn unit_extinction(&self) -> Self {
+        Self {
+            sigma_t: [1.0; 3],
+            ..*self
+        }
+    }
+
+    /// The sanitised `σt` per channel, `η`, `g` and `α` per channel.
+    pub(crate) fn constants(&self) -> ([f32; 3], f32, f32, [f32; 3]) {
+        (
+            self.sigma_t,
+            self.eta,
+            self.g,
+            self.albedo2.map(math::sqrt_clamped),
+        )
+    }
+
     /// Double scattering only: no coefficient table needed, [`Options::multiple`] gives zeros
     /// and [`Validity::coefficients`] is `false`. Never panics.
     pub fn without_multiple(m: &Material, density: &DensityTable<'a>) -> Self {
@@ -1336,7 +1355,7 @@ fn exit_basis(eta: f32) -> [[f32; 3]; 3] {
 
 /// `v/|v|`, or zero for a zero or non-finite `v`. Scaled by its largest component first, so
 /// subnormal and huge (up to `f32::MAX`) components normalise like any other.
-fn unit_or_zero(v: Vec3) -> Vec3 {
+pub(crate) fn unit_or_zero(v: Vec3) -> Vec3 {
     let m = v.abs().max_element();
     if !(m > 0.0 && m.is_finite()) {
         return Vec3::ZERO;

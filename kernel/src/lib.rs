@@ -178,6 +178,36 @@
 //! path in `TRANSLUCENT_SCENE_BLOB`), then [`Scene::prepare_named`]; a material that is not in
 //! the blob is an error there, never at evaluation.
 //!
+//! ## Baked materials
+//! Where one material is shaded many times, bake it once into a [`baked`] table (1.3 MB of f16,
+//! from [`Prepared::evaluate`] with the options you choose, at `σt = 1`) and look it up: a
+//! multilinear lookup in a five-dimensional grid over the geometry, a few times an `f32` dipole's
+//! cost instead of thousands (`baker bench-kernel`), at the grid's accuracy (`baker
+//! baked-accuracy`: the energy of orders ≥ 2 within 1.5 % of the evaluation it was baked from,
+//! pointwise errors of several percent, tens near the entry point and for forward scattering).
+//! The table does not depend on `σt`, so one bake serves any density of the material.
+//!
+//! ```no_run
+//! use translucent::baked::{self, Baked};
+//! use translucent::{Geometry, Material, Options, Prepared, Vec3};
+//! use translucent::{default_coefficients, default_density, default_profiles};
+//!
+//! let m = Material { sigma_t: [0.164, 0.26, 1.192], albedo: [0.95; 3], g: 0.3, eta: 1.3 };
+//! let p = Prepared::new(&m, &default_density(), &default_coefficients(), &default_profiles());
+//! let r_max = baked::default_r_max(&p);
+//! let mut values = vec![0u16; baked::LEN]; // or a static buffer: the kernel never allocates
+//! // Seconds on one core; split the angle nodes over threads with `first` and sub-slices.
+//! baked::bake(&p, &Options::default(), r_max, 0, &mut values);
+//! let b = Baked::new(&values, r_max, m.sigma_t, m.eta).expect("a complete bake");
+//! let rgb = b.evaluate(&Geometry {
+//!     xi: Vec3::ZERO,
+//!     wi: Vec3::new(0.5, 0.0, -0.866),
+//!     xo: Vec3::new(2.0, 1.0, 0.0),
+//!     wo: Vec3::new(0.0, 0.3, 0.954),
+//!     n: Vec3::Z,
+//! }); // orders ≥ 2, 1/(mm²·sr) per unit incident power
+//! ```
+//!
 //! ## Features
 //! All default: `double` (density tables, the BSSRDF with both double models, the effective
 //! albedo, scenes), `multiple` (multiple scattering in
@@ -195,6 +225,8 @@
 
 #[cfg(feature = "double")]
 pub mod albedo;
+#[cfg(feature = "double")]
+pub mod baked;
 #[cfg(feature = "double")]
 pub mod bssrdf;
 #[cfg(feature = "double")]

@@ -18,6 +18,12 @@ pub fn acos(x: f32) -> f32 {
     libm::acosf(if x.is_nan() { x } else { clamp(x, -1.0, 1.0) })
 }
 
+/// `asin(x)` in radians, `x` clamped to `[−1, 1]` (NaN stays NaN).
+#[inline]
+pub fn asin(x: f32) -> f32 {
+    libm::asinf(if x.is_nan() { x } else { clamp(x, -1.0, 1.0) })
+}
+
 /// `√x` (NaN for `x < 0`, as IEEE).
 #[inline]
 pub fn sqrt(x: f32) -> f32 {
@@ -119,7 +125,13 @@ pub fn asinh_fast(x: f32) -> f32 {
         return asinh(x);
     }
     // v ∈ [1, 2e9]: normal, positive.
-    let v = a + sqrt(a * a + 1.0);
+    copysign(ln_normal(a + sqrt(a * a + 1.0)), x)
+}
+
+/// `ln v` for a positive normal `v` (the caller's guarantee): its exponent and the series
+/// `2 atanh s` of the mantissa folded into `[1/√2, √2]` (`|s| ≤ 0.172`, five terms).
+#[inline]
+fn ln_normal(v: f32) -> f32 {
     let bits = v.to_bits();
     let mut e = (bits >> 23) as i32 - 127;
     let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
@@ -134,7 +146,54 @@ pub fn asinh_fast(x: f32) -> f32 {
     const LN2_HI: f32 = 0.693_145_75;
     const LN2_LO: f32 = 1.428_606_8e-6;
     let ef = e as f32;
-    copysign(ef * LN2_HI + (ef * LN2_LO + series), x)
+    ef * LN2_HI + (ef * LN2_LO + series)
+}
+
+/// `ln(1 + x)` for `x ≥ 0`, inlined, for the baked table's distance axis ([`crate::baked`]):
+/// the logarithm of [`asinh_fast`] applied to `1 + x`. Error against [`ln_1p`] at most
+/// `3e−7 · max(1, ln(1 + x))` absolute for `0 ≤ x < 1e9` (tested on a dense sweep); for
+/// `x ≥ 1e9`, +inf and NaN it *is* [`ln_1p`], and negative `x` gives 0. Never panics.
+#[inline]
+pub fn ln_1p_fast(x: f32) -> f32 {
+    if x.is_nan() || x >= 1.0e9 {
+        return ln_1p(x);
+    }
+    if x <= 0.0 {
+        return 0.0;
+    }
+    ln_normal(1.0 + x)
+}
+
+/// `atan2(y, x)` in `[−π, π]`, inlined, for the baked table's azimuth axis
+/// ([`crate::baked`]): the ratio of the smaller to the larger magnitude, an odd polynomial of
+/// degree 11 for `atan` on `[0, 1]`, and the octant put back. Error against [`atan2`] at most
+/// 2e−5 rad (tested on a dense sweep of directions); `(0, 0)` gives 0 and any NaN gives NaN.
+/// Never panics.
+#[inline]
+pub fn atan2_fast(y: f32, x: f32) -> f32 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let (lo, hi) = if ax > ay { (ay, ax) } else { (ax, ay) };
+    if hi == 0.0 {
+        return if x.is_nan() || y.is_nan() {
+            f32::NAN
+        } else {
+            0.0
+        };
+    }
+    let a = lo / hi;
+    let a2 = a * a;
+    let mut t = a
+        * (0.999_977_26
+            + a2 * (-0.332_623_47
+                + a2 * (0.193_543_46
+                    + a2 * (-0.116_432_87 + a2 * (0.052_653_32 + a2 * -0.011_721_2)))));
+    if ay > ax {
+        t = core::f32::consts::FRAC_PI_2 - t;
+    }
+    if x < 0.0 {
+        t = core::f32::consts::PI - t;
+    }
+    copysign(t, y)
 }
 
 /// `(sin x, cos x)`.

@@ -341,3 +341,39 @@ impl SharedScene {
         OwnedPrepared::new(&p, &self.bytes).map_err(|_| SceneError::BadTableIndex(i as u32))
     }
 }
+
+/// A baked table ([`crate::baked`]) that owns its values: `'static`, `Send + Sync`, cheap to
+/// clone (an `Arc` of the values, checked once when made).
+#[derive(Clone, Debug)]
+pub struct OwnedBaked {
+    values: Arc<[u16]>,
+    /// The table's constants (its values borrowed from a placeholder; `get` puts them back).
+    parked: crate::baked::Baked<'static>,
+}
+
+impl OwnedBaked {
+    /// [`crate::baked::Baked::new`] over owned values (the same checks). Never panics.
+    pub fn new(
+        values: impl Into<Arc<[u16]>>,
+        r_max: f32,
+        sigma_t: [f32; 3],
+        eta: f32,
+    ) -> Result<Self, crate::baked::BakedError> {
+        let values: Arc<[u16]> = values.into();
+        let parked = {
+            let b = crate::baked::Baked::new(&values, r_max, sigma_t, eta)?;
+            crate::baked::Baked::checked(&b, &[])
+        };
+        Ok(Self { values, parked })
+    }
+
+    /// The borrowing table, over the held values (a copy of a few constants; no check again).
+    pub fn get(&self) -> crate::baked::Baked<'_> {
+        crate::baked::Baked::checked(&self.parked, &self.values)
+    }
+
+    /// [`crate::baked::Baked::evaluate`].
+    pub fn evaluate(&self, geo: &Geometry) -> [f32; 3] {
+        self.get().evaluate(geo)
+    }
+}

@@ -371,6 +371,59 @@ fn asinh_fast_matches_libm() {
     assert!(asinh_fast(f32::NAN).is_nan());
 }
 
+/// `math::ln_1p_fast` against libm's `log1pf` (absolute error within `3e−7 · max(1, ln(1 + x))`)
+/// on a dense sweep of `x` from 1e−8 to 1e9, exactly libm beyond, and 0 for `x ≤ 0`.
+#[test]
+fn ln_1p_fast_matches_libm() {
+    use translucent::math::{ln_1p, ln_1p_fast};
+    let mut worst = 0.0f64;
+    let n = 1_000_000;
+    for i in 0..=n {
+        let x = 10f32.powf(-8.0 + 17.0 * i as f32 / n as f32);
+        let (f, e) = (ln_1p_fast(x) as f64, ln_1p(x) as f64);
+        worst = worst.max((f - e).abs() / e.max(1.0));
+    }
+    println!("ln_1p_fast: worst error {worst:e}");
+    assert!(worst <= 3e-7, "worst error {worst:e}");
+    for x in [0.0f32, -0.0, -1e-9, -5.0, f32::NEG_INFINITY] {
+        assert_eq!(ln_1p_fast(x), 0.0, "{x}");
+    }
+    for x in [1e9f32, 3e20, f32::MAX, f32::INFINITY] {
+        assert_eq!(ln_1p_fast(x).to_bits(), ln_1p(x).to_bits(), "{x}");
+    }
+    assert!(ln_1p_fast(f32::NAN).is_nan());
+}
+
+/// `math::atan2_fast` against libm's `atan2f` within 2e−5 rad on a dense sweep of directions
+/// at several radii (both signs of zero on the axes), `(0, 0)` gives 0 and NaN stays NaN.
+#[test]
+fn atan2_fast_matches_libm() {
+    use translucent::math::{atan2, atan2_fast};
+    let mut worst = 0.0f64;
+    let n = 400_000;
+    for i in 0..n {
+        let t = -core::f32::consts::PI + core::f32::consts::TAU * i as f32 / n as f32;
+        for r in [1e-30f32, 1e-3, 1.0, 7.5, 1e30] {
+            let (y, x) = (r * t.sin(), r * t.cos());
+            worst = worst.max((atan2_fast(y, x) as f64 - atan2(y, x) as f64).abs());
+        }
+    }
+    for (y, x) in [
+        (0.0f32, 1.0f32),
+        (1.0, 0.0),
+        (0.0, -1.0),
+        (-1.0, 0.0),
+        (-0.0, -1.0),
+    ] {
+        worst = worst.max((atan2_fast(y, x) as f64 - atan2(y, x) as f64).abs());
+    }
+    println!("atan2_fast: worst error {worst:e}");
+    assert!(worst <= 2e-5, "worst error {worst:e}");
+    assert_eq!(atan2_fast(0.0, 0.0), 0.0);
+    assert!(atan2_fast(f32::NAN, 1.0).is_nan() && atan2_fast(1.0, f32::NAN).is_nan());
+    assert!(atan2_fast(f32::NAN, f32::NAN).is_nan());
+}
+
 /// `math::copysign` moves the sign bit exactly as `f32::copysign` (std) does, NaN and ±0 included.
 #[test]
 fn copysign_is_the_sign_bit() {

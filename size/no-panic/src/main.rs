@@ -26,6 +26,9 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 
 static RUNTIME_BYTES: [u8; 4] = [0; 4];
 
+/// A baked table's values (zeros: the lookup's code, not its values, is what is proven).
+static BAKED: [u16; translucent::baked::LEN] = [0; translucent::baked::LEN];
+
 /// Entry point.
 #[unsafe(no_mangle)]
 pub extern "C" fn _start() -> ! {
@@ -62,5 +65,14 @@ pub extern "C" fn _start() -> ! {
         });
         let e: Evaluation = p.evaluate(&geo, &opts);
         black_box(e);
+        // The baked lookup, and a bake of one angle node (into a buffer on the stack).
+        let mut node = [0u16; translucent::baked::NODE_LEN];
+        let first: usize = black_box(3);
+        black_box(translucent::baked::bake(&p, &opts, black_box(20.0), first, &mut node));
+        if let Ok(b) =
+            translucent::baked::Baked::new(black_box(&BAKED[..]), 20.0, m.sigma_t, m.eta)
+        {
+            black_box(b.evaluate(&geo));
+        }
     }
 }

@@ -1,0 +1,149 @@
+//! `baker baked-accuracy`: materials baked into `translucent::baked` tables, measured against
+//! the evaluation they were baked from, the exact double scattering and the simulator.
+
+use crate::double_accuracy::{Case, kernel_geometry};
+use crate::energy::{self, Resolution};
+use crate::radial;
+use translucent::baked::{self, ANGLE_NODES, Baked, LEN, NODE_LEN};
+use translucent::{Geometry, Options, Prepared, Vec3};
+
+/// Angle nodes per job of [`bake`].
+const NODES_PER_JOB: usize = 8;
+
+/// The whole table of `p` with `opts` (`translucent::baked::bake`) on `threads` threads;
+/// `progress(done, total)` after each job of [`NODES_PER_JOB`] angle nodes. The same values
+/// for any thread count.
+pub fn bake(
+    p: &Prepared<'_>,
+    opts: &Options,
+    r_max: f32,
+    threads: usize,
+    progress: impl FnMut(usize, usize),
+) -> Vec<u16> {
+    let jobs = ANGLE_NODES.div_ceil(NODES_PER_JOB);
+    let parts = crate::parallel::map(
+        jobs,
+        threads,
+        |j| {
+            let first = j * NODES_PER_JOB;
+            let nodes = NODES_PER_JOB.min(ANGLE_NODES - first);
+            let mut out = vec![0u16; nodes * NODE_LEN];
+            baked::bake(p, opts, r_max, first, &mut out);
+            out
+        },
+        progress,
+    );
+    let all: Vec<u16> = parts.concat();
+    debug_assert_eq!(all.len(), LEN);
+    all
+}
+
+/// Pointwise agreement of a model with a reference over cases: median and worst `|m/r − 1|`
+/// over the cases where the reference is at least `1e−3` of its largest value, the
+/// reference-weighted mean `Σ|m − r| / Σ r` over all, and the count compared.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Agreement {
+    /// Median `|m/r − 1|`.
+    pub median: f64,
+    /// Worst `|m/r − 1|`.
+    pub worst: f64,
+    /// `Σ|m − r| / Σ r`.
+    pub weighted: f64,
+    /// Cases in the median and worst.
+    pub counted: usize,
+}
+
+/// [`Agreement`] of `pairs` `(model, reference)`.
+pub fn agreement(pairs: &[(f64, f64)]) -> Agreement {
+    let top = pairs.iter().map(|p| p.1).fold(0.0, f64::max);
+    let mut rel: Vec<f64> = pairs
+        .iter()
+        .filter(|p| p.1 >= 1e-3 * top && p.1 > 0.0)
+        .map(|p| (p.0 / p.1 - 1.0).abs())
+        .collect();
+    rel.sort_by(f64::total_cmp);
+    let (num, den) = pairs
+        .iter()
+        .fold((0.0, 0.0), |(n, d), p| (n + (p.0 - p.1).abs(), d + p.1));
+    Agreement {
+        median: rel.get(rel.len() / 2).copied().unwrap_or(f64::NAN),
+        worst: rel.last().copied().unwrap_or(f64::NAN),
+        weighted: if den > 0.0 { num / den } else { f64::NAN },
+        counted: rel.len(),
+    }
+}
+
+/// `cases` with the material `(α, g, η)` put in place of each case's own.
+pub fn with_material(cases: &[Case], albedo: f64, g: f64, eta: f64) -> Vec<Case> {
+    cases
+        .iter()
+        .map(|c| Case {
+            albedo,
+            g,
+            eta,
+            ..*c
+        })
+        .collect()
+}
+
+/// Channel 0 of the table at a case's geometry (`σt = 1`).
+pub fn baked_at(b: &Baked<'_>, c: &Case) -> f64 {
+    b.evaluate(&kernel_geometry(c))[0].into()
+}
+
+/// Integrals over the whole surface (every radial bin of `crate::radial` and the one beyond,
+/// as `baker energy` integrates the kernel) and the outgoing hemisphere, for light entering at
+/// `theta_i_deg`, of a model `f(geometry) → [v₀, …]` with `σt = 1`, on `threads` threads: with
+/// a BSSRDF, the energy leaving per unit incident power.
+pub fn surface_integrals<const N: usize>(
+    theta_i_deg: f64,
+    threads: usize,
+    f: impl Fn(&Geometry) -> [f64; N] + Sync,
+) -> [f64; N] {
+    let wi = crate::compare::incident(theta_i_deg);
+    let res = Resolution::BASE;
+    let bins: Vec<[f64; N]> = crate::parallel::map(
+        radial::RADIAL_BINS + 1,
+        threads,
+        |k| {
+            let (lo, hi) = radial::radial_edges(k);
+            let n = if hi.is_infinite() { 8 * res.r } else { res.r };
+            energy::region_of(
+                lo,
+                hi,
+                0.0,
+                std::f64::consts::PI,
+                Resolution { r: n, ..res },
+                |xo, wo| {
+                    f(&Geometry {
+                        xi: Vec3::ZERO,
+                        wi,
+                        xo,
+                        wo,
+                        n: Vec3::Z,
+                    })
+                },
+            )
+        },
+        |_, _| {},
+    );
+    bins.iter().fold([0.0; N], |mut a, b| {
+        for (x, y) in a.iter_mut().zip(b) {
+            *x += y;
+        }
+        a
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn agreement_counts_what_it_says() {
+        let a = agreement(&[(1.1, 1.0), (0.9, 1.0), (1.0, 1.0), (5.0, 1e-9)]);
+        assert_eq!(a.counted, 3);
+        assert!((a.median - 0.1).abs() < 1e-12 && (a.worst - 0.1).abs() < 1e-12);
+        assert!((a.weighted - (0.2 + 5.0) / (3.0 + 1e-9)).abs() < 1e-9);
+    }
+}
