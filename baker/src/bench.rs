@@ -451,7 +451,9 @@ pub fn table(b: &Bench) -> String {
     if let Some(bk) = b.get(Model::Baked) {
         let _ = writeln!(
             md,
-            "The same material baked (`translucent::baked`, one lookup in a {} KiB table baked              from the default 8 samples; its accuracy is `baker baked-accuracy`'s, not the              default's): {:.1}× — {}.",
+            "\nThe same material baked (`translucent::baked`, one lookup in a {} KiB table baked \
+             from the default 8 samples; its accuracy is `baker baked-accuracy`'s, not the \
+             default's): {:.1}× the f32 classical dipole — {}.",
             translucent::baked::LEN * 2 / 1024,
             bk.ratio,
             if bk.ratio <= GOAL_RATIO {

@@ -1928,15 +1928,7 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
             [x, y, (x - y).abs()]
         });
         let (vs_sim, src_sim) = if a.photons > 0 {
-            let cfg = sim::Config::totals(
-                sim::Material { albedo, g, eta },
-                theta,
-                a.photons,
-                7,
-                threads,
-            );
-            let out = sim::run(&cfg, |_, _, _| {})?;
-            let s = &out.angles[0];
+            let s = simulated_totals([albedo, g, eta, theta], a.photons, threads)?;
             let truth = s.analog[1].value + s.ge3[0].value;
             (
                 format!("{:.3}", e_baked / truth),
@@ -1965,6 +1957,21 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// The simulator's totals for `[α, g, η, θi]` with `photons` photons (seed 7): the energy
+/// closure's reference run.
+fn simulated_totals(
+    [albedo, g, eta, theta]: [f64; 4],
+    photons: u64,
+    threads: usize,
+) -> Result<sim::AngleResult, String> {
+    let cfg = sim::Config::totals(sim::Material { albedo, g, eta }, theta, photons, 7, threads);
+    let out = sim::run(&cfg, |_, _, _| {})?;
+    out.angles
+        .into_iter()
+        .next()
+        .ok_or_else(|| "the simulator returned no incidence angle".to_string())
+}
+
 fn energy_closure(a: EnergyArgs) -> Result<(), String> {
     use baker::dipole::{BetterDipole, ClassicalDipole, Medium};
     use baker::energy;
@@ -1981,15 +1988,7 @@ fn energy_closure(a: EnergyArgs) -> Result<(), String> {
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for [albedo, g, eta, theta] in list {
-        let cfg = sim::Config::totals(
-            sim::Material { albedo, g, eta },
-            theta,
-            a.photons,
-            7,
-            threads,
-        );
-        let out = sim::run(&cfg, |_, _, _| {})?;
-        let s = &out.angles[0];
+        let s = &simulated_totals([albedo, g, eta, theta], a.photons, threads)?;
         let (r2, r3) = (s.analog[1], s.ge3[0]);
         let p = baker::compare::grey_unit(albedo, g, eta);
         let integrate = |model, azimuth| {

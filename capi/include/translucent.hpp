@@ -137,6 +137,49 @@ class ProbeSampler {
   TlProbeSampler* s_ = nullptr;
 };
 
+// A material baked into a lookup table (tl_baked_*): orders >= 2 at a few times a dipole's
+// cost, at the table's accuracy (docs/baked.md). Owns its values; freed on destruction.
+class Baked {
+ public:
+  // Bakes `p` with `o` (seconds on one thread) and evaluates it with the sigma_t and eta of
+  // `m` (the material `p` was prepared from, or the same with another sigma_t).
+  static Baked bake(const Prepared& p, const TlMaterial& m,
+                    const TlOptions& o = tl_options_default()) {
+    float r_max = 0.0f;
+    check(tl_baked_default_r_max(p.get(), &r_max));
+    std::vector<uint16_t> values(tl_baked_len());
+    size_t filled = 0;
+    check(tl_baked_bake(p.get(), &o, r_max, 0, values.data(), values.size(), &filled));
+    TlBaked* b = nullptr;
+    check(tl_baked_new(values.data(), values.size(), r_max, &m, &b));
+    return Baked(b);
+  }
+
+  Baked(Baked&& o) noexcept : b_(o.b_) { o.b_ = nullptr; }
+  Baked& operator=(Baked&& o) noexcept {
+    if (this != &o) {
+      tl_baked_free(b_);
+      b_ = o.b_;
+      o.b_ = nullptr;
+    }
+    return *this;
+  }
+  Baked(const Baked&) = delete;
+  Baked& operator=(const Baked&) = delete;
+  ~Baked() { tl_baked_free(b_); }
+
+  // Orders >= 2 per channel, 1/(unit^2 sr) per unit incident power.
+  std::array<float, 3> evaluate(const TlGeometry& g) const {
+    std::array<float, 3> out{};
+    check(tl_baked_evaluate(b_, &g, out.data()));
+    return out;
+  }
+
+ private:
+  explicit Baked(TlBaked* b) : b_(b) {}
+  TlBaked* b_;
+};
+
 // A scene blob loaded from bytes (copied: the caller's buffer may go at once).
 class Scene {
  public:

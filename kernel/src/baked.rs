@@ -8,7 +8,8 @@
 //! by the two Fresnel transmissions, at every node of a fixed five-dimensional grid over the
 //! geometry, in mean free paths, into a caller's buffer of [`LEN`] f16 values ([`bake`]).
 //! [`Baked::evaluate`] then interpolates that grid multilinearly and puts the Fresnel
-//! transmissions of the query back: a cost of the order of a dipole's.
+//! transmissions of the query back: 3–4× the cost of an `f32` dipole (`baker bench-kernel`),
+//! about 40× less than the evaluation it was baked from.
 //!
 //! ## The grid
 //! Five axes. The buffer holds, for each *angle node* `(θi, θo, θs)` ([`ANGLE_NODES`] of
@@ -27,6 +28,11 @@
 //!   centres of equal cells, periodic, so that no node lies in the plane of incidence, where
 //!   double scattering is singular for `θs` = 0 or π.
 //!
+//! The nodes at `θs` = 0 and π hold the average over their `(θs, φo)` cell (3 × 4
+//! Gauss–Legendre points, the cell mirrored across the plane of incidence) rather than a point
+//! value, so that the table keeps the energy near that singular point; every other node is the
+//! evaluation at the node.
+//!
 //! The stored value at a node is `S/(T_in T_out) · (r + R0)²` for the unit-extinction
 //! material (`σt = 1`), so that f16 keeps the far tail's energy (`S r²` per unit `ln r`), and
 //! the query's value is `σt² · T_in T_out · V/(r + R0)²` with `V` interpolated.
@@ -43,7 +49,9 @@
 //!
 //! Accuracy is the grid's: `baker baked-accuracy` measures the lookup against the
 //! evaluation it was baked from, against the exact double scattering and its energy against
-//! the simulator's; docs/speed.md quotes it.
+//! the simulator's (docs/baked.md): the energy of orders ≥ 2 within about 1 % of the source,
+//! pointwise errors of several percent in median and tens of percent within half a mean free
+//! path of the entry point, most for strongly forward scattering.
 
 use crate::bssrdf::{Geometry, Options, Prepared, unit_or_zero};
 use crate::fresnel::{clamp_eta, fresnel_dielectric};
