@@ -49,7 +49,7 @@
 //!
 //! Accuracy is the grid's: `baker baked-accuracy` measures the lookup against the
 //! evaluation it was baked from, against the exact double scattering and its energy against
-//! the simulator's (docs/baked.md): the energy of orders ≥ 2 within about 1 % of the source,
+//! the simulator's (docs/baked.md): the energy of orders ≥ 2 within 1.2 % of the source for 18 materials,
 //! pointwise errors of several percent in median and tens of percent within half a mean free
 //! path of the entry point, most for strongly forward scattering.
 

@@ -183,8 +183,9 @@
 //! from [`Prepared::evaluate`] with the options you choose, at `σt = 1`) and look it up: a
 //! multilinear lookup in a five-dimensional grid over the geometry, a few times an `f32` dipole's
 //! cost instead of thousands (`baker bench-kernel`), at the grid's accuracy (`baker
-//! baked-accuracy`: the energy of orders ≥ 2 within 1.5 % of the evaluation it was baked from,
-//! pointwise errors of several percent, tens near the entry point and for forward scattering).
+//! baked-accuracy`: the energy of orders ≥ 2 within 1.2 % of the evaluation it was baked from
+//! for 18 materials, pointwise errors of several percent, tens near the entry point and for
+//! forward scattering).
 //! The table does not depend on `σt`, so one bake serves any density of the material.
 //!
 //! ```no_run
