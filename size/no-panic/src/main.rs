@@ -68,9 +68,14 @@ pub extern "C" fn _start() -> ! {
         // The baked lookup, and a bake of one angle node (into a buffer on the stack).
         let mut node = [0u16; translucent::baked::NODE_LEN];
         let first: usize = black_box(3);
-        black_box(translucent::baked::bake(&p, &opts, black_box(20.0), first, &mut node));
-        if let Ok(b) =
-            translucent::baked::Baked::new(black_box(&BAKED[..]), 20.0, m.sigma_t, m.eta)
+        black_box(translucent::baked::bake(
+            &p,
+            &opts,
+            black_box(20.0),
+            first,
+            &mut node,
+        ));
+        if let Ok(b) = translucent::baked::Baked::new(black_box(&BAKED[..]), 20.0, m.sigma_t, m.eta)
         {
             black_box(b.evaluate(&geo));
         }
