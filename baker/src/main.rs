@@ -1871,9 +1871,9 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         a.seed
     );
     println!(
-        "| α, g, η, θi | r_max (mfp) | bake s | orders ≥ 2: baked / default (median / worst / weighted) | double: baked / exact | double: default / exact | R≥2 baked / default | ∫\\|baked − default\\| / R≥2 default | R≥2 baked / simulator | R≥2 default / simulator |"
+        "| α, g, η, θi | r_max (mfp) | bake s | orders ≥ 2: baked / default (median / worst / weighted) | the same at r ≥ 0.5 mfp | double: baked / exact | double: default / exact | R≥2 baked / default | ∫\\|baked − default\\| / R≥2 default | R≥2 baked / simulator | R≥2 default / simulator |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for [albedo, g, eta, theta] in list {
         let p = baker::compare::grey_unit(albedo, g, eta);
         let r_max = default_r_max(&p);
@@ -1914,6 +1914,14 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
             },
             |d, n| report(d as u64, n as u64, 0.0),
         );
+        // The same beyond half a mean free path from the entry point.
+        let far: Vec<(f64, f64)> = rows
+            .iter()
+            .zip(&cases)
+            .filter(|(_, c)| c.r >= 0.5)
+            .map(|(r, _)| r.0)
+            .collect();
+        let far = agreement(&far);
         let (all, dbl, dflt) = (
             agreement(&rows.iter().map(|r| r.0).collect::<Vec<_>>()),
             agreement(&rows.iter().map(|r| r.1).collect::<Vec<_>>()),
@@ -1946,8 +1954,10 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
             )
         };
         println!(
-            "| {albedo}, {g}, {eta}, {theta}° | {r_max:.0} | {bake_seconds:.1} | {} | {} | {} | {:.4} | {:.1} % | {vs_sim} | {src_sim} |",
+            "| {albedo}, {g}, {eta}, {theta}° | {r_max:.0} | {bake_seconds:.1} | {} | {} ({} cases) | {} | {} | {:.4} | {:.1} % | {vs_sim} | {src_sim} |",
             f(all),
+            f(far),
+            far.counted,
             f(dbl),
             f(dflt),
             e_baked / e_source,

@@ -250,7 +250,7 @@ pub fn default_r_max(p: &Prepared<'_>) -> f32 {
 /// how many nodes it filled. A whole table is `bake(p, opts, r_max, 0, &mut [0; LEN])`; in
 /// pieces, the same values (a renderer's threads each take a range). Each node costs
 /// [`CHANNEL_STRIDE`] evaluations of `p` (at `σt = 1`, where the channels share one
-/// double-scattering integral). A value that does not fit f16 becomes +inf, which
+/// double-scattering integral), those at `θs` = 0 and π 24 times as many (module docs). A value that does not fit f16 becomes +inf, which
 /// [`Baked::new`] refuses; `r_max` not finite and positive fills nothing. Never panics.
 pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mut [u16]) -> usize {
     if !(r_max.is_finite() && r_max > 0.0) {
@@ -273,28 +273,28 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
             let w = (r + R0) * (r + R0);
             for ip in 0..PHI_NODES {
                 let phi = phi_node(ip);
-                // The average over the node's (θs, φo) cell (3 × 4 Gauss–Legendre points); the
-                // cells at θs = 0 and π extend to their mirror images (−θs with φo, which is θs
-                // with −φo), so that the node keeps the symmetry of the plane of incidence.
-                let mut sum = [0.0f32; 3];
-                let signs: &[f32] = &[1.0, -1.0];
-                let share = 0.25 / signs.len() as f32;
-                if !is_end(a) {
-                    let geo = geometry(ci, co, r, theta_node, phi);
-                    sum = unit.evaluate(&geo, opts).orders_ge2();
-                }
-                for &(xs, ws) in GAUSS_3.iter().filter(|_| is_end(a)) {
-                    let theta_s = 0.5 * (s0 + s1) + 0.5 * (s1 - s0) * xs;
-                    for &(xp, wp) in &GAUSS_4 {
-                        for &sign in signs {
-                            let geo = geometry(ci, co, r, sign * theta_s, phi + half_phi * xp);
-                            let e = unit.evaluate(&geo, opts).orders_ge2();
-                            for (acc, v) in sum.iter_mut().zip(e) {
-                                *acc += share * ws * wp * v;
+                let sum = if is_end(a) {
+                    // The average over the node's (θs, φo) cell (3 × 4 Gauss–Legendre points),
+                    // the cell extended to its mirror image (−θs with φo, which is θs with −φo)
+                    // so that the node keeps the symmetry of the plane of incidence.
+                    let mut sum = [0.0f32; 3];
+                    for &(xs, ws) in &GAUSS_3 {
+                        let theta_s = 0.5 * (s0 + s1) + 0.5 * (s1 - s0) * xs;
+                        for &(xp, wp) in &GAUSS_4 {
+                            for sign in [1.0, -1.0] {
+                                let geo = geometry(ci, co, r, sign * theta_s, phi + half_phi * xp);
+                                let e = unit.evaluate(&geo, opts).orders_ge2();
+                                for (acc, v) in sum.iter_mut().zip(e) {
+                                    *acc += 0.125 * ws * wp * v;
+                                }
                             }
                         }
                     }
-                }
+                    sum
+                } else {
+                    let geo = geometry(ci, co, r, theta_node, phi);
+                    unit.evaluate(&geo, opts).orders_ge2()
+                };
                 for (c, s) in sum.iter().enumerate() {
                     let v = if t > 0.0 { s / t * w } else { 0.0 };
                     if let Some(o) = node.get_mut(c * CHANNEL_STRIDE + ir * PHI_NODES + ip) {

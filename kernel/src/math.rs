@@ -4,13 +4,14 @@
 //! the `no_std` build and the host build compute bit-identical results (libm on both) and a
 //! change of math backend is one file. Nothing here may panic; NaN propagates as IEEE says.
 //!
-//! Two functions are our own, for the evaluation's inner loops, where libm's calls were a
+//! Four functions are our own, for the evaluation's inner loops, where libm's calls were a
 //! third of the time (`perf`): [`exp_fast`] (the density's attenuation, the line integral's
 //! sample weights, the profile's flux) and [`asinh_fast`] (the inverse of the tables' sinh
-//! axes). Both are plain f32 arithmetic, so they too are bit-identical on every target; their
-//! error bounds against libm are documented and tested, and what they changed in the kernel's
-//! values was measured against the exact reference before they landed (at most 9e−7 relative
-//! at the 200 `baker double-accuracy` geometries).
+//! axes), and for the baked lookup's axes ([`crate::baked`]) [`ln_1p_fast`] and
+//! [`atan2_fast`]. All four are plain f32 arithmetic, so they too are bit-identical on every
+//! target; their error bounds against libm are documented and tested, and what the first two
+//! changed in the kernel's values was measured against the exact reference before they landed
+//! (at most 9e−7 relative at the 200 `baker double-accuracy` geometries).
 
 /// `acos(x)` in radians, `x` clamped to `[−1, 1]` (NaN stays NaN).
 #[inline]
@@ -150,7 +151,7 @@ fn ln_normal(v: f32) -> f32 {
 }
 
 /// `ln(1 + x)` for `x ≥ 0`, inlined, for the baked table's distance axis ([`crate::baked`]):
-/// the logarithm of [`asinh_fast`] applied to `1 + x`. Error against [`ln_1p`] at most
+/// [`asinh_fast`]'s logarithm (exponent and mantissa series) of `1 + x`. Error against [`ln_1p`] at most
 /// `3e−7 · max(1, ln(1 + x))` absolute for `0 ≤ x < 1e9` (tested on a dense sweep); for
 /// `x ≥ 1e9`, +inf and NaN it *is* [`ln_1p`], and negative `x` gives 0. Never panics.
 #[inline]
