@@ -1898,8 +1898,10 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
             |i| {
                 let c = &cases[i];
                 let geo = da::kernel_geometry(c);
+                // The default's double scattering is the full evaluation's (the same
+                // integral with or without orders ≥ 3).
                 let e = p.evaluate(&geo, &full);
-                let d = p.evaluate(&geo, &double_only).double[0];
+                let d = e.double[0];
                 let exact = baker::exact::double(
                     &c.channel(),
                     &c.geometry(),

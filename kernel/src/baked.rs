@@ -266,7 +266,7 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
             break;
         }
         let (ci, co, theta_node, s0, s1) = angle_node(a);
-        let t = (1.0 - fresnel_dielectric(ci, eta)) * (1.0 - fresnel_dielectric(co, eta));
+        let t = transmissions(ci, co, eta);
         let half_phi = core::f32::consts::PI / PHI_NODES as f32;
         for ir in 0..R_NODES {
             let r = axis.node(ir);
@@ -343,29 +343,11 @@ fn unit(v: Vec3) -> Vec3 {
     }
 }
 
-/// `(1 − F(cos_i)) (1 − F(cos_o))` for the relative index `η`, both cosines in one set of
-/// lanes: [`fresnel_dielectric`]'s arithmetic lane by lane (the same values: IEEE square root
-/// and division are correctly rounded in either form).
+/// The two Fresnel transmissions' product `(1 − F(cos_i)) (1 − F(cos_o))` for the relative
+/// index `η`: what the bake divides out and the lookup puts back.
 #[inline]
 fn transmissions(cos_i: f32, cos_o: f32, eta: f32) -> f32 {
-    if eta == 1.0 {
-        return 1.0;
-    }
-    let c = Vec4::new(cos_i, cos_o, 0.0, 0.0)
-        .abs()
-        .clamp(Vec4::ZERO, Vec4::ONE);
-    let e2m1 = (eta - 1.0) * (eta + 1.0);
-    let k2 = Vec4::splat(e2m1) + c * c;
-    let k = k2.max(Vec4::ZERO).sqrt();
-    let eta2 = eta * eta;
-    let ds = c + k;
-    let dp = eta2 * c + k;
-    let rs = -e2m1 / (ds * ds);
-    let rp = e2m1 * (c * c * (eta2 + 1.0) - 1.0) / (dp * dp);
-    let f = (0.5 * (rs * rs + rp * rp)).clamp(Vec4::ZERO, Vec4::ONE);
-    // Total internal reflection (k² ≤ 0) transmits nothing.
-    let f = Vec4::select(k2.cmple(Vec4::ZERO), Vec4::ONE, f);
-    (1.0 - f.x) * (1.0 - f.y)
+    (1.0 - fresnel_dielectric(cos_i, eta)) * (1.0 - fresnel_dielectric(cos_o, eta))
 }
 
 /// Clamps `t` to `[0, n − 1]` and splits it into a cell and the fraction within it
