@@ -266,17 +266,8 @@ pub fn run(
         samples: 8,
         ..Default::default()
     };
-    let unit = Prepared::new(
-        &Material {
-            sigma_t: [1.0; 3],
-            ..MATERIAL
-        },
-        &density,
-        &coeffs,
-        &default_profiles(),
-    );
-    let r_max = translucent::baked::default_r_max(&unit);
-    let table = crate::baked::bake(&unit, &eight, r_max, default_threads(), |_, _| {});
+    let r_max = translucent::baked::default_r_max(&p);
+    let table = crate::baked::bake(&p, &eight, r_max, default_threads(), |_, _| {});
     let baked = translucent::baked::Baked::new(&table, r_max, MATERIAL.sigma_t, MATERIAL.eta)
         .map_err(|e| format!("baked table: {e}"))?;
     let baked = &baked;

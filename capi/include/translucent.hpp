@@ -142,7 +142,8 @@ class ProbeSampler {
 class Baked {
  public:
   // Bakes `p` with `o` (seconds on one thread) and evaluates it with the sigma_t and eta of
-  // `m` (the material `p` was prepared from, or the same with another sigma_t).
+  // `m` (the material `p` was prepared from, or the same with its three sigma_t multiplied by
+  // one factor: the table holds the ratios of the channels' sigma_t).
   static Baked bake(const Prepared& p, const TlMaterial& m,
                     const TlOptions& o = tl_options_default()) {
     float r_max = 0.0f;

@@ -549,7 +549,8 @@ pub extern "C" fn tl_baked_angle_nodes() -> usize {
     translucent::baked::ANGLE_NODES
 }
 
-/// The kernel's `baked::default_r_max` for `prepared` (mean free paths), written to `out`.
+/// The kernel's `baked::default_r_max` for `prepared` (mean free paths of its densest channel,
+/// the largest `σt`), written to `out`.
 ///
 /// # Safety
 /// `prepared` is null or a live `TlPrepared*`; `out` is null or valid for one write.
@@ -603,7 +604,8 @@ pub unsafe extern "C" fn tl_baked_bake(
 
 /// A baked material from `len` values (a complete bake: `tl_baked_len()` of them, copied),
 /// the bake's `r_max` and the `σt` per channel (per scene unit) and `η` it is evaluated with,
-/// taken from `material` (its albedo and `g` are the bake's and are not read). Writes a new
+/// taken from `material` (its albedo and `g` are the bake's and are not read; its `σt` the
+/// bake's, or those times one factor: the table holds their ratios). Writes a new
 /// `TlBaked*` to `out` (free it with [`tl_baked_free`]), or a null pointer and
 /// `TL_STATUS_BAD_BAKED` when the kernel's `Baked::new` refuses it.
 ///

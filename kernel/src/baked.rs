@@ -6,23 +6,26 @@
 //! evaluation. A renderer that shades one material many times can instead bake it once: the
 //! evaluation's orders ≥ 2 (double + multiple, whatever [`Options`] the bake is given) divided
 //! by the two Fresnel transmissions, at every node of a fixed five-dimensional grid over the
-//! geometry, in mean free paths, into a caller's buffer of [`LEN`] f16 values ([`bake`]).
-//! [`Baked::evaluate`] then interpolates that grid multilinearly and puts the Fresnel
-//! transmissions of the query back: 3–4× the cost of an `f32` dipole (`baker bench-kernel`),
-//! about 40× less than the evaluation it was baked from.
+//! geometry, in mean free paths of the material's densest channel, into a caller's buffer of
+//! [`LEN`] f16 values ([`bake`]). [`Baked::evaluate`] then interpolates that grid
+//! multilinearly and puts the Fresnel transmissions of the query back: a few times the cost of
+//! an `f32` dipole (`baker bench-kernel`, docs/speed.md), about a hundred times less than the
+//! evaluation it was baked from.
 //!
 //! ## The grid
 //! Five axes. The buffer holds, for each *angle node* `(θi, θo, θs)` ([`ANGLE_NODES`] of
-//! them, `θs` fastest), [`NODE_LEN`] values: per channel, per distance node, the exit azimuths
-//! (fastest), so that the four `(r, φo)` corners of one channel lie within 64 bytes.
+//! them, `θs` fastest), [`NODE_LEN`] values: per distance node a row of [`ROW_LEN`], the exit
+//! azimuths and the first of them once more, three channels each (fastest), so that the two
+//! azimuths of a cell are six neighbouring values and the channels share every read.
 //! - `θi`, the incidence angle (outside): [`THETA_I_NODES`] nodes uniform in `√(1 − cos θi)`,
 //!   from normal to grazing (the grazing node is baked at `cos θ = 10⁻³`);
 //! - `θo`, the exit angle (outside): [`THETA_O_NODES`] nodes, the same axis;
 //! - `θs ∈ [0, π]`, the angle on the surface between the offset `xo − xi` and the incident
 //!   light's horizontal direction: [`SIDE_NODES`] nodes uniform in `sin(θs/2)` (the BSSRDF is
 //!   even in `θs`, mirror symmetry about the plane of incidence);
-//! - `r`, the distance on the surface in mean free paths (`σt r`, per channel): [`R_NODES`]
-//!   nodes uniform in `ln(1 + r/R0)` ([`R0`] mean free paths) from 0 to the bake's `r_max`;
+//! - `r`, the distance on the surface in mean free paths of the densest channel (`σt r` for
+//!   the largest `σt`; all channels on one axis): [`R_NODES`] nodes uniform in
+//!   `ln(1 + r/R0)` ([`R0`] such mean free paths) from 0 to the bake's `r_max`;
 //! - `φo ∈ [−π, π)`, the azimuth of the exit direction from the incident light's horizontal
 //!   direction, on the side of the offset (mirrored with it): [`PHI_NODES`] nodes at the
 //!   centres of equal cells, periodic, so that no node lies in the plane of incidence, where
@@ -33,31 +36,35 @@
 //! value, so that the table keeps the energy near that singular point; every other node is the
 //! evaluation at the node.
 //!
-//! The stored value at a node is `S/(T_in T_out) · (r + R0)²` for the unit-extinction
-//! material (`σt = 1`), so that f16 keeps the far tail's energy (`S r²` per unit `ln r`), and
-//! the query's value is `σt² · T_in T_out · V/(r + R0)²` with `V` interpolated.
+//! The stored value at a node is `S/(T_in T_out) · (r + R0)²` for the material with its
+//! extinction divided by the largest channel's (`σt = 1` there), so that f16 keeps the far
+//! tail's energy (`S r²` per unit `ln r`), and the query's value is
+//! `σ² · T_in T_out · V/(σ r + R0)²` with `V` interpolated, `σ` the query's largest `σt`.
 //!
 //! ## Domain and edges
 //! Beyond `r_max` the value is 0: [`default_r_max`] puts it where a diffusion profile of the
-//! least absorbing channel has fallen by `e⁻¹⁶`, from 16 to 10⁴ mean free paths. Exit points
+//! farthest-reaching channel has fallen by `e⁻¹⁶`, from 16 to 10⁴ mean free paths of the
+//! densest channel. Exit points
 //! off the plane through `xi` are projected onto it (the distance and azimuths on the
 //! surface; [`Prepared::evaluate`] takes the height into account). Where the light does not
 //! cross the surface (directions not into / out of it, total internal reflection, a zero or
 //! non-finite normal, direction or point) the value is 0, as in [`Prepared::evaluate`]. The
-//! table depends on `α`, `g`, `η` and the options of its bake, not on `σt`: one table serves
-//! the material at any extinction (a density scale).
+//! table depends on `α`, `g`, `η`, the options of its bake and the ratios of the channels'
+//! `σt`, not on their scale: one table serves the material at any density (all three `σt`
+//! multiplied by one factor). Looked up with other ratios than it was baked with, it gives
+//! the baked material's values at the query's largest `σt`: [`Baked::new`] cannot tell.
 //!
 //! Accuracy is the grid's: `baker baked-accuracy` measures the lookup against the
 //! evaluation it was baked from, against the exact double scattering and its energy against
-//! the simulator's (docs/baked.md): the energy of orders ≥ 2 within 1.2 % of the source for 18 materials,
-//! pointwise errors of several percent in median and tens of percent within half a mean free
+//! the simulator's (docs/baked.md): the energy of orders ≥ 2 within 1.2 % of the source for
+//! 18 materials, pointwise errors of several percent in median and tens of percent within half a mean free
 //! path of the entry point, most for strongly forward scattering.
 
 use crate::bssrdf::{Geometry, Options, Prepared, unit_or_zero};
 use crate::fresnel::{clamp_eta, fresnel_dielectric};
 use crate::math;
 use crate::table::encode_f16;
-use glam::{Vec3, Vec4};
+use glam::{BVec4A, Vec3, Vec4};
 
 /// Nodes along the incidence angle.
 pub const THETA_I_NODES: usize = 8;
@@ -69,14 +76,17 @@ pub const SIDE_NODES: usize = 9;
 pub const PHI_NODES: usize = 16;
 /// Nodes along the distance.
 pub const R_NODES: usize = 24;
-/// The distance axis's scale in mean free paths: uniform in `ln(1 + r/R0)`.
+/// The distance axis's scale in mean free paths (of the densest channel): uniform in
+/// `ln(1 + r/R0)`.
 pub const R0: f32 = 0.05;
 /// The angle nodes `(θi, θo, θs)`.
 pub const ANGLE_NODES: usize = THETA_I_NODES * THETA_O_NODES * SIDE_NODES;
-/// Values per channel at one angle node: distance × azimuth.
-pub const CHANNEL_STRIDE: usize = R_NODES * PHI_NODES;
-/// Values at one angle node: three channels.
-pub const NODE_LEN: usize = 3 * CHANNEL_STRIDE;
+/// Values per distance node at one angle node: the [`PHI_NODES`] exit azimuths and the first
+/// of them again (so that the two azimuths of every cell lie side by side), three channels
+/// each (fastest).
+pub const ROW_LEN: usize = 3 * (PHI_NODES + 1);
+/// Values at one angle node: [`R_NODES`] rows of [`ROW_LEN`].
+pub const NODE_LEN: usize = R_NODES * ROW_LEN;
 /// The f16 values of a baked table.
 pub const LEN: usize = ANGLE_NODES * NODE_LEN;
 
@@ -97,6 +107,8 @@ const CORNER_OFFSETS: [usize; 8] = [
 ];
 /// The values one query can read: from its first angle corner to the end of its last.
 const BLOCK: usize = STEP_I + STEP_O + STEP_S + NODE_LEN;
+/// The values one cell of `(r, φo)` reads per distance row: two azimuths, three channels.
+const PAIR: usize = 6;
 
 /// The cosine the grazing angular node is baked at.
 const GRAZING_COS: f32 = 1e-3;
@@ -147,6 +159,33 @@ impl core::fmt::Display for BakedError {
 impl core::error::Error for BakedError {}
 
 /// The distance axis: `t = ln(1 + r/R0) · scale`, nodes `0 … R_NODES − 1`.
+/// The curvature of [`octave_log2`]'s mantissa term, the one that keeps it closest to `log₂` (within 0.008).
+const OCTAVE_C: f32 = 0.345;
+
+/// A monotone, continuous stand-in for `log₂ v` for `v ≥ 1` that costs a few bit and
+/// multiply-add operations (the distance axis's map at every lookup): the exponent of `v` plus
+/// `m + c m (1 − m)` of its mantissa fraction `m ∈ [0, 1)` ([`OCTAVE_C`]; within 0.008 of
+/// `log₂ v`). Exactly inverted by [`octave_exp2`] (to rounding). +inf and NaN give 128 or more.
+#[inline]
+fn octave_log2(v: f32) -> f32 {
+    let bits = v.to_bits();
+    let e = (bits >> 23) as i32 - 127;
+    let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000) - 1.0;
+    e as f32 + m * (1.0 + OCTAVE_C * (1.0 - m))
+}
+
+/// The `v ≥ 1` with [`octave_log2`]`(v) = u` for `0 ≤ u < 128` (the bake's nodes).
+fn octave_exp2(u: f32) -> f32 {
+    // Truncation is the floor for u ≥ 0; NaN gives 0.
+    let e = (u as i32).clamp(0, 127);
+    let f = u - e as f32;
+    // m + c m (1 − m) = f, the root in [0, 1].
+    let b = 1.0 + OCTAVE_C;
+    let m = 2.0 * f / (b + math::sqrt_clamped(b * b - 4.0 * OCTAVE_C * f));
+    f32::from_bits(((e + 127) as u32) << 23) * (1.0 + m)
+}
+
+/// The distance axis, nodes uniform in [`octave_log2`]`(1 + r/R0)` from 0 to `r_max`.
 #[derive(Clone, Copy, Debug)]
 struct RAxis {
     scale: f32,
@@ -155,13 +194,20 @@ struct RAxis {
 impl RAxis {
     fn new(r_max: f32) -> Self {
         Self {
-            scale: (R_NODES - 1) as f32 / math::ln_1p(r_max / R0),
+            scale: (R_NODES - 1) as f32 / octave_log2(1.0 + r_max / R0),
         }
     }
 
     /// The distance of node `k`, mean free paths.
     fn node(&self, k: usize) -> f32 {
-        R0 * (math::exp(k as f32 / self.scale) - 1.0)
+        R0 * (octave_exp2(k as f32 / self.scale) - 1.0)
+    }
+
+    /// The axis coordinate of distance `x` (mean free paths; node `k` at `k`): beyond the last
+    /// node for `x` beyond `r_max`, +inf or NaN.
+    #[inline]
+    fn at(&self, x: f32) -> f32 {
+        octave_log2(1.0 + x * (1.0 / R0)) * self.scale
     }
 }
 
@@ -229,34 +275,37 @@ fn geometry(ci: f32, co: f32, r: f32, theta_s: f32, phi: f32) -> Geometry {
     }
 }
 
-/// A distance beyond which the material's light is negligible, in mean free paths: `16/σtr`
-/// for the least absorbing channel's diffusion coefficient `σtr = √(3(1 − α)(1 − αg))`
-/// (a diffusion profile falls by `e⁻¹⁶` there), clamped to `[16, 10⁴]`. Never panics.
+/// A distance beyond which the material's light is negligible, in mean free paths of its
+/// densest channel (the largest `σt`): the largest over the channels of `16/σtr` in that
+/// channel's mean free paths, `σtr = √(3(1 − α)(1 − αg))` (a diffusion profile falls by `e⁻¹⁶`
+/// there), converted to the densest channel's, clamped to `[16, 10⁴]`. Never panics.
 pub fn default_r_max(p: &Prepared<'_>) -> f32 {
-    let (_, _, g, albedo) = p.constants();
-    let least = albedo
+    let (unit, _) = p.densest_unit();
+    let (ratio, _, g, albedo) = unit.constants();
+    let far = albedo
         .iter()
-        .map(|&a| math::sqrt_clamped(3.0 * (1.0 - a) * (1.0 - a * g)))
-        .fold(f32::INFINITY, f32::min);
-    if least > 0.0 {
-        math::clamp(16.0 / least, 16.0, 1.0e4)
-    } else {
-        1.0e4
-    }
+        .zip(ratio)
+        .map(|(&a, k)| 16.0 / (math::sqrt_clamped(3.0 * (1.0 - a) * (1.0 - a * g)) * k))
+        .fold(0.0f32, f32::max);
+    // Also NaN or infinite (a channel without absorption).
+    if far < 1.0e4 { far.max(16.0) } else { 1.0e4 }
 }
 
 /// Bakes angle nodes `first, first + 1, …` of `p` with `opts` into `out`, [`NODE_LEN`] values
 /// per node (as many whole nodes as `out` holds, up to the last of [`ANGLE_NODES`]); returns
 /// how many nodes it filled. A whole table is `bake(p, opts, r_max, 0, &mut [0; LEN])`; in
-/// pieces, the same values (a renderer's threads each take a range). Each node costs
-/// [`CHANNEL_STRIDE`] evaluations of `p` (at `σt = 1`, where the channels share one
-/// double-scattering integral), those at `θs` = 0 and π 24 times as many (module docs). A value that does not fit f16 becomes +inf, which
-/// [`Baked::new`] refuses; `r_max` not finite and positive fills nothing. Never panics.
+/// pieces, the same values (a renderer's threads each take a range). `r_max` is in mean free
+/// paths of `p`'s densest channel ([`default_r_max`]). Each node costs
+/// `R_NODES × PHI_NODES` evaluations of `p` (with its extinction divided by the largest; the
+/// channels share one double-scattering integral where their `σt` are equal, else each has
+/// its own), those at `θs` = 0 and π 24 times as many (module docs). A value that does not
+/// fit f16 becomes +inf, which [`Baked::new`] refuses; `r_max` not finite and positive fills
+/// nothing. Never panics.
 pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mut [u16]) -> usize {
     if !(r_max.is_finite() && r_max > 0.0) {
         return 0;
     }
-    let unit = p.unit_extinction();
+    let (unit, _) = p.densest_unit();
     let (_, eta, _, _) = p.constants();
     let axis = RAxis::new(r_max);
     let mut filled = 0;
@@ -296,9 +345,14 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
                     unit.evaluate(&geo, opts).orders_ge2()
                 };
                 for (c, s) in sum.iter().enumerate() {
-                    let v = if t > 0.0 { s / t * w } else { 0.0 };
-                    if let Some(o) = node.get_mut(c * CHANNEL_STRIDE + ir * PHI_NODES + ip) {
-                        *o = encode_f16(v);
+                    let v = encode_f16(if t > 0.0 { s / t * w } else { 0.0 });
+                    // The first azimuth also at the end of its row.
+                    for k in [ip, ip + PHI_NODES] {
+                        if k <= PHI_NODES
+                            && let Some(o) = node.get_mut(ir * ROW_LEN + 3 * k + c)
+                        {
+                            *o = v;
+                        }
                     }
                 }
             }
@@ -314,6 +368,7 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
 pub struct Baked<'a> {
     values: &'a [u16],
     sigma_t: [f32; 3],
+    sigma_ref: f32,
     eta: f32,
     r_max: f32,
     axis: RAxis,
@@ -331,12 +386,16 @@ fn scaled_f16(bits: u16) -> f32 {
     f32::from_bits(u32::from(bits) << 13)
 }
 
-/// `v` normalised: one square root and one division where its squared length is a normal
-/// number, else [`unit_or_zero`] (which scales first; zero for zero or non-finite vectors).
+/// `v` normalised: as it is where its squared length is within 10⁻⁶ of 1 (a unit vector to
+/// single precision, what a renderer passes), one square root and one division where it is a
+/// normal number, else [`unit_or_zero`] (which scales first; zero for zero or non-finite
+/// vectors).
 #[inline]
 fn unit(v: Vec3) -> Vec3 {
     let l2 = v.length_squared();
-    if l2 > 1e-30 && l2 < 1e30 {
+    if (l2 - 1.0).abs() <= 1e-6 {
+        v
+    } else if l2 > 1e-30 && l2 < 1e30 {
         v * (1.0 / math::sqrt(l2))
     } else {
         unit_or_zero(v)
@@ -362,8 +421,10 @@ fn locate(t: f32, n: usize) -> (usize, f32) {
 
 impl<'a> Baked<'a> {
     /// A baked table with the extinction `σt` per channel (per scene unit) and the `η` it was
-    /// baked with (the Fresnel transmissions put back at each query), `r_max` the bake's.
-    /// Checks the length and every value (finite, not negative). Never panics.
+    /// baked with (the Fresnel transmissions put back at each query), `r_max` the bake's. The
+    /// `σt` may be the bake's times any one factor (a density scale: module docs); only the
+    /// largest is read at a query. Checks the length and every value (finite, not negative).
+    /// Never panics.
     pub fn new(
         values: &'a [u16],
         r_max: f32,
@@ -391,6 +452,7 @@ impl<'a> Baked<'a> {
         Ok(Self {
             values,
             sigma_t,
+            sigma_ref: sigma_t.iter().fold(0.0, |a, &s| a.max(s)),
             eta: clamp_eta(eta),
             r_max,
             axis: RAxis::new(r_max),
@@ -419,132 +481,320 @@ impl<'a> Baked<'a> {
     /// domain). Directions need not be unit; the results are finite and non-negative for every
     /// input. Never panics.
     pub fn evaluate(&self, geo: &Geometry) -> [f32; 3] {
-        let zero = [0.0; 3];
+        match self.cell(geo) {
+            Some(c) => self.read(&c),
+            None => [0.0; 3],
+        }
+    }
+
+    /// The table cell of one query and its weights; `None` where the value is 0.
+    #[inline]
+    fn cell(&self, geo: &Geometry) -> Option<Cell> {
         if !(geo.xi.is_finite() && geo.xo.is_finite()) {
-            return zero;
+            return None;
         }
         let (n, wi, wo) = (unit(geo.n), unit(geo.wi), unit(geo.wo));
         let (cos_i, cos_o) = (-wi.dot(n), wo.dot(n));
         if !(cos_i > 0.0 && cos_o > 0.0) {
-            return zero;
+            return None;
         }
         let t = transmissions(cos_i, cos_o, self.eta);
         // Also NaN: nothing crosses.
         if t.is_nan() || t <= 0.0 {
-            return zero;
+            return None;
         }
         let delta = geo.xo - geo.xi;
         let dh = delta - n * delta.dot(n);
         let r = dh.length();
         let wh = wi + n * cos_i;
         let lw = wh.length();
-        // The incident light's horizontal direction; under normal incidence the offset's, and
-        // at r = 0 too any direction on the surface.
-        let x = if lw > 1e-6 {
-            wh / lw
+        // The incident light's horizontal direction (of length `lx`, not normalised: the
+        // azimuth's atan2 does not need it); under normal incidence the offset's, and at r = 0
+        // too any direction on the surface.
+        let (x, lx) = if lw > 1e-6 {
+            (wh, lw)
         } else if r > 0.0 {
-            dh / r
+            (dh, r)
         } else {
-            n.any_orthonormal_vector()
+            (n.any_orthonormal_vector(), 1.0)
         };
         let y = n.cross(x);
         let (cos_s, side) = if r > 0.0 {
-            (dh.dot(x) / r, if dh.dot(y) < 0.0 { -1.0 } else { 1.0 })
+            (
+                dh.dot(x) / (r * lx),
+                if dh.dot(y) < 0.0 { -1.0 } else { 1.0 },
+            )
         } else {
             (1.0, 1.0)
         };
         let h = wo - n * cos_o;
         let phi = math::atan2_fast(side * h.dot(y), h.dot(x));
-        // The three angle axes' cells, and the azimuth's (nodes at the cells' centres).
-        let (ii, fi) = locate(
-            math::sqrt_clamped(1.0 - cos_i) * (THETA_I_NODES - 1) as f32,
-            THETA_I_NODES,
-        );
-        let (io, fo) = locate(
-            math::sqrt_clamped(1.0 - cos_o) * (THETA_O_NODES - 1) as f32,
-            THETA_O_NODES,
-        );
-        let (is, fs) = locate(
-            math::sqrt_clamped(0.5 * (1.0 - cos_s)) * (SIDE_NODES - 1) as f32,
-            SIDE_NODES,
-        );
+        // The distance in mean free paths of the densest channel; beyond r_max (or NaN): 0.
+        let d = r * self.sigma_ref;
+        let tr = self.axis.at(d);
+        if tr.is_nan() || tr > (R_NODES - 1) as f32 {
+            return None;
+        }
+        Some(Cell::new(
+            [
+                math::sqrt_clamped(1.0 - cos_i),
+                math::sqrt_clamped(1.0 - cos_o),
+                math::sqrt_clamped(0.5 * (1.0 - cos_s)),
+            ],
+            phi,
+            tr,
+            self.sigma_ref * self.sigma_ref * t * F16_SCALE / ((d + R0) * (d + R0)),
+        ))
+    }
+
+    /// The cells of four queries at once, the steps of [`Baked::cell`] in four lanes, for the
+    /// queries on its common path (unit vectors, light crossing both ways, an offset and an
+    /// incident direction off the normal, within `r_max`: the same operations in the same
+    /// order, so the same values); `None` for a query off it, which [`Baked::cell`] takes.
+    #[inline]
+    fn cells4(&self, geos: &[Geometry; 4]) -> [Option<Cell>; 4] {
+        let lanes = |f: &dyn Fn(&Geometry) -> Vec3| {
+            let v = geos.each_ref().map(f);
+            Lanes3 {
+                x: Vec4::new(v[0].x, v[1].x, v[2].x, v[3].x),
+                y: Vec4::new(v[0].y, v[1].y, v[2].y, v[3].y),
+                z: Vec4::new(v[0].z, v[1].z, v[2].z, v[3].z),
+            }
+        };
+        let (n, wi, wo) = (lanes(&|g| g.n), lanes(&|g| g.wi), lanes(&|g| g.wo));
+        let delta = lanes(&|g| g.xo - g.xi);
+        let near_one = |l: Lanes3| (l.dot(l) - Vec4::ONE).abs().cmple(Vec4::splat(1e-6));
+        let mut ok = near_one(n) & near_one(wi) & near_one(wo);
+        let (cos_i, cos_o) = (-wi.dot(n), wo.dot(n));
+        ok &= cos_i.cmpgt(Vec4::ZERO) & cos_o.cmpgt(Vec4::ZERO);
+        let (ti, ki) = self.transmission4(cos_i);
+        let (to, ko) = self.transmission4(cos_o);
+        let t = ti * to;
+        ok &= ki & ko & t.cmpgt(Vec4::ZERO);
+        let dh = delta.sub(n.scale(delta.dot(n)));
+        let r = dh.dot(dh).sqrt();
+        let wh = wi.add(n.scale(cos_i));
+        let lw = wh.dot(wh).sqrt();
+        ok &= lw.cmpgt(Vec4::splat(1e-6)) & r.cmpgt(Vec4::ZERO);
+        let y = n.cross(wh);
+        let cos_s = dh.dot(wh) / (r * lw);
+        let side = Vec4::select(dh.dot(y).cmplt(Vec4::ZERO), -Vec4::ONE, Vec4::ONE);
+        let h = wo.sub(n.scale(cos_o));
+        let (py, px) = (side * h.dot(y), h.dot(wh));
+        let d = r * self.sigma_ref;
+        let scale =
+            Vec4::splat(self.sigma_ref * self.sigma_ref) * t * F16_SCALE / ((d + R0) * (d + R0));
+        let a = (Vec4::ONE - cos_i).max(Vec4::ZERO).sqrt();
+        let b = (Vec4::ONE - cos_o).max(Vec4::ZERO).sqrt();
+        let c = (Vec4::splat(0.5) * (Vec4::ONE - cos_s))
+            .max(Vec4::ZERO)
+            .sqrt();
+        let ok = ok.bitmask();
+        let lanes = [d, px, py, a, b, c, scale].map(|v| v.to_array());
+        let mut cells = [None; 4];
+        for (k, cell) in cells.iter_mut().enumerate() {
+            let lane = lanes.map(|l| l.get(k).copied().unwrap_or(f32::NAN));
+            let [d, px, py, a, b, c, scale] = lane;
+            let tr = self.axis.at(d);
+            // Not NaN, within r_max, and an exit direction off the normal (atan2's (0, 0)).
+            if ok >> k & 1 == 1 && tr <= (R_NODES - 1) as f32 && (px != 0.0 || py != 0.0) {
+                *cell = Some(Cell::new([a, b, c], math::atan2_fast(py, px), tr, scale));
+            }
+        }
+        cells
+    }
+
+    /// `1 − F(cos)` of [`fresnel_dielectric`] in four lanes, the same operations, and where it
+    /// is on its common path (no total internal reflection).
+    #[inline]
+    fn transmission4(&self, cos: Vec4) -> (Vec4, BVec4A) {
+        let eta = self.eta;
+        if eta == 1.0 {
+            return (Vec4::ONE, BVec4A::splat(true));
+        }
+        let c = cos.min(Vec4::ONE);
+        let e2m1 = (eta - 1.0) * (eta + 1.0);
+        let k2 = Vec4::splat(e2m1) + c * c;
+        let k = k2.max(Vec4::ZERO).sqrt();
+        let eta2 = eta * eta;
+        let ds = c + k;
+        let dp = Vec4::splat(eta2) * c + k;
+        let rs = Vec4::splat(-e2m1) / (ds * ds);
+        let rp = Vec4::splat(e2m1) * (c * c * Vec4::splat(eta2 + 1.0) - Vec4::ONE) / (dp * dp);
+        let f = (Vec4::splat(0.5) * (rs * rs + rp * rp)).clamp(Vec4::ZERO, Vec4::ONE);
+        (Vec4::ONE - f, k2.cmpgt(Vec4::ZERO))
+    }
+
+    /// The interpolated value of a cell: eight angle corners × two distance rows × two
+    /// azimuths, three channels.
+    #[inline]
+    fn read(&self, cell: &Cell) -> [f32; 3] {
+        let zero = [0.0; 3];
+        let Some(block) = self
+            .values
+            .get(cell.base..)
+            .and_then(|v| v.first_chunk::<BLOCK>())
+        else {
+            return zero;
+        };
+        // Every read lies within the block (the cells' construction; checked once, so that
+        // the reads need no check of their own).
+        let row = cell.row;
+        if row + ROW_LEN + PAIR > NODE_LEN {
+            return zero;
+        }
+        // Two azimuths × three channels as two lane sets: (R₀, G₀, B₀, R₁) and (G₁, B₁, 0, 0).
+        let pair = |at: usize| match block.get(at..at + PAIR) {
+            Some(&[a, b, c, d, e, f]) => (
+                Vec4::new(scaled_f16(a), scaled_f16(b), scaled_f16(c), scaled_f16(d)),
+                Vec4::new(scaled_f16(e), scaled_f16(f), 0.0, 0.0),
+            ),
+            _ => (Vec4::ZERO, Vec4::ZERO),
+        };
+        // The corners weighted and summed, lane by lane.
+        let (mut lo0, mut hi0, mut lo1, mut hi1) = (Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ZERO);
+        for (&off, &w) in CORNER_OFFSETS.iter().zip(&cell.weights) {
+            let (l0, h0) = pair(off + row);
+            let (l1, h1) = pair(off + row + ROW_LEN);
+            lo0 += w * l0;
+            hi0 += w * h0;
+            lo1 += w * l1;
+            hi1 += w * h1;
+        }
+        // The two rows by their weights, then the two azimuths by theirs.
+        let (fr, fp) = (cell.fr, cell.fp);
+        let lo = (1.0 - fr) * lo0 + fr * lo1;
+        let hi = (1.0 - fr) * hi0 + fr * hi1;
+        let v = [
+            (1.0 - fp) * lo.x + fp * lo.w,
+            (1.0 - fp) * lo.y + fp * hi.x,
+            (1.0 - fp) * lo.z + fp * hi.y,
+        ];
+        v.map(|v| {
+            let y = cell.scale * v;
+            if y.is_finite() && y > 0.0 { y } else { 0.0 }
+        })
+    }
+
+    /// [`Baked::evaluate`] at every geometry of `geos`, into `out` (as many as the shorter of
+    /// the two; returns that count): the same values, four queries' set-up at a time. Never
+    /// panics.
+    pub fn evaluate_many(&self, geos: &[Geometry], out: &mut [[f32; 3]]) -> usize {
+        let mut rest = 0;
+        for (g4, o4) in geos.chunks_exact(4).zip(out.chunks_exact_mut(4)) {
+            rest += 4;
+            let Ok(g4) = <&[Geometry; 4]>::try_from(g4) else {
+                continue;
+            };
+            for ((cell, g), o) in self.cells4(g4).iter().zip(g4).zip(o4) {
+                *o = match cell {
+                    Some(c) => self.read(c),
+                    None => self.evaluate(g),
+                };
+            }
+        }
+        for (g, o) in geos.iter().zip(out.iter_mut()).skip(rest) {
+            *o = self.evaluate(g);
+        }
+        geos.len().min(out.len())
+    }
+}
+
+/// Three-vectors of four queries, a lane each: the operations of `glam::Vec3` that
+/// [`Baked::cell`] uses, in the same order.
+#[derive(Clone, Copy)]
+struct Lanes3 {
+    x: Vec4,
+    y: Vec4,
+    z: Vec4,
+}
+
+impl Lanes3 {
+    #[inline]
+    fn dot(self, o: Self) -> Vec4 {
+        (self.x * o.x) + (self.y * o.y) + (self.z * o.z)
+    }
+    #[inline]
+    fn add(self, o: Self) -> Self {
+        Self {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+    #[inline]
+    fn sub(self, o: Self) -> Self {
+        Self {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+    #[inline]
+    fn scale(self, s: Vec4) -> Self {
+        Self {
+            x: self.x * s,
+            y: self.y * s,
+            z: self.z * s,
+        }
+    }
+    #[inline]
+    fn cross(self, o: Self) -> Self {
+        Self {
+            x: self.y * o.z - o.y * self.z,
+            y: self.z * o.x - o.z * self.x,
+            z: self.x * o.y - o.x * self.y,
+        }
+    }
+}
+
+/// One query's table cell: its first angle corner's node and distance-azimuth row, the
+/// corners' and the cell's weights, and the factor the interpolated value is multiplied by.
+#[derive(Clone, Copy, Debug)]
+struct Cell {
+    base: usize,
+    row: usize,
+    weights: [f32; 8],
+    fr: f32,
+    fp: f32,
+    scale: f32,
+}
+
+impl Cell {
+    /// From the three angle axes' coordinates in `[0, 1]` (`√(1 − cos θi)`, `√(1 − cos θo)`,
+    /// `sin(θs/2)`), the exit azimuth, the distance axis's coordinate and the value's factor.
+    #[inline]
+    fn new(angles: [f32; 3], phi: f32, tr: f32, scale: f32) -> Self {
+        let (ii, fi) = locate(angles[0] * (THETA_I_NODES - 1) as f32, THETA_I_NODES);
+        let (io, fo) = locate(angles[1] * (THETA_O_NODES - 1) as f32, THETA_O_NODES);
+        let (is, fs) = locate(angles[2] * (SIDE_NODES - 1) as f32, SIDE_NODES);
+        // The azimuth's cell (nodes at the cells' centres, periodic).
         let tp = (phi + core::f32::consts::PI) * (PHI_NODES as f32 / core::f32::consts::TAU) - 0.5;
         let tp = if tp >= 0.0 { tp } else { tp + PHI_NODES as f32 };
         let tp = if tp > 0.0 { tp } else { 0.0 };
         let ip = (tp as usize).min(PHI_NODES - 1);
         let fp = (tp - ip as f32).clamp(0.0, 1.0);
-        let ip1 = if ip + 1 == PHI_NODES { 0 } else { ip + 1 };
-        // The eight angle corners: offsets from the first one's node, and weights.
-        let base = ((ii * THETA_O_NODES + io) * SIDE_NODES + is) * NODE_LEN;
-        let Some(block) = self
-            .values
-            .get(base..)
-            .and_then(|v| v.first_chunk::<BLOCK>())
-        else {
-            return zero;
-        };
+        let (ir, fr) = locate(tr, R_NODES);
         let (wi0, wi1) = (1.0 - fi, fi);
         let (wo0, wo1) = (1.0 - fo, fo);
         let (ws0, ws1) = (1.0 - fs, fs);
-        let weights = [
-            wi0 * wo0 * ws0,
-            wi0 * wo0 * ws1,
-            wi0 * wo1 * ws0,
-            wi0 * wo1 * ws1,
-            wi1 * wo0 * ws0,
-            wi1 * wo0 * ws1,
-            wi1 * wo1 * ws0,
-            wi1 * wo1 * ws1,
-        ];
-        let mut out = zero;
-        for (c, o) in out.iter_mut().enumerate() {
-            let sigma = self.sigma_t[c];
-            let rc = r * sigma;
-            let tr = math::ln_1p_fast(rc * (1.0 / R0)) * self.axis.scale;
-            // Beyond r_max (or NaN): zero.
-            if tr.is_nan() || tr > (R_NODES - 1) as f32 {
-                continue;
-            }
-            let (ir, fr) = locate(tr, R_NODES);
-            // The four (r, φo) cells within an angle node and their bilinear weights.
-            let row = c * CHANNEL_STRIDE + ir * PHI_NODES;
-            let at = [
-                row + ip,
-                row + ip1,
-                row + PHI_NODES + ip,
-                row + PHI_NODES + ip1,
-            ];
-            let wc = Vec4::new(
-                (1.0 - fr) * (1.0 - fp),
-                (1.0 - fr) * fp,
-                fr * (1.0 - fp),
-                fr * fp,
-            );
-            // The corners' four cells weighted by the corner, summed cell by cell (four lanes),
-            // then the bilinear weights of the cells. Every index is below `NODE_LEN` (the
-            // cells' construction; checked once, so that the reads need no check of their own).
-            if at.iter().any(|&a| a >= NODE_LEN) {
-                continue;
-            }
-            let mut acc = Vec4::ZERO;
-            for (&off, &w) in CORNER_OFFSETS.iter().zip(&weights) {
-                let value = |k: usize| block.get(off + at[k]).map_or(0.0, |&b| scaled_f16(b));
-                acc += w * Vec4::new(value(0), value(1), value(2), value(3));
-            }
-            let v = acc.dot(wc) * F16_SCALE;
-            let x = sigma * sigma * t * v / ((rc + R0) * (rc + R0));
-            *o = if x.is_finite() && x > 0.0 { x } else { 0.0 };
+        Self {
+            base: ((ii * THETA_O_NODES + io) * SIDE_NODES + is) * NODE_LEN,
+            row: ir * ROW_LEN + 3 * ip,
+            weights: [
+                wi0 * wo0 * ws0,
+                wi0 * wo0 * ws1,
+                wi0 * wo1 * ws0,
+                wi0 * wo1 * ws1,
+                wi1 * wo0 * ws0,
+                wi1 * wo0 * ws1,
+                wi1 * wo1 * ws0,
+                wi1 * wo1 * ws1,
+            ],
+            fr,
+            fp,
+            scale,
         }
-        out
-    }
-
-    /// [`Baked::evaluate`] at every geometry of `geos`, into `out` (as many as the shorter of
-    /// the two; returns that count). Never panics.
-    pub fn evaluate_many(&self, geos: &[Geometry], out: &mut [[f32; 3]]) -> usize {
-        for (g, e) in geos.iter().zip(out.iter_mut()) {
-            *e = self.evaluate(g);
-        }
-        geos.len().min(out.len())
     }
 }
 
@@ -554,9 +804,13 @@ mod tests {
     use crate::{Material, default_coefficients, default_density, default_profiles};
 
     fn prepared(albedo: f32, g: f32, eta: f32) -> Prepared<'static> {
+        prepared_with([1.0; 3], albedo, g, eta)
+    }
+
+    fn prepared_with(sigma_t: [f32; 3], albedo: f32, g: f32, eta: f32) -> Prepared<'static> {
         Prepared::new(
             &Material {
-                sigma_t: [1.0; 3],
+                sigma_t,
                 albedo: [albedo, 0.8 * albedo, 0.5 * albedo],
                 g,
                 eta,
@@ -618,8 +872,15 @@ mod tests {
     /// rounding (relative 2⁻¹¹) and the single-precision rounding of the axes.
     #[test]
     fn the_lookup_is_its_source_at_the_nodes() {
-        for (eta, sigma) in [(1.3f32, 1.0f32), (1.0, 2.5)] {
-            let p = prepared(0.95, 0.3, eta);
+        // Baked at unit extinction and looked up at a density scale of it; baked and looked
+        // up with channels of different extinction.
+        let cases = [
+            (1.3f32, [1.0f32; 3], 1.0f32),
+            (1.0, [1.0; 3], 2.5),
+            (1.3, [0.4, 1.0, 2.5], 1.0),
+        ];
+        for (eta, baked_sigma, scale) in cases {
+            let p = prepared_with(baked_sigma, 0.95, 0.3, eta);
             let r_max = default_r_max(&p);
             // θi node 1, θs node 1 (interior), θo nodes 0 and 1.
             let nodes = [
@@ -627,38 +888,30 @@ mod tests {
                 (THETA_O_NODES + 1) * SIDE_NODES + 1,
             ];
             let table = partly_baked(&p, r_max, &nodes);
-            let b = Baked::new(&table, r_max, [sigma; 3], eta).unwrap();
+            let sigma = baked_sigma.map(|s| s * scale);
+            let top = sigma.iter().fold(0.0f32, |a, &s| a.max(s));
+            let b = Baked::new(&table, r_max, sigma, eta).unwrap();
             let axis = RAxis::new(r_max);
-            let source = Prepared::new(
-                &Material {
-                    sigma_t: [sigma; 3],
-                    albedo: [0.95, 0.76, 0.475],
-                    g: 0.3,
-                    eta,
-                },
-                &default_density(),
-                &default_coefficients(),
-                &default_profiles(),
-            );
+            let source = prepared_with(sigma, 0.95, 0.3, eta);
             for &a in &nodes {
                 let (ci, co, theta_s, _, _) = angle_node(a);
                 for ir in [3, 10, 20] {
-                    let ip = 7;
-                    let geo = geometry(ci, co, axis.node(ir) / sigma, theta_s, phi_node(ip));
-                    let want = source.evaluate(&geo, &Options::default()).orders_ge2();
-                    let got = b.evaluate(&geo);
-                    // f16: relative 2⁻¹¹ for normal values, and below its smallest normal
-                    // (6.1e−5 in V) absolute steps of 6e−8 in V, whatever the value.
-                    let t =
-                        (1.0 - fresnel_dielectric(ci, eta)) * (1.0 - fresnel_dielectric(co, eta));
-                    let r = axis.node(ir);
-                    let floor = sigma * sigma * t * 6e-8 / ((r + R0) * (r + R0));
-                    for c in 0..3 {
-                        let err = (got[c] - want[c]).abs();
-                        assert!(
-                            err <= 2e-3 * want[c] + floor,
-                            "node {a} r {ir} channel {c}: {got:?} {want:?}"
-                        );
+                    for ip in [0, 7, PHI_NODES - 1] {
+                        let geo = geometry(ci, co, axis.node(ir) / top, theta_s, phi_node(ip));
+                        let want = source.evaluate(&geo, &Options::default()).orders_ge2();
+                        let got = b.evaluate(&geo);
+                        // f16: relative 2⁻¹¹ for normal values, and below its smallest normal
+                        // (6.1e−5 in V) absolute steps of 6e−8 in V, whatever the value.
+                        let t = transmissions(ci, co, eta);
+                        let r = axis.node(ir);
+                        let floor = top * top * t * 6e-8 / ((r + R0) * (r + R0));
+                        for c in 0..3 {
+                            let err = (got[c] - want[c]).abs();
+                            assert!(
+                                err <= 2e-3 * want[c] + floor,
+                                "node {a} r {ir} φ {ip} channel {c}: {got:?} {want:?}"
+                            );
+                        }
                     }
                 }
             }
@@ -688,10 +941,11 @@ mod tests {
             let t = (1.0 - fresnel_dielectric(ti.cos(), eta))
                 * (1.0 - fresnel_dielectric(to.cos(), eta));
             let got = b.evaluate(&geo);
+            // Distances in mean free paths of the densest channel.
+            let x = r * 2.0;
             for c in 0..3 {
-                let rc = r * sigma[c];
-                let want = if rc <= 50.0 {
-                    sigma[c] * sigma[c] * t / ((rc + R0) * (rc + R0))
+                let want = if x <= 50.0 {
+                    4.0 * t / ((x + R0) * (x + R0))
                 } else {
                     0.0
                 };
@@ -700,6 +954,78 @@ mod tests {
                     "{got:?} against {want} (r {r}, channel {c})"
                 );
             }
+        }
+    }
+
+    /// The batch's four-lane set-up gives the single query's values bit for bit, on its common
+    /// path and off it (queries mixed with edges in every lane position), for 3 to 4003
+    /// queries (a remainder after the groups of four too).
+    #[test]
+    fn the_batch_is_the_single_query_bit_for_bit() {
+        let p = prepared_with([0.5, 1.0, 2.0], 0.95, 0.3, 1.3);
+        // A few baked nodes among values that vary with the index, so that every cell differs.
+        let mut table = partly_baked(&p, 40.0, &[0, 100, 300]);
+        for (k, v) in table.iter_mut().enumerate() {
+            if *v == 0 {
+                *v = encode_f16(1.0 + (k % 977) as f32 / 97.0);
+            }
+        }
+        for eta in [1.3f32, 1.0, 0.75] {
+            let b = Baked::new(&table, 40.0, [0.5, 1.0, 2.0], eta).unwrap();
+            let mut state = 11u32;
+            let mut u = || {
+                state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                (state >> 8) as f32 / (1u32 << 24) as f32
+            };
+            let geos: std::vec::Vec<Geometry> = (0..4003)
+                .map(|k| {
+                    let (ti, to) = (1.57 * u(), 1.57 * u());
+                    let (ts, po, r) = (6.3 * u(), 6.3 * u(), 25.0 * u() * u());
+                    let g = Geometry {
+                        xi: Vec3::new(0.5, 1.0, 0.0),
+                        wi: Vec3::new(ti.sin() * ts.cos(), ti.sin() * ts.sin(), -ti.cos()),
+                        xo: Vec3::new(0.5 + r * po.cos(), 1.0 + r * po.sin(), 0.0),
+                        wo: Vec3::new(to.sin() * po.sin(), to.sin() * po.cos(), to.cos()),
+                        n: Vec3::Z,
+                    };
+                    match k % 11 {
+                        3 => Geometry { wi: -Vec3::Z, ..g },
+                        5 => Geometry { wo: Vec3::Z, ..g },
+                        7 => Geometry { xo: g.xi, ..g },
+                        8 => Geometry {
+                            wi: g.wi * 2.0,
+                            ..g
+                        },
+                        9 => Geometry {
+                            xo: Vec3::new(f32::NAN, 0.0, 0.0),
+                            ..g
+                        },
+                        10 => Geometry {
+                            xo: Vec3::new(200.0, 0.0, 0.0),
+                            ..g
+                        },
+                        _ => g,
+                    }
+                })
+                .collect();
+            for len in [3, 4, 9, 4003] {
+                let mut out = std::vec![[f32::NAN; 3]; len];
+                assert_eq!(b.evaluate_many(&geos[..len], &mut out), len);
+                for (g, o) in geos.iter().zip(&out) {
+                    let want = b.evaluate(g);
+                    assert_eq!(
+                        o.map(f32::to_bits),
+                        want.map(f32::to_bits),
+                        "η {eta}: {g:?}"
+                    );
+                }
+            }
+            // Many of them are not zero (a fifth even for η < 1, total internal reflection):
+            // the common path is exercised.
+            let mut out = std::vec![[0.0f32; 3]; geos.len()];
+            b.evaluate_many(&geos, &mut out);
+            let nonzero = out.iter().filter(|o| o[0] > 0.0).count();
+            assert!(nonzero > geos.len() / 5, "η {eta}: {nonzero}");
         }
     }
 
@@ -835,6 +1161,31 @@ mod tests {
         assert_eq!(out, [zero; 2]);
     }
 
+    /// The distance axis's map: within 0.008 of log₂, increasing, inverted by its inverse,
+    /// and beyond every node for +inf and NaN.
+    #[test]
+    fn the_distance_axis_is_a_cheap_invertible_logarithm() {
+        let mut last = -1.0f32;
+        for k in 0..=20_000 {
+            let v = 1.0 + 1e-3 * k as f32 * k as f32;
+            let u = octave_log2(v);
+            assert!((u - v.log2()).abs() < 8e-3, "{v}: {u} against {}", v.log2());
+            assert!(u > last || v == 1.0, "not increasing at {v}");
+            last = u;
+            let back = octave_exp2(u);
+            assert!((back - v).abs() <= 4e-6 * v, "{v} → {u} → {back}");
+        }
+        assert_eq!(octave_log2(1.0), 0.0);
+        assert!(octave_log2(f32::INFINITY) >= 128.0 && octave_log2(f32::NAN) >= 128.0);
+        let axis = RAxis::new(300.0);
+        assert!(axis.at(0.0) == 0.0 && (axis.at(300.0) - (R_NODES - 1) as f32).abs() < 1e-4);
+        for k in 0..R_NODES {
+            assert!((axis.at(axis.node(k)) - k as f32).abs() < 1e-4, "node {k}");
+        }
+        assert!(axis.at(f32::INFINITY) > (R_NODES - 1) as f32);
+        assert!(axis.at(f32::NAN).is_nan() || axis.at(f32::NAN) > (R_NODES - 1) as f32);
+    }
+
     #[test]
     fn default_r_max_follows_the_least_absorbing_channel() {
         let r = |a: f32, g: f32| default_r_max(&prepared(a, g, 1.3));
@@ -844,5 +1195,9 @@ mod tests {
         let want = 16.0 / (3.0f32 * 0.01 * (1.0 - 0.99 * 0.5)).sqrt();
         assert!((r(0.99, 0.5) - want).abs() < 1e-3 * want);
         assert!(r(0.99, 0.5) > r(0.9, 0.5));
+        // In mean free paths of the densest channel: the first channel's 16/σtr, four times
+        // as many of the third's.
+        let p = prepared_with([1.0, 1.0, 4.0], 0.99, 0.5, 1.3);
+        assert!((default_r_max(&p) - 4.0 * want).abs() < 4e-3 * want);
     }
 }

@@ -787,13 +787,14 @@ impl<'a> Prepared<'a> {
         }
     }
 
-    /// This material with `σt = 1` in every channel: lengths in mean free paths, and the
-    /// three channels share one double-scattering integral ([`crate::baked`]'s bake).
-    pub(crate) fn unit_extinction(&self) -> Self {
-        Self {
-            sigma_t: [1.0; 3],
-            ..*self
-        }
+    /// This material with its extinction divided by the largest channel's (which becomes 1,
+    /// the others at most 1, at least 10⁻³⁰): lengths in mean free paths of the densest
+    /// channel ([`crate::baked`]'s bake; where the channels' `σt` are equal they share one
+    /// double-scattering integral). Also that largest `σt`.
+    pub(crate) fn densest_unit(&self) -> (Self, f32) {
+        let top = self.sigma_t.iter().fold(1e-30f32, |a, &s| a.max(s));
+        let sigma_t = self.sigma_t.map(|s| math::clamp(s / top, 1e-30, 1.0));
+        (Self { sigma_t, ..*self }, top)
     }
 
     /// The sanitised `σt` per channel, `η`, `g` and `α` per channel.

@@ -78,6 +78,12 @@ pub extern "C" fn _start() -> ! {
         if let Ok(b) = translucent::baked::Baked::new(black_box(&BAKED[..]), 20.0, m.sigma_t, m.eta)
         {
             black_box(b.evaluate(&geo));
+            // The batch (its four-lane set-up and the remainder).
+            let geos = [geo; 7];
+            let mut out = [[0.0f32; 3]; 7];
+            let geos: &[translucent::Geometry] = black_box(&geos[..]);
+            black_box(b.evaluate_many(geos, &mut out));
+            black_box(out);
         }
     }
 }
