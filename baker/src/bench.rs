@@ -345,6 +345,9 @@ pub fn run(
     let mut times = vec![Vec::with_capacity(rounds); models.len()];
     for round in 0..rounds {
         for (k, (_, per_call, batch)) in models.iter_mut().enumerate() {
+            // One untimed pass first: the other models ran since, and each is timed with its
+            // tables and code as warm as a renderer shading it would keep them.
+            black_box(batch(black_box(&geos)));
             let t = Instant::now();
             black_box(batch(black_box(&geos)));
             let b = t.elapsed().as_secs_f64() * 1e9 / n;
