@@ -553,6 +553,12 @@ struct BakedAccuracyArgs {
     /// No progress lines on stderr
     #[arg(long)]
     quiet: bool,
+    /// Instead: the materials with these σt per channel (r,g,b; e.g. Figure 1's
+    /// 0.164,0.26,1.192), the lookup against its source channel by channel (the channels
+    /// share one distance axis in mean free paths of the densest); no exact or simulator
+    /// columns.
+    #[arg(long)]
+    sigma_t: Option<String>,
 }
 
 #[derive(Args)]
@@ -1850,6 +1856,9 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
     use baker::baked::{self as bk, agreement};
     use baker::double_accuracy as da;
     use translucent::baked::{Baked, default_r_max};
+    if let Some(s) = &a.sigma_t {
+        return baked_accuracy_channels(&a, s);
+    }
     let list = energy_materials(&a.material)?;
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let full = translucent::Options::default();
@@ -1964,6 +1973,105 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
             f(dflt),
             e_baked / e_source,
             100.0 * l1 / e_source
+        );
+    }
+    Ok(())
+}
+
+/// `baked-accuracy --sigma-t`: each material with channels of different extinction, baked and
+/// looked up against its source channel by channel at the seeded geometries (their distances
+/// taken in mean free paths of the densest channel, so that the thinner channels see shorter
+/// ones).
+fn baked_accuracy_channels(a: &BakedAccuracyArgs, sigma: &str) -> Result<(), String> {
+    use baker::baked::{self as bk, agreement};
+    use baker::double_accuracy as da;
+    use translucent::baked::{Baked, default_r_max};
+    let sigma_t: Vec<f32> = sigma
+        .split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f32>()
+                .map_err(|e| format!("--sigma-t {v}: {e}"))
+        })
+        .collect::<Result<_, _>>()?;
+    let sigma_t: [f32; 3] = sigma_t
+        .try_into()
+        .map_err(|_| "--sigma-t takes three values r,g,b".to_string())?;
+    let top = sigma_t.iter().fold(0.0f32, |m, &s| m.max(s));
+    let list = energy_materials(&a.material)?;
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let full = translucent::Options::default();
+    let geometries = da::cases(a.cases, a.seed);
+    println!(
+        "Baked tables with channels of different extinction (σt = {sigma_t:?}; one distance \
+         axis in mean free paths of the densest channel) against their sources, channel by \
+         channel at {} seeded geometries per material (`double-accuracy`'s distribution, seed \
+         {}, distances in mean free paths of the densest channel): median / worst \
+         |baked/source − 1| where the source is ≥ 1e−3 of the channel's largest, and \
+         Σ|baked − source| / Σ source.\n",
+        a.cases, a.seed
+    );
+    println!(
+        "| α, g, η | r_max (mfp of the densest) | bake s | channel 0 | channel 1 | channel 2 |"
+    );
+    println!("|---|---|---|---|---|---|");
+    let mut done: Vec<[f64; 3]> = Vec::new();
+    for [albedo, g, eta, _] in list {
+        // The incidence angle plays no part here (the cases have their own).
+        if done.contains(&[albedo, g, eta]) {
+            continue;
+        }
+        done.push([albedo, g, eta]);
+        let m = translucent::Material {
+            sigma_t,
+            albedo: [albedo as f32; 3],
+            g: g as f32,
+            eta: eta as f32,
+        };
+        let p = translucent::Prepared::new(
+            &m,
+            &translucent::default_density(),
+            &translucent::extrapolate::default_coefficients(),
+            &translucent::default_profiles(),
+        );
+        let r_max = default_r_max(&p);
+        let label = format!("baked-accuracy {albedo},{g},{eta}, σt {sigma}");
+        let start = std::time::Instant::now();
+        let mut report = progress_printer(format!("{label}: bake"), "jobs", a.quiet);
+        let table = bk::bake(&p, &full, r_max, threads, |d, n| {
+            report(d as u64, n as u64, 0.0)
+        });
+        let bake_seconds = start.elapsed().as_secs_f64();
+        let b = Baked::new(&table, r_max, sigma_t, m.eta).map_err(|e| e.to_string())?;
+        let cases = bk::with_material(&geometries, albedo, g, eta);
+        let pairs: Vec<([f32; 3], [f32; 3])> = cases
+            .iter()
+            .map(|c| {
+                let mut geo = da::kernel_geometry(c);
+                geo.xi /= top;
+                geo.xo /= top;
+                (b.evaluate(&geo), p.evaluate(&geo, &full).orders_ge2())
+            })
+            .collect();
+        let column = |k: usize| {
+            let x = agreement(
+                &pairs
+                    .iter()
+                    .map(|(b, s)| (f64::from(b[k]), f64::from(s[k])))
+                    .collect::<Vec<_>>(),
+            );
+            format!(
+                "{:.1} % / {:.1} % / {:.1} %",
+                100.0 * x.median,
+                100.0 * x.worst,
+                100.0 * x.weighted
+            )
+        };
+        println!(
+            "| {albedo}, {g}, {eta} | {r_max:.0} | {bake_seconds:.1} | {} | {} | {} |",
+            column(0),
+            column(1),
+            column(2)
         );
     }
     Ok(())
