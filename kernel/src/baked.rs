@@ -8,9 +8,9 @@
 //! by the two Fresnel transmissions, at every node of a fixed five-dimensional grid over the
 //! geometry, in mean free paths of the material's densest channel, into a caller's buffer of
 //! [`LEN`] f16 values ([`bake`]). [`Baked::evaluate`] then interpolates that grid
-//! multilinearly and puts the Fresnel transmissions of the query back: a few times the cost of
-//! an `f32` dipole (`baker bench-kernel`, docs/speed.md), about a hundred times less than the
-//! evaluation it was baked from.
+//! multilinearly and puts the Fresnel transmissions of the query back: 1.5× the cost of an
+//! `f32` dipole in batches ([`Baked::evaluate_many`]), 1.7× per call (`baker bench-kernel`,
+//! docs/speed.md), about a hundred times less than the evaluation it was baked from.
 //!
 //! ## The grid
 //! Five axes. The buffer holds, for each *angle node* `(θi, θo, θs)` ([`ANGLE_NODES`] of

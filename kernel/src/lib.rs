@@ -179,14 +179,15 @@
 //! the blob is an error there, never at evaluation.
 //!
 //! ## Baked materials
-//! Where one material is shaded many times, bake it once into a [`baked`] table (1.3 MB of f16,
-//! from [`Prepared::evaluate`] with the options you choose, at `σt = 1`) and look it up: a
-//! multilinear lookup in a five-dimensional grid over the geometry, a few times an `f32` dipole's
-//! cost instead of thousands (`baker bench-kernel`), at the grid's accuracy (`baker
-//! baked-accuracy`: the energy of orders ≥ 2 within 1.2 % of the evaluation it was baked from
-//! for 18 materials, pointwise errors of several percent, tens near the entry point and for
-//! forward scattering).
-//! The table does not depend on `σt`, so one bake serves any density of the material.
+//! Where one material is shaded many times, bake it once into a [`baked`] table (1.4 MB of f16,
+//! from [`Prepared::evaluate`] with the options you choose) and look it up: a multilinear lookup
+//! in a five-dimensional grid over the geometry, 1.5–2× an `f32` dipole's cost instead of
+//! 150× (`baker bench-kernel`; [`baked::Baked::evaluate_many`] is the faster), at the grid's
+//! accuracy (`baker baked-accuracy`: the energy of orders ≥ 2 within 1.2 % of the evaluation it
+//! was baked from for 18 materials, pointwise errors of several percent, tens near the entry
+//! point and for forward scattering).
+//! The table holds the ratios of the channels' `σt`, not their scale, so one bake serves any
+//! density of the material.
 //!
 //! ```no_run
 //! use translucent::baked::{self, Baked};
