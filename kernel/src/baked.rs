@@ -24,8 +24,10 @@
 //!   light's horizontal direction: [`SIDE_NODES`] nodes uniform in `sin(θs/2)` (the BSSRDF is
 //!   even in `θs`, mirror symmetry about the plane of incidence);
 //! - `r`, the distance on the surface in mean free paths of the densest channel (`σt r` for
-//!   the largest `σt`; all channels on one axis): [`R_NODES`] nodes uniform in
-//!   `ln(1 + r/R0)` ([`R0`] such mean free paths) from 0 to the bake's `r_max`;
+//!   the largest `σt`; all channels on one axis): [`R_NODES`] nodes from 0 to the bake's
+//!   `r_max`, uniform in `log₂(1 + r/R0)` ([`R0`] such mean free paths) — or rather in a
+//!   stand-in for it that costs a few bit operations and multiply-adds (its exponent plus a
+//!   quadratic in its mantissa, within 0.008 of it, exactly invertible);
 //! - `φo ∈ [−π, π)`, the azimuth of the exit direction from the incident light's horizontal
 //!   direction, on the side of the offset (mirrored with it): [`PHI_NODES`] nodes at the
 //!   centres of equal cells, periodic, so that no node lies in the plane of incidence, where
@@ -44,9 +46,8 @@
 //! ## Domain and edges
 //! Beyond `r_max` the value is 0: [`default_r_max`] puts it where a diffusion profile of the
 //! farthest-reaching channel has fallen by `e⁻¹⁶`, from 16 to 10⁴ mean free paths of the
-//! densest channel. Exit points
-//! off the plane through `xi` are projected onto it (the distance and azimuths on the
-//! surface; [`Prepared::evaluate`] takes the height into account). Where the light does not
+//! densest channel. Exit points off the plane through `xi` are projected onto it (the distance
+//! and azimuths on the surface; [`Prepared::evaluate`] takes the height into account). Where the light does not
 //! cross the surface (directions not into / out of it, total internal reflection, a zero or
 //! non-finite normal, direction or point) the value is 0, as in [`Prepared::evaluate`]. The
 //! table depends on `α`, `g`, `η`, the options of its bake and the ratios of the channels'
@@ -57,8 +58,8 @@
 //! Accuracy is the grid's: `baker baked-accuracy` measures the lookup against the
 //! evaluation it was baked from, against the exact double scattering and its energy against
 //! the simulator's (docs/baked.md): the energy of orders ≥ 2 within 1.2 % of the source for
-//! 18 materials, pointwise errors of several percent in median and tens of percent within half a mean free
-//! path of the entry point, most for strongly forward scattering.
+//! 18 materials, pointwise errors of several percent in median and tens of percent within half
+//! a mean free path of the entry point, most for strongly forward scattering.
 
 use crate::bssrdf::{Geometry, Options, Prepared, unit_or_zero};
 use crate::fresnel::{clamp_eta, fresnel_dielectric};
@@ -76,8 +77,8 @@ pub const SIDE_NODES: usize = 9;
 pub const PHI_NODES: usize = 16;
 /// Nodes along the distance.
 pub const R_NODES: usize = 24;
-/// The distance axis's scale in mean free paths (of the densest channel): uniform in
-/// `ln(1 + r/R0)`.
+/// The distance axis's scale in mean free paths (of the densest channel): uniform in (a cheap
+/// stand-in for) `log₂(1 + r/R0)`.
 pub const R0: f32 = 0.05;
 /// The angle nodes `(θi, θo, θs)`.
 pub const ANGLE_NODES: usize = THETA_I_NODES * THETA_O_NODES * SIDE_NODES;
@@ -158,8 +159,8 @@ impl core::fmt::Display for BakedError {
 
 impl core::error::Error for BakedError {}
 
-/// The distance axis: `t = ln(1 + r/R0) · scale`, nodes `0 … R_NODES − 1`.
-/// The curvature of [`octave_log2`]'s mantissa term, the one that keeps it closest to `log₂` (within 0.008).
+/// The curvature of [`octave_log2`]'s mantissa term, the one that keeps it closest to `log₂`
+/// (within 0.008).
 const OCTAVE_C: f32 = 0.345;
 
 /// A monotone, continuous stand-in for `log₂ v` for `v ≥ 1` that costs a few bit and
@@ -604,8 +605,9 @@ impl<'a> Baked<'a> {
         cells
     }
 
-    /// `1 − F(cos)` of [`fresnel_dielectric`] in four lanes, the same operations, and where it
-    /// is on its common path (no total internal reflection).
+    /// `1 − F(cos)` of [`fresnel_dielectric`] in four lanes, the same operations (kept so by the
+    /// test `the_batch_is_the_single_query_bit_for_bit`), and where it is on its common path (no
+    /// total internal reflection).
     #[inline]
     fn transmission4(&self, cos: Vec4) -> (Vec4, BVec4A) {
         let eta = self.eta;

@@ -4,13 +4,12 @@
 //! the `no_std` build and the host build compute bit-identical results (libm on both) and a
 //! change of math backend is one file. Nothing here may panic; NaN propagates as IEEE says.
 //!
-//! Four functions are our own, for the evaluation's inner loops, where libm's calls were a
+//! Three functions are our own, for the evaluation's inner loops, where libm's calls were a
 //! third of the time (`perf`): [`exp_fast`] (the density's attenuation, the line integral's
 //! sample weights, the profile's flux) and [`asinh_fast`] (the inverse of the tables' sinh
-//! axes), and for the baked lookup's axes ([`crate::baked`]) [`ln_1p_fast`] and
-//! [`atan2_fast`]. All four are plain f32 arithmetic, so they too are bit-identical on every
-//! target; their error bounds against libm are documented and tested, and what the first two
-//! changed in the kernel's values was measured against the exact reference before they landed
+//! axes), and for the baked lookup's azimuth ([`crate::baked`]) [`atan2_fast`]. All three are
+//! plain f32 arithmetic, so they too are bit-identical on every target; their error bounds
+//! against libm are documented and tested, and what the first two changed in the kernel's values was measured against the exact reference before they landed
 //! (at most 9e−7 relative at the 200 `baker double-accuracy` geometries).
 
 /// `acos(x)` in radians, `x` clamped to `[−1, 1]` (NaN stays NaN).
@@ -148,21 +147,6 @@ fn ln_normal(v: f32) -> f32 {
     const LN2_LO: f32 = 1.428_606_8e-6;
     let ef = e as f32;
     ef * LN2_HI + (ef * LN2_LO + series)
-}
-
-/// `ln(1 + x)` for `x ≥ 0`, inlined, for the baked table's distance axis ([`crate::baked`]):
-/// [`asinh_fast`]'s logarithm (exponent and mantissa series) of `1 + x`. Error against [`ln_1p`] at most
-/// `3e−7 · max(1, ln(1 + x))` absolute for `0 ≤ x < 1e9` (tested on a dense sweep); for
-/// `x ≥ 1e9`, +inf and NaN it *is* [`ln_1p`], and negative `x` gives 0. Never panics.
-#[inline]
-pub fn ln_1p_fast(x: f32) -> f32 {
-    if x.is_nan() || x >= 1.0e9 {
-        return ln_1p(x);
-    }
-    if x <= 0.0 {
-        return 0.0;
-    }
-    ln_normal(1.0 + x)
 }
 
 /// `atan2(y, x)` in `[−π, π]`, inlined, for the baked table's azimuth axis

@@ -371,29 +371,6 @@ fn asinh_fast_matches_libm() {
     assert!(asinh_fast(f32::NAN).is_nan());
 }
 
-/// `math::ln_1p_fast` against libm's `log1pf` (absolute error within `3e−7 · max(1, ln(1 + x))`)
-/// on a dense sweep of `x` from 1e−8 to 1e9, exactly libm beyond, and 0 for `x ≤ 0`.
-#[test]
-fn ln_1p_fast_matches_libm() {
-    use translucent::math::{ln_1p, ln_1p_fast};
-    let mut worst = 0.0f64;
-    let n = 1_000_000;
-    for i in 0..=n {
-        let x = 10f32.powf(-8.0 + 17.0 * i as f32 / n as f32);
-        let (f, e) = (ln_1p_fast(x) as f64, ln_1p(x) as f64);
-        worst = worst.max((f - e).abs() / e.max(1.0));
-    }
-    println!("ln_1p_fast: worst error {worst:e}");
-    assert!(worst <= 3e-7, "worst error {worst:e}");
-    for x in [0.0f32, -0.0, -1e-9, -5.0, f32::NEG_INFINITY] {
-        assert_eq!(ln_1p_fast(x), 0.0, "{x}");
-    }
-    for x in [1e9f32, 3e20, f32::MAX, f32::INFINITY] {
-        assert_eq!(ln_1p_fast(x).to_bits(), ln_1p(x).to_bits(), "{x}");
-    }
-    assert!(ln_1p_fast(f32::NAN).is_nan());
-}
-
 /// `math::atan2_fast` against libm's `atan2f` within 2e−5 rad on a dense sweep of directions
 /// at several radii (both signs of zero on the axes), `(0, 0)` gives 0 and NaN stays NaN.
 #[test]
