@@ -1852,6 +1852,34 @@ fn double_energy(a: DoubleEnergyArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// The whole baked table of `p` with `opts` on `threads` threads, with a progress line
+/// (`label`), and the seconds it took.
+fn timed_bake(
+    p: &translucent::Prepared<'_>,
+    opts: &translucent::Options,
+    r_max: f32,
+    threads: usize,
+    label: String,
+    quiet: bool,
+) -> (Vec<u16>, f64) {
+    let start = std::time::Instant::now();
+    let mut report = progress_printer(label, "jobs", quiet);
+    let table = baker::baked::bake(p, opts, r_max, threads, |d, n| {
+        report(d as u64, n as u64, 0.0)
+    });
+    (table, start.elapsed().as_secs_f64())
+}
+
+/// An agreement as "median % / worst % / weighted %".
+fn agreement_cell(x: baker::baked::Agreement) -> String {
+    format!(
+        "{:.1} % / {:.1} % / {:.1} %",
+        100.0 * x.median,
+        100.0 * x.worst,
+        100.0 * x.weighted
+    )
+}
+
 fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
     use baker::baked::{self as bk, agreement};
     use baker::double_accuracy as da;
@@ -1887,16 +1915,16 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         let p = baker::compare::grey_unit(albedo, g, eta);
         let r_max = default_r_max(&p);
         let label = format!("baked-accuracy {albedo},{g},{eta},{theta}");
-        let start = std::time::Instant::now();
-        let mut report = progress_printer(format!("{label}: bake"), "jobs", a.quiet);
-        let table = bk::bake(&p, &full, r_max, threads, |d, n| {
-            report(d as u64, n as u64, 0.0)
-        });
-        let bake_seconds = start.elapsed().as_secs_f64();
-        let mut report = progress_printer(format!("{label}: double-only bake"), "jobs", a.quiet);
-        let table2 = bk::bake(&p, &double_only, r_max, threads, |d, n| {
-            report(d as u64, n as u64, 0.0)
-        });
+        let (table, bake_seconds) =
+            timed_bake(&p, &full, r_max, threads, format!("{label}: bake"), a.quiet);
+        let (table2, _) = timed_bake(
+            &p,
+            &double_only,
+            r_max,
+            threads,
+            format!("{label}: double-only bake"),
+            a.quiet,
+        );
         let b = Baked::new(&table, r_max, [1.0; 3], eta as f32).map_err(|e| e.to_string())?;
         let b2 = Baked::new(&table2, r_max, [1.0; 3], eta as f32).map_err(|e| e.to_string())?;
         let cases = bk::with_material(&geometries, albedo, g, eta);
@@ -1956,14 +1984,7 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         } else {
             ("–".into(), "–".into())
         };
-        let f = |x: bk::Agreement| {
-            format!(
-                "{:.1} % / {:.1} % / {:.1} %",
-                100.0 * x.median,
-                100.0 * x.worst,
-                100.0 * x.weighted
-            )
-        };
+        let f = agreement_cell;
         println!(
             "| {albedo}, {g}, {eta}, {theta}° | {r_max:.0} | {bake_seconds:.1} | {} | {} ({} cases) | {} | {} | {:.4} | {:.1} % | {vs_sim} | {src_sim} |",
             f(all),
@@ -2036,12 +2057,8 @@ fn baked_accuracy_channels(a: &BakedAccuracyArgs, sigma: &str) -> Result<(), Str
         );
         let r_max = default_r_max(&p);
         let label = format!("baked-accuracy {albedo},{g},{eta}, σt {sigma}");
-        let start = std::time::Instant::now();
-        let mut report = progress_printer(format!("{label}: bake"), "jobs", a.quiet);
-        let table = bk::bake(&p, &full, r_max, threads, |d, n| {
-            report(d as u64, n as u64, 0.0)
-        });
-        let bake_seconds = start.elapsed().as_secs_f64();
+        let (table, bake_seconds) =
+            timed_bake(&p, &full, r_max, threads, format!("{label}: bake"), a.quiet);
         let b = Baked::new(&table, r_max, sigma_t, m.eta).map_err(|e| e.to_string())?;
         let cases = bk::with_material(&geometries, albedo, g, eta);
         let pairs: Vec<([f32; 3], [f32; 3])> = cases
@@ -2054,18 +2071,12 @@ fn baked_accuracy_channels(a: &BakedAccuracyArgs, sigma: &str) -> Result<(), Str
             })
             .collect();
         let column = |k: usize| {
-            let x = agreement(
+            agreement_cell(agreement(
                 &pairs
                     .iter()
                     .map(|(b, s)| (f64::from(b[k]), f64::from(s[k])))
                     .collect::<Vec<_>>(),
-            );
-            format!(
-                "{:.1} % / {:.1} % / {:.1} %",
-                100.0 * x.median,
-                100.0 * x.worst,
-                100.0 * x.weighted
-            )
+            ))
         };
         println!(
             "| {albedo}, {g}, {eta} | {r_max:.0} | {bake_seconds:.1} | {} | {} | {} |",
