@@ -212,6 +212,15 @@ pub fn bssrdf(data: &[u8]) {
             "{m:?} {geo:?} r_max {}: {v:?}",
             f(96)
         );
+        // The batch (four queries' set-up in lanes, then the remainder) gives the same bits.
+        let mut out = [[f32::NAN; 3]; 5];
+        assert_eq!(baked.evaluate_many(&[geo; 5], &mut out), 5);
+        assert!(
+            out.iter()
+                .all(|o| o.map(f32::to_bits) == v.map(f32::to_bits)),
+            "{m:?} {geo:?} r_max {}: {out:?} against {v:?}",
+            f(96)
+        );
     }
 }
 
