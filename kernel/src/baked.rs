@@ -281,7 +281,7 @@ fn geometry(ci: f32, co: f32, r: f32, theta_s: f32, phi: f32) -> Geometry {
 /// channel's mean free paths, `σtr = √(3(1 − α)(1 − αg))` (a diffusion profile falls by `e⁻¹⁶`
 /// there), converted to the densest channel's, clamped to `[16, 10⁴]`. Never panics.
 pub fn default_r_max(p: &Prepared<'_>) -> f32 {
-    let (unit, _) = p.densest_unit();
+    let unit = p.densest_unit();
     let (ratio, _, g, albedo) = unit.constants();
     let far = albedo
         .iter()
@@ -306,7 +306,7 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
     if !(r_max.is_finite() && r_max > 0.0) {
         return 0;
     }
-    let (unit, _) = p.densest_unit();
+    let unit = p.densest_unit();
     let (_, eta, _, _) = p.constants();
     let axis = RAxis::new(r_max);
     let mut filled = 0;

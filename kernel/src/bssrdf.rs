@@ -790,11 +790,11 @@ impl<'a> Prepared<'a> {
     /// This material with its extinction divided by the largest channel's (which becomes 1,
     /// the others at most 1, at least 10⁻³⁰): lengths in mean free paths of the densest
     /// channel ([`crate::baked`]'s bake; where the channels' `σt` are equal they share one
-    /// double-scattering integral). Also that largest `σt`.
-    pub(crate) fn densest_unit(&self) -> (Self, f32) {
+    /// double-scattering integral).
+    pub(crate) fn densest_unit(&self) -> Self {
         let top = self.sigma_t.iter().fold(1e-30f32, |a, &s| a.max(s));
         let sigma_t = self.sigma_t.map(|s| math::clamp(s / top, 1e-30, 1.0));
-        (Self { sigma_t, ..*self }, top)
+        Self { sigma_t, ..*self }
     }
 
     /// The sanitised `σt` per channel, `η`, `g` and `α` per channel.
