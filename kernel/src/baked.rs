@@ -348,10 +348,9 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
                 for (c, s) in sum.iter().enumerate() {
                     let v = encode_f16(if t > 0.0 { s / t * w } else { 0.0 });
                     // The first azimuth also at the end of its row.
-                    for k in [ip, ip + PHI_NODES] {
-                        if k <= PHI_NODES
-                            && let Some(o) = node.get_mut(ir * ROW_LEN + 3 * k + c)
-                        {
+                    let again = if ip == 0 { Some(PHI_NODES) } else { None };
+                    for k in core::iter::once(ip).chain(again) {
+                        if let Some(o) = node.get_mut(ir * ROW_LEN + 3 * k + c) {
                             *o = v;
                         }
                     }
@@ -682,9 +681,8 @@ impl<'a> Baked<'a> {
     /// the two; returns that count): the same values, four queries' set-up at a time. Never
     /// panics.
     pub fn evaluate_many(&self, geos: &[Geometry], out: &mut [[f32; 3]]) -> usize {
-        let mut rest = 0;
+        let n = geos.len().min(out.len());
         for (g4, o4) in geos.chunks_exact(4).zip(out.chunks_exact_mut(4)) {
-            rest += 4;
             let Ok(g4) = <&[Geometry; 4]>::try_from(g4) else {
                 continue;
             };
@@ -695,10 +693,11 @@ impl<'a> Baked<'a> {
                 };
             }
         }
-        for (g, o) in geos.iter().zip(out.iter_mut()).skip(rest) {
+        // The queries after the last group of four.
+        for (g, o) in geos.iter().zip(out.iter_mut()).skip(n - n % 4) {
             *o = self.evaluate(g);
         }
-        geos.len().min(out.len())
+        n
     }
 }
 
