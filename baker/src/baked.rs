@@ -106,8 +106,7 @@ pub fn surface_integrals<const N: usize>(
         radial::RADIAL_BINS + 1,
         threads,
         |k| {
-            let (lo, hi) = radial::radial_edges(k);
-            let n = if hi.is_infinite() { 8 * res.r } else { res.r };
+            let (lo, hi, n) = energy::radial_bin(k, res);
             energy::region_of(
                 lo,
                 hi,

@@ -172,37 +172,38 @@ fn kernel_fns<'a>(p: &'a Prepared<'a>, o: Options) -> (PerCall<'a>, Batch<'a>) {
     evaluation_fns(
         move |g| p.evaluate(g, &o),
         move |gs, out| p.evaluate_many(gs, &o, out),
+        orders_ge2_sum,
     )
 }
 
-/// The timed calls of an evaluation `one` per geometry and `many` over a slice.
-fn evaluation_fns<'a>(
-    one: impl Fn(&Geometry) -> Evaluation + 'a,
-    many: impl Fn(&[Geometry], &mut [Evaluation]) -> usize + 'a,
-) -> (PerCall<'a>, Batch<'a>) {
-    let per_call: PerCall<'a> = Box::new(move |g| one(g).orders_ge2().iter().sum());
-    let mut out = vec![Evaluation::default(); QUERIES];
-    let batch: Batch<'a> = Box::new(move |gs| {
-        out.resize(gs.len(), Evaluation::default());
-        many(gs, &mut out);
-        out.iter().map(|e| e.orders_ge2().iter().sum::<f32>()).sum()
-    });
-    (per_call, batch)
+/// The three channels' orders ≥ 2 of an evaluation, summed.
+fn orders_ge2_sum(e: &Evaluation) -> f32 {
+    e.orders_ge2().iter().sum()
 }
 
-fn default_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
+/// The timed calls of an evaluation `one` per geometry and `many` over a slice, each result
+/// reduced to one number by `total` (so that nothing is optimised away).
+fn evaluation_fns<'a, T: Clone + Default + 'a>(
+    one: impl Fn(&Geometry) -> T + 'a,
+    many: impl Fn(&[Geometry], &mut [T]) -> usize + 'a,
+    total: impl Fn(&T) -> f32 + Copy + 'a,
+) -> (PerCall<'a>, Batch<'a>) {
+    let per_call: PerCall<'a> = Box::new(move |g| total(&one(g)));
+    let mut out = vec![T::default(); QUERIES];
+    let batch: Batch<'a> = Box::new(move |gs| {
+        out.resize(gs.len(), T::default());
+        many(gs, &mut out);
+        out.iter().map(total).sum()
+    });
+    (per_call, batch)
 }
 
 fn baked_fns<'a>(b: &'a translucent::baked::Baked<'a>) -> (PerCall<'a>, Batch<'a>) {
-    let per_call: PerCall<'a> = Box::new(move |g| b.evaluate(g).iter().sum());
-    let mut out = vec![[0.0f32; 3]; QUERIES];
-    let batch: Batch<'a> = Box::new(move |gs| {
-        out.resize(gs.len(), [0.0; 3]);
-        b.evaluate_many(gs, &mut out);
-        out.iter().map(|v| v.iter().sum::<f32>()).sum()
-    });
-    (per_call, batch)
+    evaluation_fns(
+        move |g| b.evaluate(g),
+        move |gs, out| b.evaluate_many(gs, out),
+        |v: &[f32; 3]| v.iter().sum(),
+    )
 }
 
 fn dipole_fns<'a>(f: impl Fn(usize, f32, f32, f32) -> f32 + Copy + 'a) -> (PerCall<'a>, Batch<'a>) {
@@ -267,7 +268,13 @@ pub fn run(
         ..Default::default()
     };
     let r_max = translucent::baked::default_r_max(&p);
-    let table = crate::baked::bake(&p, &eight, r_max, default_threads(), |_, _| {});
+    let table = crate::baked::bake(
+        &p,
+        &eight,
+        r_max,
+        crate::parallel::default_threads(),
+        |_, _| {},
+    );
     let baked = translucent::baked::Baked::new(&table, r_max, MATERIAL.sigma_t, MATERIAL.eta)
         .map_err(|e| format!("baked table: {e}"))?;
     let baked = &baked;
@@ -312,6 +319,7 @@ pub fn run(
         let (a, b) = evaluation_fns(
             move |g| own.evaluate(g, &eight),
             move |gs, out| own.evaluate_many(gs, &eight, out),
+            orders_ge2_sum,
         );
         models.push((Model::Owned, a, b));
     }

@@ -266,6 +266,14 @@ impl KernelProfile {
     }
 }
 
+/// Radial bin `k` of `crate::radial` (`k = RADIAL_BINS`: the one beyond the last edge) as it
+/// is integrated over the surface: its edges and its radial panels (`res.r`, eight times as
+/// many for the unbounded bin).
+pub fn radial_bin(k: usize, res: Resolution) -> (f64, f64, usize) {
+    let (lo, hi) = radial::radial_edges(k);
+    (lo, hi, if hi.is_infinite() { 8 * res.r } else { res.r })
+}
+
 /// Integrates the kernel over every radial bin of `crate::radial` and, with `azimuth`, every
 /// azimuthal cell (else `azimuth` is empty), on `threads` threads.
 pub fn kernel_profile(
@@ -281,8 +289,7 @@ pub fn kernel_profile(
     // Work items: radial bins, then azimuthal cells (bands are wide: 4× the r panels).
     let items: Vec<(f64, f64, f64, f64, usize)> = (0..=radial::RADIAL_BINS)
         .map(|k| {
-            let (lo, hi) = radial::radial_edges(k);
-            let n = if hi.is_infinite() { 8 * res.r } else { res.r };
+            let (lo, hi, n) = radial_bin(k, res);
             (lo, hi, 0.0, PI, n)
         })
         .chain((0..radial::AZIMUTH_CELLS).filter(|_| azimuth).map(|c| {

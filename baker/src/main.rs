@@ -1,5 +1,6 @@
 //! `baker`: the command line of the translucent project.
 
+use baker::parallel::default_threads;
 use baker::progress::Progress;
 use baker::sim;
 use clap::{Args, Parser, Subcommand};
@@ -861,10 +862,6 @@ fn bench_kernel(a: BenchKernelArgs) -> Result<(), String> {
     })?;
     println!("{}", baker::bench::table(&b));
     Ok(())
-}
-
-fn default_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// Progress on stderr ([`Progress`]: a bar with an ETA on a terminal, a plain line at most

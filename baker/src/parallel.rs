@@ -4,6 +4,11 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+/// The machine's worker count (1 if it cannot be read): the default `threads` of the commands.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
 /// `[f(0), f(1), …, f(n − 1)]`, computed on `threads` threads (at least one, at most `n`);
 /// `progress(done, n)` runs on the calling thread after each job finishes. A panic in `f`
 /// propagates to the caller.
