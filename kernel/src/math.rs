@@ -9,8 +9,9 @@
 //! sample weights, the profile's flux) and [`asinh_fast`] (the inverse of the tables' sinh
 //! axes), and for the baked lookup's azimuth ([`crate::baked`]) [`atan2_fast`]. All three are
 //! plain f32 arithmetic, so they too are bit-identical on every target; their error bounds
-//! against libm are documented and tested, and what the first two changed in the kernel's values was measured against the exact reference before they landed
-//! (at most 9e−7 relative at the 200 `baker double-accuracy` geometries).
+//! against libm are documented and tested, and what the first two changed in the kernel's
+//! values was measured against the exact reference before they landed (at most 9e−7 relative
+//! at the 200 `baker double-accuracy` geometries).
 
 /// `acos(x)` in radians, `x` clamped to `[−1, 1]` (NaN stays NaN).
 #[inline]
@@ -125,13 +126,7 @@ pub fn asinh_fast(x: f32) -> f32 {
         return asinh(x);
     }
     // v ∈ [1, 2e9]: normal, positive.
-    copysign(ln_normal(a + sqrt(a * a + 1.0)), x)
-}
-
-/// `ln v` for a positive normal `v` (the caller's guarantee): its exponent and the series
-/// `2 atanh s` of the mantissa folded into `[1/√2, √2]` (`|s| ≤ 0.172`, five terms).
-#[inline]
-fn ln_normal(v: f32) -> f32 {
+    let v = a + sqrt(a * a + 1.0);
     let bits = v.to_bits();
     let mut e = (bits >> 23) as i32 - 127;
     let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
@@ -146,7 +141,7 @@ fn ln_normal(v: f32) -> f32 {
     const LN2_HI: f32 = 0.693_145_75;
     const LN2_LO: f32 = 1.428_606_8e-6;
     let ef = e as f32;
-    ef * LN2_HI + (ef * LN2_LO + series)
+    copysign(ef * LN2_HI + (ef * LN2_LO + series), x)
 }
 
 /// `atan2(y, x)` in `[−π, π]`, inlined, for the baked table's azimuth axis
