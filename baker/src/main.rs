@@ -1893,7 +1893,7 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
     };
     let geometries = da::cases(a.cases, a.seed);
     println!(
-        "Baked tables (`translucent::baked`, {} f16 values, {} KiB) against their sources: \
+        "Baked tables (`translucent::baked`, {} 16-bit log codes, {} KiB, fitted to the cells' centres) against their sources: \
          pointwise at {} seeded geometries per material (`double-accuracy`'s distribution, seed \
          {}; median / worst |baked/source − 1| where the source is ≥ 1e−3 of its largest, and \
          Σ|baked − source| / Σ source), the double-only bake against the exact double \

@@ -34,8 +34,9 @@ typedef enum TlStatus {
   TL_STATUS_BAD_SURFACE_ALBEDO = 8,
   // The material has no profile table to sample exit points from.
   TL_STATUS_NO_PROFILE = 9,
-  // A baked table that cannot be evaluated: not `tl_baked_len()` values, a value negative,
-  // infinite or NaN, or `r_max`, `σt` or `η` not finite and positive.
+  // A baked table that cannot be evaluated or fitted: not `tl_baked_len()` values, cell
+  // centres not `tl_baked_centre_len()` values, a fit's scratch shorter than
+  // `tl_baked_fit_scratch_len()`, or `r_max`, `σt` or `η` not finite and positive.
   TL_STATUS_BAD_BAKED = 10,
 } TlStatus;
 
@@ -251,7 +252,8 @@ enum TlStatus tl_prepared_double_evaluations(const struct TlPrepared *prepared,
                                              const struct TlOptions *options,
                                              uint32_t *out);
 
-// The number of f16 values (`uint16_t`) of a baked table (the kernel's `baked::LEN`).
+// The number of codes (`uint16_t`, the values' base-2 logarithms in fixed point) of a baked
+// table (the kernel's `baked::LEN`).
 size_t tl_baked_len(void);
 
 // The values of one angle node of a baked table (`baked::NODE_LEN`): what
@@ -286,6 +288,51 @@ enum TlStatus tl_baked_bake(const struct TlPrepared *prepared,
                             uint16_t *values,
                             size_t len,
                             size_t *filled);
+
+// The number of codes of a baked table's cell centres (`baked::CENTRE_LEN`): what
+// [`tl_baked_bake_centres`] fills for the whole table and [`tl_baked_fit`] reads.
+size_t tl_baked_centre_len(void);
+
+// The codes of one angle cell's centres (`baked::CENTRE_NODE_LEN`).
+size_t tl_baked_centre_node_len(void);
+
+// The angle cells of a baked table (`baked::ANGLE_CELLS`): `tl_baked_centre_len()` is this
+// times `tl_baked_centre_node_len()`.
+size_t tl_baked_angle_cells(void);
+
+// The `float`s of scratch [`tl_baked_fit`] needs (`baked::FIT_SCRATCH_LEN`, about 13 MB).
+size_t tl_baked_fit_scratch_len(void);
+
+// Bakes the cell centres of angle cells `first, first + 1, …` of `prepared` with `options`
+// into `values` (`len` of them: as many whole angle cells of `tl_baked_centre_node_len()`
+// codes as fit), writing how many it filled to `filled` (the kernel's `baked::bake_centres`),
+// as [`tl_baked_bake`] does the nodes. Allocates nothing.
+//
+// # Safety
+// As [`tl_baked_bake`].
+enum TlStatus tl_baked_bake_centres(const struct TlPrepared *prepared,
+                                    const struct TlOptions *options,
+                                    float r_max,
+                                    size_t first,
+                                    uint16_t *values,
+                                    size_t len,
+                                    size_t *filled);
+
+// Fits a whole baked table (`len` = `tl_baked_len()` codes from [`tl_baked_bake`], rewritten
+// in place) to its nodes and its cell centres (`centres_len` = `tl_baked_centre_len()` codes
+// from [`tl_baked_bake_centres`]), with `scratch` of at least `tl_baked_fit_scratch_len()`
+// floats (the kernel's `baked::fit`; about a second on one core). `TL_STATUS_BAD_BAKED` for
+// other lengths. Allocates nothing.
+//
+// # Safety
+// `values` is null or valid for `len` reads and writes, `centres` null or valid for
+// `centres_len` reads, `scratch` null or valid for `scratch_len` writes; none overlap.
+enum TlStatus tl_baked_fit(uint16_t *values,
+                           size_t len,
+                           const uint16_t *centres,
+                           size_t centres_len,
+                           float *scratch,
+                           size_t scratch_len);
 
 // A baked material from `len` values (a complete bake: `tl_baked_len()` of them, copied),
 // the bake's `r_max` and the `σt` per channel (per scene unit) and `η` it is evaluated with,

@@ -141,7 +141,8 @@ class ProbeSampler {
 // cost, at the table's accuracy (docs/baked.md). Owns its values; freed on destruction.
 class Baked {
  public:
-  // Bakes `p` with `o` (seconds on one thread) and evaluates it with the sigma_t and eta of
+  // Bakes `p` with `o` (nodes, cell centres and the fit: seconds on one thread, 13 MB of
+  // scratch while it runs) and evaluates it with the sigma_t and eta of
   // `m` (the material `p` was prepared from, or the same with its three sigma_t multiplied by
   // one factor: the table holds the ratios of the channels' sigma_t).
   static Baked bake(const Prepared& p, const TlMaterial& m,
@@ -151,6 +152,12 @@ class Baked {
     std::vector<uint16_t> values(tl_baked_len());
     size_t filled = 0;
     check(tl_baked_bake(p.get(), &o, r_max, 0, values.data(), values.size(), &filled));
+    std::vector<uint16_t> centres(tl_baked_centre_len());
+    check(tl_baked_bake_centres(p.get(), &o, r_max, 0, centres.data(), centres.size(),
+                                &filled));
+    std::vector<float> scratch(tl_baked_fit_scratch_len());
+    check(tl_baked_fit(values.data(), values.size(), centres.data(), centres.size(),
+                       scratch.data(), scratch.size()));
     TlBaked* b = nullptr;
     check(tl_baked_new(values.data(), values.size(), r_max, &m, &b));
     return Baked(b);

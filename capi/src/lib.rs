@@ -56,8 +56,9 @@ pub enum TlStatus {
     BadSurfaceAlbedo = 8,
     /// The material has no profile table to sample exit points from.
     NoProfile = 9,
-    /// A baked table that cannot be evaluated: not `tl_baked_len()` values, a value negative,
-    /// infinite or NaN, or `r_max`, `σt` or `η` not finite and positive.
+    /// A baked table that cannot be evaluated or fitted: not `tl_baked_len()` values, cell
+    /// centres not `tl_baked_centre_len()` values, a fit's scratch shorter than
+    /// `tl_baked_fit_scratch_len()`, or `r_max`, `σt` or `η` not finite and positive.
     BadBaked = 10,
 }
 
@@ -529,7 +530,8 @@ pub unsafe extern "C" fn tl_prepared_double_evaluations(
     TlStatus::Ok
 }
 
-/// The number of f16 values (`uint16_t`) of a baked table (the kernel's `baked::LEN`).
+/// The number of codes (`uint16_t`, the values' base-2 logarithms in fixed point) of a baked
+/// table (the kernel's `baked::LEN`).
 #[unsafe(no_mangle)]
 pub extern "C" fn tl_baked_len() -> usize {
     translucent::baked::LEN
@@ -600,6 +602,100 @@ pub unsafe extern "C" fn tl_baked_bake(
     let out = unsafe { std::slice::from_raw_parts_mut(values, len) };
     *filled = translucent::baked::bake(&p.prepared.get(), &to_options(o), r_max, first, out);
     TlStatus::Ok
+}
+
+/// The number of codes of a baked table's cell centres (`baked::CENTRE_LEN`): what
+/// [`tl_baked_bake_centres`] fills for the whole table and [`tl_baked_fit`] reads.
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_baked_centre_len() -> usize {
+    translucent::baked::CENTRE_LEN
+}
+
+/// The codes of one angle cell's centres (`baked::CENTRE_NODE_LEN`).
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_baked_centre_node_len() -> usize {
+    translucent::baked::CENTRE_NODE_LEN
+}
+
+/// The angle cells of a baked table (`baked::ANGLE_CELLS`): `tl_baked_centre_len()` is this
+/// times `tl_baked_centre_node_len()`.
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_baked_angle_cells() -> usize {
+    translucent::baked::ANGLE_CELLS
+}
+
+/// The `float`s of scratch [`tl_baked_fit`] needs (`baked::FIT_SCRATCH_LEN`, about 13 MB).
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_baked_fit_scratch_len() -> usize {
+    translucent::baked::FIT_SCRATCH_LEN
+}
+
+/// Bakes the cell centres of angle cells `first, first + 1, …` of `prepared` with `options`
+/// into `values` (`len` of them: as many whole angle cells of `tl_baked_centre_node_len()`
+/// codes as fit), writing how many it filled to `filled` (the kernel's `baked::bake_centres`),
+/// as [`tl_baked_bake`] does the nodes. Allocates nothing.
+///
+/// # Safety
+/// As [`tl_baked_bake`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_baked_bake_centres(
+    prepared: *const TlPrepared,
+    options: *const TlOptions,
+    r_max: f32,
+    first: usize,
+    values: *mut u16,
+    len: usize,
+    filled: *mut usize,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref`/`as_mut` check null.
+    let (Some(p), Some(o), Some(filled)) =
+        (unsafe { (prepared.as_ref(), options.as_ref(), filled.as_mut()) })
+    else {
+        return TlStatus::NullPointer;
+    };
+    if values.is_null() {
+        return TlStatus::NullPointer;
+    }
+    // SAFETY: the caller guarantees `values` is valid for `len` writes.
+    let out = unsafe { std::slice::from_raw_parts_mut(values, len) };
+    *filled =
+        translucent::baked::bake_centres(&p.prepared.get(), &to_options(o), r_max, first, out);
+    TlStatus::Ok
+}
+
+/// Fits a whole baked table (`len` = `tl_baked_len()` codes from [`tl_baked_bake`], rewritten
+/// in place) to its nodes and its cell centres (`centres_len` = `tl_baked_centre_len()` codes
+/// from [`tl_baked_bake_centres`]), with `scratch` of at least `tl_baked_fit_scratch_len()`
+/// floats (the kernel's `baked::fit`; about a second on one core). `TL_STATUS_BAD_BAKED` for
+/// other lengths. Allocates nothing.
+///
+/// # Safety
+/// `values` is null or valid for `len` reads and writes, `centres` null or valid for
+/// `centres_len` reads, `scratch` null or valid for `scratch_len` writes; none overlap.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_baked_fit(
+    values: *mut u16,
+    len: usize,
+    centres: *const u16,
+    centres_len: usize,
+    scratch: *mut f32,
+    scratch_len: usize,
+) -> TlStatus {
+    if values.is_null() || centres.is_null() || scratch.is_null() {
+        return TlStatus::NullPointer;
+    }
+    // SAFETY: the caller guarantees the three are valid for their lengths and do not overlap.
+    let (v, c, s) = unsafe {
+        (
+            std::slice::from_raw_parts_mut(values, len),
+            std::slice::from_raw_parts(centres, centres_len),
+            std::slice::from_raw_parts_mut(scratch, scratch_len),
+        )
+    };
+    match translucent::baked::fit(v, c, s) {
+        Ok(()) => TlStatus::Ok,
+        Err(_) => TlStatus::BadBaked,
+    }
 }
 
 /// A baked material from `len` values (a complete bake: `tl_baked_len()` of them, copied),

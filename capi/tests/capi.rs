@@ -482,8 +482,27 @@ fn baked_tables_are_the_kernels() {
         assert_eq!(node, want);
         let status = tl_baked_bake(p, &opts, r_max, 0, std::ptr::null_mut(), 4, &mut filled);
         assert_eq!(status, TlStatus::NullPointer);
+        // One angle cell's centres, the same way.
+        assert_eq!(
+            tl_baked_centre_len(),
+            tl_baked_angle_cells() * tl_baked_centre_node_len()
+        );
+        let mut cell = vec![0u16; tl_baked_centre_node_len()];
+        let status = tl_baked_bake_centres(
+            p,
+            &opts,
+            r_max,
+            200,
+            cell.as_mut_ptr(),
+            cell.len(),
+            &mut filled,
+        );
+        assert_eq!((status, filled), (TlStatus::Ok, 1));
+        let mut want = vec![0u16; baked::CENTRE_NODE_LEN];
+        baked::bake_centres(&kernel_fig1(), &Options::default(), r_max, 200, &mut want);
+        assert_eq!(cell, want);
         // A table: that node in place, the rest a constant.
-        let mut values = vec![translucent::table::encode_f16(0.5); baked::LEN];
+        let mut values = vec![baked::encode_log(0.5); baked::LEN];
         values[59 * baked::NODE_LEN..60 * baked::NODE_LEN].copy_from_slice(&node);
         let mut b = null_mut();
         assert_eq!(
@@ -520,6 +539,42 @@ fn baked_tables_are_the_kernels() {
         );
         tl_baked_free(b);
         tl_baked_free(null_mut());
+        // The fit through C and through the kernel (centres a constant but for that cell).
+        let mut centres = vec![baked::encode_log(0.6); baked::CENTRE_LEN];
+        centres[200 * baked::CENTRE_NODE_LEN..201 * baked::CENTRE_NODE_LEN].copy_from_slice(&cell);
+        let mut scratch = vec![0.0f32; tl_baked_fit_scratch_len()];
+        let mut fitted = values.clone();
+        let status = tl_baked_fit(
+            fitted.as_mut_ptr(),
+            fitted.len(),
+            centres.as_ptr(),
+            centres.len(),
+            scratch.as_mut_ptr(),
+            scratch.len(),
+        );
+        assert_eq!(status, TlStatus::Ok);
+        let mut want = values.clone();
+        baked::fit(&mut want, &centres, &mut scratch).unwrap();
+        assert_eq!(fitted, want);
+        assert_ne!(fitted, values);
+        let status = tl_baked_fit(
+            fitted.as_mut_ptr(),
+            fitted.len(),
+            centres.as_ptr(),
+            centres.len(),
+            scratch.as_mut_ptr(),
+            scratch.len() - 1,
+        );
+        assert_eq!(status, TlStatus::BadBaked);
+        let status = tl_baked_fit(
+            fitted.as_mut_ptr(),
+            fitted.len(),
+            null(),
+            0,
+            scratch.as_mut_ptr(),
+            scratch.len(),
+        );
+        assert_eq!(status, TlStatus::NullPointer);
         tl_prepared_free(p);
     }
 }

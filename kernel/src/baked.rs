@@ -6,11 +6,12 @@
 //! evaluation. A renderer that shades one material many times can instead bake it once: the
 //! evaluation's orders ≥ 2 (double + multiple, whatever [`Options`] the bake is given) divided
 //! by the two Fresnel transmissions, at every node of a fixed five-dimensional grid over the
-//! geometry, in mean free paths of the material's densest channel, into a caller's buffer of
-//! [`LEN`] f16 values ([`bake`]). [`Baked::evaluate`] then interpolates that grid
-//! multilinearly and puts the Fresnel transmissions of the query back: 1.5× the cost of an
-//! `f32` dipole in batches ([`Baked::evaluate_many`]), 1.7× per call (`baker bench-kernel`,
-//! docs/speed.md), about a hundred times less than the evaluation it was baked from.
+//! geometry, in mean free paths of the material's densest channel, as [`LEN`] 16-bit codes of
+//! their base-2 logarithms in a caller's buffer ([`bake`]), then fitted to the same evaluation
+//! at the centres of the grid's cells ([`bake_centres`], [`fit`]). [`Baked::evaluate`] then
+//! interpolates the logarithms multilinearly and puts the Fresnel transmissions of the query
+//! back: within twice the cost of an `f32` dipole (`baker bench-kernel`, docs/speed.md), about
+//! a hundred times less than the evaluation it was baked from.
 //!
 //! ## The grid
 //! Five axes. The buffer holds, for each *angle node* `(θi, θo, θs)` ([`ANGLE_NODES`] of
@@ -38,10 +39,22 @@
 //! value, so that the table keeps the energy near that singular point; every other node is the
 //! evaluation at the node.
 //!
-//! The stored value at a node is `S/(T_in T_out) · (r + R0)²` for the material with its
-//! extinction divided by the largest channel's (`σt = 1` there), so that f16 keeps the far
-//! tail's energy (`S r²` per unit `ln r`), and the query's value is
-//! `σ² · T_in T_out · V/(σ r + R0)²` with `V` interpolated, `σ` the query's largest `σt`.
+//! The stored value at a node is `V = S/(T_in T_out)` for the material with its extinction
+//! divided by the largest channel's (`σt = 1` there), as the code
+//! `round((log₂ V − LOG_FLOOR) · LOG_STEPS)` ([`encode_log`]: 1024 codes per octave, relative
+//! steps of 6.8e−4, 64 octaves from 2⁻⁴⁸; below the floor, zero included, the floor). The
+//! lookup interpolates the codes — the logarithm, so that a value falling by a factor between
+//! two nodes falls geometrically — with fractions linear in `√(1 − cos θ)`, `sin(θs/2)` and
+//! `φo` and, along the distance, linear in `r` itself (not in its axis's coordinate: an
+//! exponential decay is then exact), and its value is `σ² · T_in T_out · 2^ℓ`, `σ` the query's
+//! largest `σt`.
+//!
+//! A geometric interpolant lies below the arithmetic one between nodes, and the BSSRDF's lobes
+//! are peaked: point values at the nodes alone would lose 1–5 % of the energy of orders ≥ 2
+//! (`baker baked-accuracy`, docs/baked.md). So the codes are not the nodes' values but a fit:
+//! the least-squares solution ([`fit`]) that keeps them near the nodes' values and makes the
+//! interpolant at each cell's centre (the mean of its 32 corners' codes) near the evaluation
+//! there, the centres weighted [`FIT_WEIGHT`] against the nodes.
 //!
 //! ## Domain and edges
 //! Beyond `r_max` the value is 0: [`default_r_max`] puts it where a diffusion profile of the
@@ -64,7 +77,6 @@
 use crate::bssrdf::{Geometry, Options, Prepared, unit_or_zero};
 use crate::fresnel::{clamp_eta, fresnel_dielectric};
 use crate::math;
-use crate::table::encode_f16;
 use glam::{BVec4A, Vec3, Vec4};
 
 /// Nodes along the incidence angle.
@@ -88,7 +100,7 @@ pub const ANGLE_NODES: usize = THETA_I_NODES * THETA_O_NODES * SIDE_NODES;
 pub const ROW_LEN: usize = 3 * (PHI_NODES + 1);
 /// Values at one angle node: [`R_NODES`] rows of [`ROW_LEN`].
 pub const NODE_LEN: usize = R_NODES * ROW_LEN;
-/// The f16 values of a baked table.
+/// The codes of a baked table ([`encode_log`]).
 pub const LEN: usize = ANGLE_NODES * NODE_LEN;
 
 /// Buffer offsets between neighbouring angle nodes along `θs`, `θo` and `θi`.
@@ -122,10 +134,15 @@ pub enum BakedError {
         /// Values given.
         got: usize,
     },
-    /// A stored value is negative, infinite or NaN (the first such index).
-    Value {
-        /// Its index in the buffer.
-        index: usize,
+    /// The cell centres given to [`fit`] are not [`CENTRE_LEN`] values.
+    Centres {
+        /// Values given.
+        got: usize,
+    },
+    /// [`fit`]'s scratch holds fewer than [`FIT_SCRATCH_LEN`] values.
+    Scratch {
+        /// Values given.
+        got: usize,
     },
     /// `r_max` is not finite and positive.
     RMax(f32),
@@ -144,8 +161,14 @@ impl core::fmt::Display for BakedError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             Self::Length { got } => write!(f, "a baked table holds {LEN} values, not {got}"),
-            Self::Value { index } => {
-                write!(f, "baked value {index} is negative, infinite or NaN")
+            Self::Centres { got } => {
+                write!(f, "a baked table has {CENTRE_LEN} cell centres, not {got}")
+            }
+            Self::Scratch { got } => {
+                write!(
+                    f,
+                    "the fit needs {FIT_SCRATCH_LEN} scratch values, not {got}"
+                )
             }
             Self::RMax(r) => write!(f, "r_max is {r}: it must be finite and positive"),
             Self::SigmaT { channel, value } => write!(
@@ -190,13 +213,32 @@ fn octave_exp2(u: f32) -> f32 {
 #[derive(Clone, Copy, Debug)]
 struct RAxis {
     scale: f32,
+    nodes: [f32; R_NODES],
+    inv: [f32; R_NODES],
 }
 
 impl RAxis {
     fn new(r_max: f32) -> Self {
-        Self {
-            scale: (R_NODES - 1) as f32 / octave_log2(1.0 + r_max / R0),
-        }
+        let scale = (R_NODES - 1) as f32 / octave_log2(1.0 + r_max / R0);
+        let node = |k: usize| R0 * (octave_exp2(k as f32 / scale) - 1.0);
+        let nodes = core::array::from_fn(&node);
+        let inv = core::array::from_fn(|k| {
+            let w = node(k + 1) - node(k);
+            if w > 0.0 { 1.0 / w } else { 0.0 }
+        });
+        Self { scale, nodes, inv }
+    }
+
+    /// The cell of distance `d` (axis coordinate `tr`) and the fraction within it linear in
+    /// the distance.
+    #[inline]
+    fn split(&self, tr: f32, d: f32) -> (usize, f32) {
+        let (i, _) = locate(tr, R_NODES);
+        let (lo, inv) = match (self.nodes.get(i), self.inv.get(i)) {
+            (Some(&lo), Some(&inv)) => (lo, inv),
+            _ => (0.0, 0.0),
+        };
+        (i, ((d - lo) * inv).clamp(0.0, 1.0))
     }
 
     /// The distance of node `k`, mean free paths.
@@ -299,9 +341,9 @@ pub fn default_r_max(p: &Prepared<'_>) -> f32 {
 /// paths of `p`'s densest channel ([`default_r_max`]). Each node costs
 /// `R_NODES × PHI_NODES` evaluations of `p` (with its extinction divided by the largest; the
 /// channels share one double-scattering integral where their `σt` are equal, else each has
-/// its own), those at `θs` = 0 and π 24 times as many (module docs). A value that does not
-/// fit f16 becomes +inf, which [`Baked::new`] refuses; `r_max` not finite and positive fills
-/// nothing. Never panics.
+/// its own), those at `θs` = 0 and π 24 times as many (module docs). The codes are the nodes'
+/// values ([`encode_log`]); a table to look up is these fitted to the cells' centres
+/// ([`bake_centres`], [`fit`]). `r_max` not finite and positive fills nothing. Never panics.
 pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mut [u16]) -> usize {
     if !(r_max.is_finite() && r_max > 0.0) {
         return 0;
@@ -320,7 +362,6 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
         let half_phi = core::f32::consts::PI / PHI_NODES as f32;
         for ir in 0..R_NODES {
             let r = axis.node(ir);
-            let w = (r + R0) * (r + R0);
             for ip in 0..PHI_NODES {
                 let phi = phi_node(ip);
                 let sum = if is_end(a) {
@@ -346,7 +387,7 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
                     unit.evaluate(&geo, opts).orders_ge2()
                 };
                 for (c, s) in sum.iter().enumerate() {
-                    let v = encode_f16(if t > 0.0 { s / t * w } else { 0.0 });
+                    let v = encode_log(if t > 0.0 { s / t } else { 0.0 });
                     // The first azimuth also at the end of its row.
                     let again = if ip == 0 { Some(PHI_NODES) } else { None };
                     for k in core::iter::once(ip).chain(again) {
@@ -362,6 +403,222 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
     filled
 }
 
+/// Cells of the table: angle cells × distance cells × azimuth cells (periodic).
+pub const CELLS: usize =
+    (THETA_I_NODES - 1) * (THETA_O_NODES - 1) * (SIDE_NODES - 1) * (R_NODES - 1) * PHI_NODES;
+/// Values per angle cell in [`bake_centres`]'s output: distance cells × azimuth cells × three
+/// channels.
+pub const CENTRE_NODE_LEN: usize = (R_NODES - 1) * PHI_NODES * 3;
+/// Angle cells.
+pub const ANGLE_CELLS: usize = (THETA_I_NODES - 1) * (THETA_O_NODES - 1) * (SIDE_NODES - 1);
+
+/// Bakes the values at the centres of the cells of angle cells `first, first + 1, …` (angle
+/// cell `(θi, θo, θs)`, `θs` fastest; the centre half-way along each axis's coordinate) as
+/// [`bake`] does its nodes: [`CENTRE_NODE_LEN`] codes per angle cell, distance cell slower than
+/// azimuth cell (the cell from node `k` to `k + 1`, the last from the last node to the first),
+/// three channels interleaved, as many whole angle cells as `out` holds; returns how many it
+/// filled. One evaluation per cell. `r_max` not finite and positive fills nothing. Never
+/// panics.
+pub fn bake_centres(
+    p: &Prepared<'_>,
+    opts: &Options,
+    r_max: f32,
+    first: usize,
+    out: &mut [u16],
+) -> usize {
+    if !(r_max.is_finite() && r_max > 0.0) {
+        return 0;
+    }
+    let unit = p.densest_unit();
+    let (_, eta, _, _) = p.constants();
+    let axis = RAxis::new(r_max);
+    let mut filled = 0;
+    let half = |k: usize, n: usize| (k as f32 + 0.5) / (n - 1) as f32;
+    for (k, cell) in out.chunks_exact_mut(CENTRE_NODE_LEN).enumerate() {
+        let a = first.saturating_add(k);
+        if a >= ANGLE_CELLS {
+            break;
+        }
+        let is = a % (SIDE_NODES - 1);
+        let io = (a / (SIDE_NODES - 1)) % (THETA_O_NODES - 1);
+        let ii = a / ((SIDE_NODES - 1) * (THETA_O_NODES - 1));
+        let (ti, to) = (half(ii, THETA_I_NODES), half(io, THETA_O_NODES));
+        let (ci, co) = (1.0 - ti * ti, 1.0 - to * to);
+        let theta_s = 2.0 * math::asin(math::clamp(half(is, SIDE_NODES), 0.0, 1.0));
+        let t = transmissions(ci, co, eta);
+        for ir in 0..R_NODES - 1 {
+            let r = R0 * (octave_exp2((ir as f32 + 0.5) / axis.scale) - 1.0);
+            for ip in 0..PHI_NODES {
+                let phi = phi_node(ip) + core::f32::consts::PI / PHI_NODES as f32;
+                let geo = geometry(ci, co, r, theta_s, phi);
+                let e = unit.evaluate(&geo, opts).orders_ge2();
+                for (c, s) in e.iter().enumerate() {
+                    if let Some(o) = cell.get_mut((ir * PHI_NODES + ip) * 3 + c) {
+                        *o = encode_log(if t > 0.0 { s / t } else { 0.0 });
+                    }
+                }
+            }
+        }
+        filled += 1;
+    }
+    filled
+}
+
+/// Codes of [`bake_centres`]'s output for the whole table: one per cell and channel.
+pub const CENTRE_LEN: usize = ANGLE_CELLS * CENTRE_NODE_LEN;
+/// `f32` values of [`fit`]'s scratch: four tables and one value per cell and channel.
+pub const FIT_SCRATCH_LEN: usize = 4 * LEN + CENTRE_LEN;
+/// The weight of the cell centres against the nodes in [`fit`]'s least squares.
+pub const FIT_WEIGHT: f32 = 2.0;
+/// Conjugate-gradient iterations of [`fit`].
+pub const FIT_ITERATIONS: usize = 24;
+
+/// The first value of angle cell `a`'s lower corner in a table.
+fn cell_base(a: usize) -> usize {
+    let is = a % (SIDE_NODES - 1);
+    let io = (a / (SIDE_NODES - 1)) % (THETA_O_NODES - 1);
+    let ii = a / ((SIDE_NODES - 1) * (THETA_O_NODES - 1));
+    ((ii * THETA_O_NODES + io) * SIDE_NODES + is) * NODE_LEN
+}
+
+/// Every row's repeated azimuth set to its first (before the cells are read).
+fn repeat_first_azimuth(x: &mut [f32]) {
+    for row in x.chunks_exact_mut(ROW_LEN) {
+        let (head, tail) = row.split_at_mut(3 * PHI_NODES);
+        tail.copy_from_slice(head.get(..3).unwrap_or(&[0.0; 3]));
+    }
+}
+
+/// The sums of every cell's 32 corners, per channel, over 32: the log interpolant at the cells'
+/// centres, `out` in [`bake_centres`]'s order. `x` has its repeated azimuths set.
+fn cell_means(x: &[f32], out: &mut [f32]) {
+    for (a, cells) in out.chunks_exact_mut(CENTRE_NODE_LEN).enumerate() {
+        let base = cell_base(a);
+        for (k, v) in cells.iter_mut().enumerate() {
+            let (c, ip, ir) = (k % 3, (k / 3) % PHI_NODES, k / (3 * PHI_NODES));
+            let first = base + ir * ROW_LEN + 3 * ip + c;
+            let mut sum = 0.0;
+            for off in CORNER_OFFSETS {
+                for d in [0, 3, ROW_LEN, ROW_LEN + 3] {
+                    sum += x.get(first + off + d).copied().unwrap_or(0.0);
+                }
+            }
+            *v = sum * (1.0 / 32.0);
+        }
+    }
+}
+
+/// The transpose of [`cell_means`]: each cell's value over 32 added to its corners, the
+/// repeated azimuths folded into their first.
+fn spread(cells: &[f32], out: &mut [f32]) {
+    out.iter_mut().for_each(|v| *v = 0.0);
+    for (a, cells) in cells.chunks_exact(CENTRE_NODE_LEN).enumerate() {
+        let base = cell_base(a);
+        for (k, v) in cells.iter().enumerate() {
+            let (c, ip, ir) = (k % 3, (k / 3) % PHI_NODES, k / (3 * PHI_NODES));
+            let first = base + ir * ROW_LEN + 3 * ip + c;
+            for off in CORNER_OFFSETS {
+                for d in [0, 3, ROW_LEN, ROW_LEN + 3] {
+                    if let Some(o) = out.get_mut(first + off + d) {
+                        *o += v * (1.0 / 32.0);
+                    }
+                }
+            }
+        }
+    }
+    for row in out.chunks_exact_mut(ROW_LEN) {
+        let (head, tail) = row.split_at_mut(3 * PHI_NODES);
+        for (h, t) in head.iter_mut().zip(tail.iter_mut()) {
+            *h += *t;
+            *t = 0.0;
+        }
+    }
+}
+
+/// `Σ aᵢ bᵢ` in double precision.
+fn dot(a: &[f32], b: &[f32]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(&x, &y)| f64::from(x) * f64::from(y))
+        .sum()
+}
+
+/// Fits a whole table's codes (from [`bake`]) to its nodes and to its cells' centres (from
+/// [`bake_centres`]): the codes `ℓ` minimising `Σ_nodes (ℓ − node)² + w Σ_cells (ℓ̄ − centre)²`
+/// (`ℓ̄` the mean of a cell's 32 corners, the log interpolant at its centre; `w` =
+/// [`FIT_WEIGHT`]), by [`FIT_ITERATIONS`] conjugate-gradient steps, rounded back to codes.
+/// The lookup between nodes then follows the source at the centres too, not only at the
+/// nodes (module docs). `scratch` holds at least [`FIT_SCRATCH_LEN`] values (its contents are
+/// overwritten). Refuses buffers of other lengths; never panics.
+pub fn fit(values: &mut [u16], centres: &[u16], scratch: &mut [f32]) -> Result<(), BakedError> {
+    if values.len() != LEN {
+        return Err(BakedError::Length { got: values.len() });
+    }
+    if centres.len() != CENTRE_LEN {
+        return Err(BakedError::Centres { got: centres.len() });
+    }
+    let Some(scratch) = scratch.get_mut(..FIT_SCRATCH_LEN) else {
+        return Err(BakedError::Scratch { got: scratch.len() });
+    };
+    let (x, rest) = scratch.split_at_mut(LEN);
+    let (r, rest) = rest.split_at_mut(LEN);
+    let (p, rest) = rest.split_at_mut(LEN);
+    let (hp, cells) = rest.split_at_mut(LEN);
+    let w = FIT_WEIGHT;
+    for (x, &q) in x.iter_mut().zip(values.iter()) {
+        *x = f32::from(q);
+    }
+    // r = b − H x₀ with x₀ the nodes: w Aᵀ(centres − A x₀).
+    cell_means(x, cells);
+    for (m, &q) in cells.iter_mut().zip(centres) {
+        *m = f32::from(q) - *m;
+    }
+    spread(cells, r);
+    r.iter_mut().for_each(|v| *v *= w);
+    p.copy_from_slice(r);
+    let mut rr = dot(r, r);
+    for _ in 0..FIT_ITERATIONS {
+        if rr.is_nan() || rr <= 0.0 {
+            break;
+        }
+        // H p = p + w AᵀA p.
+        repeat_first_azimuth(p);
+        cell_means(p, cells);
+        spread(cells, hp);
+        for (row_h, row_p) in hp.chunks_exact_mut(ROW_LEN).zip(p.chunks_exact(ROW_LEN)) {
+            for (k, (h, &v)) in row_h.iter_mut().zip(row_p).enumerate() {
+                *h = if k < 3 * PHI_NODES { v + w * *h } else { 0.0 };
+            }
+        }
+        let php = dot(p, hp);
+        if php.is_nan() || php <= 0.0 {
+            break;
+        }
+        let alpha = (rr / php) as f32;
+        for ((x, r), (&p, &h)) in x.iter_mut().zip(r.iter_mut()).zip(p.iter().zip(hp.iter())) {
+            *x += alpha * p;
+            *r -= alpha * h;
+        }
+        let rr_next = dot(r, r);
+        let beta = (rr_next / rr) as f32;
+        rr = rr_next;
+        for (p, &r) in p.iter_mut().zip(r.iter()) {
+            *p = r + beta * *p;
+        }
+    }
+    repeat_first_azimuth(x);
+    for (q, &v) in values.iter_mut().zip(x.iter()) {
+        *q = if v >= 65535.0 {
+            65535
+        } else if v > 0.0 {
+            (v + 0.5) as u16
+        } else {
+            0
+        };
+    }
+    Ok(())
+}
+
 /// A baked material ([`bake`]): its table borrowed, the extinction and `η` it is evaluated
 /// with.
 #[derive(Clone, Copy, Debug)]
@@ -374,16 +631,38 @@ pub struct Baked<'a> {
     axis: RAxis,
 }
 
-/// `2¹¹²`: a non-negative finite f16 whose bits are shifted into f32 position is its value
-/// over this.
-const F16_SCALE: f32 = 5.192_297e33;
+/// Codes per octave of the stored values' logarithm.
+pub const LOG_STEPS: f32 = 1024.0;
+/// `log₂` of the value of code 0.
+pub const LOG_FLOOR: f32 = -48.0;
 
-/// A validated (finite, not negative) f16 value over [`F16_SCALE`]: its bits moved into f32
-/// position, exact for normal and subnormal f16 alike (`crate::table::decode_f16` without its
-/// sign, infinity and scale, which the sum of the corners applies once).
+/// The code of a value: `(log₂ v − LOG_FLOOR) · LOG_STEPS` rounded, clamped to `[0, 65535]`
+/// (0 and values below `2^LOG_FLOOR` give 0; +inf and values above `2^(LOG_FLOOR + 64)` the
+/// largest code); NaN gives 0. Never panics.
+pub fn encode_log(v: f32) -> u16 {
+    if v.is_nan() || v <= 0.0 {
+        return 0;
+    }
+    let q = (math::ln(v) * core::f32::consts::LOG2_E - LOG_FLOOR) * LOG_STEPS + 0.5;
+    if q >= 65535.0 {
+        65535
+    } else if q > 0.0 {
+        q as u16
+    } else {
+        0
+    }
+}
+
+/// The value of a code, `2^(q/LOG_STEPS + LOG_FLOOR)` (to `math::exp_fast`'s relative 3e−7):
+/// [`encode_log`]'s inverse on its codes. Never panics.
+pub fn decode_log(q: u16) -> f32 {
+    code_value(f32::from(q))
+}
+
+/// [`decode_log`] of a code interpolated between codes.
 #[inline]
-fn scaled_f16(bits: u16) -> f32 {
-    f32::from_bits(u32::from(bits) << 13)
+fn code_value(q: f32) -> f32 {
+    math::exp_fast((q * (1.0 / LOG_STEPS) + LOG_FLOOR) * core::f32::consts::LN_2)
 }
 
 /// `v` normalised: as it is where its squared length is within 10⁻⁶ of 1 (a unit vector to
@@ -423,7 +702,7 @@ impl<'a> Baked<'a> {
     /// A baked table with the extinction `σt` per channel (per scene unit) and the `η` it was
     /// baked with (the Fresnel transmissions put back at each query), `r_max` the bake's. The
     /// `σt` may be the bake's times any one factor (a density scale: module docs); only the
-    /// largest is read at a query. Checks the length and every value (finite, not negative).
+    /// largest is read at a query. Checks the length (every code is a value).
     /// Never panics.
     pub fn new(
         values: &'a [u16],
@@ -444,10 +723,6 @@ impl<'a> Baked<'a> {
         }
         if !(eta.is_finite() && eta > 0.0) {
             return Err(BakedError::Eta(eta));
-        }
-        // Sign bit clear and exponent below all ones: finite and not negative (−0 refused too).
-        if let Some(index) = values.iter().position(|&b| b >= 0x7c00) {
-            return Err(BakedError::Value { index });
         }
         Ok(Self {
             values,
@@ -542,8 +817,8 @@ impl<'a> Baked<'a> {
                 math::sqrt_clamped(0.5 * (1.0 - cos_s)),
             ],
             phi,
-            tr,
-            self.sigma_ref * self.sigma_ref * t * F16_SCALE / ((d + R0) * (d + R0)),
+            self.axis.split(tr, d),
+            self.sigma_ref * self.sigma_ref * t,
         ))
     }
 
@@ -582,8 +857,7 @@ impl<'a> Baked<'a> {
         let h = wo.sub(n.scale(cos_o));
         let (py, px) = (side * h.dot(y), h.dot(wh));
         let d = r * self.sigma_ref;
-        let scale =
-            Vec4::splat(self.sigma_ref * self.sigma_ref) * t * F16_SCALE / ((d + R0) * (d + R0));
+        let scale = Vec4::splat(self.sigma_ref * self.sigma_ref) * t;
         let a = (Vec4::ONE - cos_i).max(Vec4::ZERO).sqrt();
         let b = (Vec4::ONE - cos_o).max(Vec4::ZERO).sqrt();
         let c = (Vec4::splat(0.5) * (Vec4::ONE - cos_s))
@@ -598,7 +872,12 @@ impl<'a> Baked<'a> {
             let tr = self.axis.at(d);
             // Not NaN, within r_max, and an exit direction off the normal (atan2's (0, 0)).
             if ok >> k & 1 == 1 && tr <= (R_NODES - 1) as f32 && (px != 0.0 || py != 0.0) {
-                *cell = Some(Cell::new([a, b, c], math::atan2_fast(py, px), tr, scale));
+                *cell = Some(Cell::new(
+                    [a, b, c],
+                    math::atan2_fast(py, px),
+                    self.axis.split(tr, d),
+                    scale,
+                ));
             }
         }
         cells
@@ -647,8 +926,8 @@ impl<'a> Baked<'a> {
         // Two azimuths × three channels as two lane sets: (R₀, G₀, B₀, R₁) and (G₁, B₁, 0, 0).
         let pair = |at: usize| match block.get(at..at + PAIR) {
             Some(&[a, b, c, d, e, f]) => (
-                Vec4::new(scaled_f16(a), scaled_f16(b), scaled_f16(c), scaled_f16(d)),
-                Vec4::new(scaled_f16(e), scaled_f16(f), 0.0, 0.0),
+                Vec4::new(f32::from(a), f32::from(b), f32::from(c), f32::from(d)),
+                Vec4::new(f32::from(e), f32::from(f), 0.0, 0.0),
             ),
             _ => (Vec4::ZERO, Vec4::ZERO),
         };
@@ -672,7 +951,7 @@ impl<'a> Baked<'a> {
             (1.0 - fp) * lo.z + fp * hi.y,
         ];
         v.map(|v| {
-            let y = cell.scale * v;
+            let y = cell.scale * code_value(v);
             if y.is_finite() && y > 0.0 { y } else { 0.0 }
         })
     }
@@ -765,7 +1044,7 @@ impl Cell {
     /// From the three angle axes' coordinates in `[0, 1]` (`√(1 − cos θi)`, `√(1 − cos θo)`,
     /// `sin(θs/2)`), the exit azimuth, the distance axis's coordinate and the value's factor.
     #[inline]
-    fn new(angles: [f32; 3], phi: f32, tr: f32, scale: f32) -> Self {
+    fn new(angles: [f32; 3], phi: f32, (ir, fr): (usize, f32), scale: f32) -> Self {
         let (ii, fi) = locate(angles[0] * (THETA_I_NODES - 1) as f32, THETA_I_NODES);
         let (io, fo) = locate(angles[1] * (THETA_O_NODES - 1) as f32, THETA_O_NODES);
         let (is, fs) = locate(angles[2] * (SIDE_NODES - 1) as f32, SIDE_NODES);
@@ -775,7 +1054,6 @@ impl Cell {
         let tp = if tp > 0.0 { tp } else { 0.0 };
         let ip = (tp as usize).min(PHI_NODES - 1);
         let fp = (tp - ip as f32).clamp(0.0, 1.0);
-        let (ir, fr) = locate(tr, R_NODES);
         let (wi0, wi1) = (1.0 - fi, fi);
         let (wo0, wo1) = (1.0 - fo, fo);
         let (ws0, ws1) = (1.0 - fs, fs);
@@ -869,8 +1147,9 @@ mod tests {
         );
     }
 
-    /// At a node's own geometry the lookup is the evaluation it was baked from, to f16's
-    /// rounding (relative 2⁻¹¹) and the single-precision rounding of the axes.
+    /// At a node's own geometry the lookup of an unfitted table is the evaluation it was baked
+    /// from, to the codes' rounding (relative 2^(1/2048) − 1 = 3.4e−4), `exp_fast`'s and the
+    /// single-precision rounding of the axes.
     #[test]
     fn the_lookup_is_its_source_at_the_nodes() {
         // Baked at unit extinction and looked up at a density scale of it; baked and looked
@@ -901,15 +1180,13 @@ mod tests {
                         let geo = geometry(ci, co, axis.node(ir) / top, theta_s, phi_node(ip));
                         let want = source.evaluate(&geo, &Options::default()).orders_ge2();
                         let got = b.evaluate(&geo);
-                        // f16: relative 2⁻¹¹ for normal values, and below its smallest normal
-                        // (6.1e−5 in V) absolute steps of 6e−8 in V, whatever the value.
+                        // Values below the codes' floor (2⁻⁴⁸ in V) are the floor.
                         let t = transmissions(ci, co, eta);
-                        let r = axis.node(ir);
-                        let floor = top * top * t * 6e-8 / ((r + R0) * (r + R0));
+                        let floor = top * top * t * (LOG_FLOOR + 1.0).exp2();
                         for c in 0..3 {
                             let err = (got[c] - want[c]).abs();
                             assert!(
-                                err <= 2e-3 * want[c] + floor,
+                                err <= 1e-3 * want[c] + floor,
                                 "node {a} r {ir} φ {ip} channel {c}: {got:?} {want:?}"
                             );
                         }
@@ -921,7 +1198,7 @@ mod tests {
 
     #[test]
     fn a_constant_table_gives_its_closed_form_everywhere() {
-        let table = std::vec![encode_f16(1.0); LEN];
+        let table = std::vec![encode_log(1.0); LEN];
         let (sigma, eta) = ([0.5f32, 1.0, 2.0], 1.4f32);
         let b = Baked::new(&table, 50.0, sigma, eta).unwrap();
         let mut state = 7u32;
@@ -945,11 +1222,7 @@ mod tests {
             // Distances in mean free paths of the densest channel.
             let x = r * 2.0;
             for c in 0..3 {
-                let want = if x <= 50.0 {
-                    4.0 * t / ((x + R0) * (x + R0))
-                } else {
-                    0.0
-                };
+                let want = if x <= 50.0 { 4.0 * t } else { 0.0 };
                 assert!(
                     (got[c] - want).abs() <= 1e-4 * want + 1e-30,
                     "{got:?} against {want} (r {r}, channel {c})"
@@ -968,7 +1241,7 @@ mod tests {
         let mut table = partly_baked(&p, 40.0, &[0, 100, 300]);
         for (k, v) in table.iter_mut().enumerate() {
             if *v == 0 {
-                *v = encode_f16(1.0 + (k % 977) as f32 / 97.0);
+                *v = encode_log(1.0 + (k % 977) as f32 / 97.0);
             }
         }
         for eta in [1.3f32, 1.0, 0.75] {
@@ -1031,6 +1304,132 @@ mod tests {
     }
 
     #[test]
+    fn codes_are_logarithms_with_a_floor_and_a_ceiling() {
+        for v in [1.0f32, 3.7e-9, 0.5, 1234.5, 6.0e4] {
+            let back = decode_log(encode_log(v));
+            assert!((back / v - 1.0).abs() < 3.5e-4, "{v}: {back}");
+        }
+        assert_eq!(encode_log(1.0), 48 * 1024);
+        // Zero, negative, NaN and values below 2⁻⁴⁸: code 0; +inf and above 2¹⁶: the largest.
+        for v in [0.0f32, -1.0, -0.0, f32::NAN, f32::NEG_INFINITY, 1e-20] {
+            assert_eq!(encode_log(v), 0, "{v}");
+        }
+        for v in [f32::INFINITY, 1e6, 65536.0] {
+            assert_eq!(encode_log(v), u16::MAX, "{v}");
+        }
+        assert!((decode_log(0) / LOG_FLOOR.exp2() - 1.0).abs() < 1e-6);
+        // Monotone.
+        let codes: std::vec::Vec<u16> = (0..2000)
+            .map(|k| encode_log(1e-14 * 1.03f32.powi(k)))
+            .collect();
+        assert!(codes.windows(2).all(|w| w[0] <= w[1]));
+    }
+
+    #[test]
+    fn centres_bake_in_pieces_at_the_cells_centres() {
+        let p = prepared(0.9, 0.3, 1.3);
+        let opts = Options::default();
+        let mut whole = std::vec![0u16; 2 * CENTRE_NODE_LEN];
+        assert_eq!(bake_centres(&p, &opts, 30.0, 100, &mut whole), 2);
+        let mut parts = std::vec![0u16; 2 * CENTRE_NODE_LEN];
+        let (a, b) = parts.split_at_mut(CENTRE_NODE_LEN);
+        assert_eq!(bake_centres(&p, &opts, 30.0, 100, a), 1);
+        assert_eq!(bake_centres(&p, &opts, 30.0, 101, b), 1);
+        assert_eq!(whole, parts);
+        assert_eq!(bake_centres(&p, &opts, 30.0, ANGLE_CELLS, &mut whole), 0);
+        for r in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+            assert_eq!(bake_centres(&p, &opts, r, 0, &mut whole), 0);
+        }
+        // Angle cell 100, distance cell 5, azimuth cell 3: the evaluation half-way along every
+        // axis's coordinate.
+        let (ii, io, is) = (100 / 56, (100 / 8) % 7, 100 % 8);
+        let half = |k: usize, n: usize| (k as f32 + 0.5) / (n - 1) as f32;
+        let (ti, to, ts) = (
+            half(ii, THETA_I_NODES),
+            half(io, THETA_O_NODES),
+            half(is, SIDE_NODES),
+        );
+        let (ci, co) = (1.0 - ti * ti, 1.0 - to * to);
+        let axis = RAxis::new(30.0);
+        let r = R0 * (octave_exp2(5.5 / axis.scale) - 1.0);
+        let phi = 0.5 * (phi_node(3) + phi_node(4));
+        let geo = geometry(ci, co, r, 2.0 * ts.asin(), phi);
+        let want = p.evaluate(&geo, &opts).orders_ge2();
+        let t = transmissions(ci, co, 1.3);
+        for c in 0..3 {
+            let got = decode_log(whole[(5 * PHI_NODES + 3) * 3 + c]) * t;
+            assert!((got / want[c] - 1.0).abs() < 1e-3, "{c}: {got} {}", want[c]);
+        }
+    }
+
+    #[test]
+    fn the_fit_keeps_a_consistent_table_and_follows_its_centres() {
+        let mut scratch = std::vec![0.0f32; FIT_SCRATCH_LEN];
+        let mut table = std::vec![0u16; LEN];
+        let centres = std::vec![0u16; CENTRE_LEN];
+        assert_eq!(
+            fit(&mut table[1..], &centres, &mut scratch),
+            Err(BakedError::Length { got: LEN - 1 })
+        );
+        assert_eq!(
+            fit(&mut table, &centres[1..], &mut scratch),
+            Err(BakedError::Centres {
+                got: CENTRE_LEN - 1
+            })
+        );
+        assert_eq!(
+            fit(&mut table, &centres, &mut scratch[1..]),
+            Err(BakedError::Scratch {
+                got: FIT_SCRATCH_LEN - 1
+            })
+        );
+        // Codes varying along every axis, the repeated azimuth the first.
+        for (k, v) in table.iter_mut().enumerate() {
+            let (row, at) = (k / ROW_LEN, k % ROW_LEN);
+            let ip = (at / 3) % PHI_NODES;
+            *v = (30_000 + (row % 977) * 7 + ip * 13 + (k / NODE_LEN) * 3) as u16;
+        }
+        // Centres that are the cells' own means: the nodes are the least-squares solution.
+        let mut x: std::vec::Vec<f32> = table.iter().map(|&q| f32::from(q)).collect();
+        repeat_first_azimuth(&mut x);
+        let mut means = std::vec![0.0f32; CENTRE_LEN];
+        cell_means(&x, &mut means);
+        let exact: std::vec::Vec<u16> = means.iter().map(|&m| (m + 0.5) as u16).collect();
+        let mut fitted = table.clone();
+        fit(&mut fitted, &exact, &mut scratch).unwrap();
+        let moved = table
+            .iter()
+            .zip(&fitted)
+            .map(|(&a, &b)| a.abs_diff(b))
+            .max();
+        assert!(moved <= Some(1), "{moved:?}");
+        // Centres an octave above: the cells' means move most of the way there, the nodes
+        // less, and the repeated azimuths stay their first.
+        let high: std::vec::Vec<u16> = exact.iter().map(|&q| q + 1024).collect();
+        let mut fitted = table.clone();
+        fit(&mut fitted, &high, &mut scratch).unwrap();
+        let mut y: std::vec::Vec<f32> = fitted.iter().map(|&q| f32::from(q)).collect();
+        repeat_first_azimuth(&mut y);
+        assert_eq!(
+            y,
+            fitted
+                .iter()
+                .map(|&q| f32::from(q))
+                .collect::<std::vec::Vec<_>>()
+        );
+        let mut after = std::vec![0.0f32; CENTRE_LEN];
+        cell_means(&y, &mut after);
+        let rise: f32 =
+            after.iter().zip(&means).map(|(a, b)| a - b).sum::<f32>() / CENTRE_LEN as f32;
+        assert!(rise > 400.0 && rise < 1024.0, "{rise}");
+        let node_rise = fitted
+            .iter()
+            .zip(&table)
+            .map(|(&a, &b)| f32::from(a) - f32::from(b));
+        assert!(node_rise.clone().all(|d| (0.0..=1024.0).contains(&d)));
+    }
+
+    #[test]
     fn new_refuses_what_it_cannot_evaluate() {
         let mut table = std::vec![0u16; LEN];
         assert!(Baked::new(&table, 20.0, [1.0; 3], 1.3).is_ok());
@@ -1056,20 +1455,16 @@ mod tests {
                 Err(BakedError::Eta(_))
             ));
         }
-        for bits in [0x7c00u16, 0x7e00, 0x8000, 0x8001, 0xfc00] {
-            table[12345] = bits;
-            assert_eq!(
-                Baked::new(&table, 20.0, [1.0; 3], 1.3).unwrap_err(),
-                BakedError::Value { index: 12345 }
-            );
-        }
+        // Every code is a value: the largest too.
+        table[12345] = u16::MAX;
+        assert!(Baked::new(&table, 20.0, [1.0; 3], 1.3).is_ok());
         // Every error says what is wrong.
         assert!(std::format!("{}", BakedError::Length { got: 3 }).contains("not 3"));
     }
 
     #[test]
     fn edges_give_zeros_or_finite_values() {
-        let table = std::vec![encode_f16(2.0); LEN];
+        let table = std::vec![encode_log(2.0); LEN];
         let b = Baked::new(&table, 20.0, [1.0; 3], 1.3).unwrap();
         let ok = Geometry {
             xi: Vec3::ZERO,

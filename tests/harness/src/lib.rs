@@ -197,12 +197,12 @@ pub fn bssrdf(data: &[u8]) {
     for x in e.double.iter().chain(&e.multiple) {
         assert!(x.is_finite() && *x >= 0.0, "{m:?} {geo:?} {opts:?}: {e:?}");
     }
-    // The baked lookup at the same geometry, over a table of values up to f16's largest (the
+    // The baked lookup at the same geometry, over a table of codes spanning all 16 bits (the
     // material's σt, η and an r_max from the input; refused ones must be refused cleanly).
     static TABLE: std::sync::OnceLock<Vec<u16>> = std::sync::OnceLock::new();
     let table = TABLE.get_or_init(|| {
         (0..translucent::baked::LEN)
-            .map(|i| ((i as u32).wrapping_mul(2_654_435_761) >> 17) as u16 % 0x7c00)
+            .map(|i| ((i as u32).wrapping_mul(2_654_435_761) >> 16) as u16)
             .collect()
     });
     if let Ok(baked) = translucent::baked::Baked::new(table, f(96), m.sigma_t, m.eta) {
