@@ -39,15 +39,16 @@
 //! value, so that the table keeps the energy near that singular point; every other node is the
 //! evaluation at the node.
 //!
-//! The stored value at a node is `V = S/(T_in T_out)` for the material with its extinction
-//! divided by the largest channel's (`σt = 1` there), as the code
+//! The stored value at a node is `V = S (r + R0)/(T_in T_out)` for the material with its
+//! extinction divided by the largest channel's (`σt = 1` there), as the code
 //! `round((log₂ V − LOG_FLOOR) · LOG_STEPS)` ([`encode_log`]: 1024 codes per octave, relative
 //! steps of 6.8e−4, 64 octaves from 2⁻⁴⁸; below the floor, zero included, the floor). The
 //! lookup interpolates the codes — the logarithm, so that a value falling by a factor between
 //! two nodes falls geometrically — with fractions linear in `√(1 − cos θ)`, `sin(θs/2)` and
 //! `φo` and, along the distance, linear in `r` itself (not in its axis's coordinate: an
-//! exponential decay is then exact), and its value is `σ² · T_in T_out · 2^ℓ`, `σ` the query's
-//! largest `σt`.
+//! exponential decay is then exact, and the factor `r + R0` takes part of a profile's power of
+//! `1/r`, whose logarithm is convex in `r`), and its value is
+//! `σ² · T_in T_out · 2^ℓ/(σ r + R0)`, `σ` the query's largest `σt`.
 //!
 //! A geometric interpolant lies below the arithmetic one between nodes, and the BSSRDF's lobes
 //! are peaked: point values at the nodes alone would lose 1–5 % of the energy of orders ≥ 2
@@ -387,7 +388,7 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
                     unit.evaluate(&geo, opts).orders_ge2()
                 };
                 for (c, s) in sum.iter().enumerate() {
-                    let v = encode_log(if t > 0.0 { s / t } else { 0.0 });
+                    let v = encode_log(if t > 0.0 { s / t * (r + R0) } else { 0.0 });
                     // The first azimuth also at the end of its row.
                     let again = if ip == 0 { Some(PHI_NODES) } else { None };
                     for k in core::iter::once(ip).chain(again) {
@@ -454,7 +455,7 @@ pub fn bake_centres(
                 let e = unit.evaluate(&geo, opts).orders_ge2();
                 for (c, s) in e.iter().enumerate() {
                     if let Some(o) = cell.get_mut((ir * PHI_NODES + ip) * 3 + c) {
-                        *o = encode_log(if t > 0.0 { s / t } else { 0.0 });
+                        *o = encode_log(if t > 0.0 { s / t * (r + R0) } else { 0.0 });
                     }
                 }
             }
@@ -818,7 +819,7 @@ impl<'a> Baked<'a> {
             ],
             phi,
             self.axis.split(tr, d),
-            self.sigma_ref * self.sigma_ref * t,
+            self.sigma_ref * self.sigma_ref * t / (d + R0),
         ))
     }
 
@@ -857,7 +858,7 @@ impl<'a> Baked<'a> {
         let h = wo.sub(n.scale(cos_o));
         let (py, px) = (side * h.dot(y), h.dot(wh));
         let d = r * self.sigma_ref;
-        let scale = Vec4::splat(self.sigma_ref * self.sigma_ref) * t;
+        let scale = Vec4::splat(self.sigma_ref * self.sigma_ref) * t / (d + Vec4::splat(R0));
         let a = (Vec4::ONE - cos_i).max(Vec4::ZERO).sqrt();
         let b = (Vec4::ONE - cos_o).max(Vec4::ZERO).sqrt();
         let c = (Vec4::splat(0.5) * (Vec4::ONE - cos_s))
@@ -1182,7 +1183,8 @@ mod tests {
                         let got = b.evaluate(&geo);
                         // Values below the codes' floor (2⁻⁴⁸ in V) are the floor.
                         let t = transmissions(ci, co, eta);
-                        let floor = top * top * t * (LOG_FLOOR + 1.0).exp2();
+                        let r = axis.node(ir);
+                        let floor = top * top * t * (LOG_FLOOR + 1.0).exp2() / (r + R0);
                         for c in 0..3 {
                             let err = (got[c] - want[c]).abs();
                             assert!(
@@ -1222,7 +1224,7 @@ mod tests {
             // Distances in mean free paths of the densest channel.
             let x = r * 2.0;
             for c in 0..3 {
-                let want = if x <= 50.0 { 4.0 * t } else { 0.0 };
+                let want = if x <= 50.0 { 4.0 * t / (x + R0) } else { 0.0 };
                 assert!(
                     (got[c] - want).abs() <= 1e-4 * want + 1e-30,
                     "{got:?} against {want} (r {r}, channel {c})"
@@ -1357,7 +1359,7 @@ mod tests {
         let want = p.evaluate(&geo, &opts).orders_ge2();
         let t = transmissions(ci, co, 1.3);
         for c in 0..3 {
-            let got = decode_log(whole[(5 * PHI_NODES + 3) * 3 + c]) * t;
+            let got = decode_log(whole[(5 * PHI_NODES + 3) * 3 + c]) * t / (r + R0);
             assert!((got / want[c] - 1.0).abs() < 1e-3, "{c}: {got} {}", want[c]);
         }
     }
