@@ -39,16 +39,15 @@
 //! value, so that the table keeps the energy near that singular point; every other node is the
 //! evaluation at the node.
 //!
-//! The stored value at a node is `V = S (r + R0)/(T_in T_out)` for the material with its
+//! The stored value at a node is `V = S/(T_in T_out)` for the material with its
 //! extinction divided by the largest channel's (`σt = 1` there), as the code
 //! `round((log₂ V − LOG_FLOOR) · LOG_STEPS)` ([`encode_log`]: 1024 codes per octave, relative
 //! steps of 6.8e−4, 64 octaves from 2⁻⁴⁸; below the floor, zero included, the floor). The
 //! lookup interpolates the codes — the logarithm, so that a value falling by a factor between
 //! two nodes falls geometrically — with fractions linear in `√(1 − cos θ)`, `sin(θs/2)` and
 //! `φo` and, along the distance, linear in `r` itself (not in its axis's coordinate: an
-//! exponential decay is then exact, and the factor `r + R0` takes part of a profile's power of
-//! `1/r`, whose logarithm is convex in `r`), and its value is
-//! `σ² · T_in T_out · 2^ℓ/(σ r + R0)`, `σ` the query's largest `σt`.
+//! exponential decay is then exact), and its value is `σ² · T_in T_out · 2^ℓ`, `σ` the query's
+//! largest `σt`.
 //!
 //! A geometric interpolant lies below the arithmetic one between nodes, and the BSSRDF's lobes
 //! are peaked: point values at the nodes alone would lose 1–5 % of the energy of orders ≥ 2
@@ -388,7 +387,7 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
                     unit.evaluate(&geo, opts).orders_ge2()
                 };
                 for (c, s) in sum.iter().enumerate() {
-                    let v = encode_log(if t > 0.0 { s / t * (r + R0) } else { 0.0 });
+                    let v = encode_log(if t > 0.0 { s / t } else { 0.0 });
                     // The first azimuth also at the end of its row.
                     let again = if ip == 0 { Some(PHI_NODES) } else { None };
                     for k in core::iter::once(ip).chain(again) {
@@ -414,12 +413,13 @@ pub const CENTRE_NODE_LEN: usize = (R_NODES - 1) * PHI_NODES * 3;
 pub const ANGLE_CELLS: usize = (THETA_I_NODES - 1) * (THETA_O_NODES - 1) * (SIDE_NODES - 1);
 
 /// Bakes the values at the centres of the cells of angle cells `first, first + 1, …` (angle
-/// cell `(θi, θo, θs)`, `θs` fastest; the centre half-way along each axis's coordinate) as
-/// [`bake`] does its nodes: [`CENTRE_NODE_LEN`] codes per angle cell, distance cell slower than
-/// azimuth cell (the cell from node `k` to `k + 1`, the last from the last node to the first),
-/// three channels interleaved, as many whole angle cells as `out` holds; returns how many it
-/// filled. One evaluation per cell. `r_max` not finite and positive fills nothing. Never
-/// panics.
+/// cell `(θi, θo, θs)` from node `(i, o, s)` to `(i + 1, o + 1, s + 1)`, `θs` fastest) as
+/// [`bake`] does its nodes: [`CENTRE_NODE_LEN`] codes per angle cell, the distance cell `k`
+/// (from node `k` to `k + 1`) slower than the azimuth cell `k` (from node `k` to `k + 1`, the
+/// last to the first), three channels interleaved, as many whole angle cells as `out` holds;
+/// returns how many it filled. The centre is where the lookup's fractions are all ½: half-way
+/// along the angle axes' and the azimuth's coordinates, and at the mean of the two distances.
+/// One evaluation per cell. `r_max` not finite and positive fills nothing. Never panics.
 pub fn bake_centres(
     p: &Prepared<'_>,
     opts: &Options,
@@ -448,14 +448,14 @@ pub fn bake_centres(
         let theta_s = 2.0 * math::asin(math::clamp(half(is, SIDE_NODES), 0.0, 1.0));
         let t = transmissions(ci, co, eta);
         for ir in 0..R_NODES - 1 {
-            let r = R0 * (octave_exp2((ir as f32 + 0.5) / axis.scale) - 1.0);
+            let r = 0.5 * (axis.node(ir) + axis.node(ir + 1));
             for ip in 0..PHI_NODES {
                 let phi = phi_node(ip) + core::f32::consts::PI / PHI_NODES as f32;
                 let geo = geometry(ci, co, r, theta_s, phi);
                 let e = unit.evaluate(&geo, opts).orders_ge2();
                 for (c, s) in e.iter().enumerate() {
                     if let Some(o) = cell.get_mut((ir * PHI_NODES + ip) * 3 + c) {
-                        *o = encode_log(if t > 0.0 { s / t * (r + R0) } else { 0.0 });
+                        *o = encode_log(if t > 0.0 { s / t } else { 0.0 });
                     }
                 }
             }
@@ -819,7 +819,7 @@ impl<'a> Baked<'a> {
             ],
             phi,
             self.axis.split(tr, d),
-            self.sigma_ref * self.sigma_ref * t / (d + R0),
+            self.sigma_ref * self.sigma_ref * t,
         ))
     }
 
@@ -858,7 +858,7 @@ impl<'a> Baked<'a> {
         let h = wo.sub(n.scale(cos_o));
         let (py, px) = (side * h.dot(y), h.dot(wh));
         let d = r * self.sigma_ref;
-        let scale = Vec4::splat(self.sigma_ref * self.sigma_ref) * t / (d + Vec4::splat(R0));
+        let scale = Vec4::splat(self.sigma_ref * self.sigma_ref) * t;
         let a = (Vec4::ONE - cos_i).max(Vec4::ZERO).sqrt();
         let b = (Vec4::ONE - cos_o).max(Vec4::ZERO).sqrt();
         let c = (Vec4::splat(0.5) * (Vec4::ONE - cos_s))
@@ -1183,8 +1183,7 @@ mod tests {
                         let got = b.evaluate(&geo);
                         // Values below the codes' floor (2⁻⁴⁸ in V) are the floor.
                         let t = transmissions(ci, co, eta);
-                        let r = axis.node(ir);
-                        let floor = top * top * t * (LOG_FLOOR + 1.0).exp2() / (r + R0);
+                        let floor = top * top * t * (LOG_FLOOR + 1.0).exp2();
                         for c in 0..3 {
                             let err = (got[c] - want[c]).abs();
                             assert!(
@@ -1224,7 +1223,7 @@ mod tests {
             // Distances in mean free paths of the densest channel.
             let x = r * 2.0;
             for c in 0..3 {
-                let want = if x <= 50.0 { 4.0 * t / (x + R0) } else { 0.0 };
+                let want = if x <= 50.0 { 4.0 * t } else { 0.0 };
                 assert!(
                     (got[c] - want).abs() <= 1e-4 * want + 1e-30,
                     "{got:?} against {want} (r {r}, channel {c})"
@@ -1353,13 +1352,13 @@ mod tests {
         );
         let (ci, co) = (1.0 - ti * ti, 1.0 - to * to);
         let axis = RAxis::new(30.0);
-        let r = R0 * (octave_exp2(5.5 / axis.scale) - 1.0);
+        let r = 0.5 * (axis.node(5) + axis.node(6));
         let phi = 0.5 * (phi_node(3) + phi_node(4));
         let geo = geometry(ci, co, r, 2.0 * ts.asin(), phi);
         let want = p.evaluate(&geo, &opts).orders_ge2();
         let t = transmissions(ci, co, 1.3);
         for c in 0..3 {
-            let got = decode_log(whole[(5 * PHI_NODES + 3) * 3 + c]) * t / (r + R0);
+            let got = decode_log(whole[(5 * PHI_NODES + 3) * 3 + c]) * t;
             assert!((got / want[c] - 1.0).abs() < 1e-3, "{c}: {got} {}", want[c]);
         }
     }
