@@ -589,6 +589,41 @@ pub unsafe extern "C" fn tl_baked_bake(
     len: usize,
     filled: *mut usize,
 ) -> TlStatus {
+    // SAFETY: as documented.
+    unsafe {
+        bake_with(
+            translucent::baked::bake,
+            prepared,
+            options,
+            r_max,
+            first,
+            values,
+            len,
+            filled,
+        )
+    }
+}
+
+/// A kernel function that bakes whole pieces from `first` into `out` (`baked::bake`,
+/// `baked::bake_centres`)
+type BakeFn =
+    fn(&translucent::Prepared<'_>, &translucent::Options, f32, usize, &mut [u16]) -> usize;
+
+/// [`tl_baked_bake`] and [`tl_baked_bake_centres`] with the kernel's `bake`.
+///
+/// # Safety
+/// As [`tl_baked_bake`].
+#[allow(clippy::too_many_arguments)]
+unsafe fn bake_with(
+    bake: BakeFn,
+    prepared: *const TlPrepared,
+    options: *const TlOptions,
+    r_max: f32,
+    first: usize,
+    values: *mut u16,
+    len: usize,
+    filled: *mut usize,
+) -> TlStatus {
     // SAFETY: as documented; `as_ref`/`as_mut` check null.
     let (Some(p), Some(o), Some(filled)) =
         (unsafe { (prepared.as_ref(), options.as_ref(), filled.as_mut()) })
@@ -600,7 +635,7 @@ pub unsafe extern "C" fn tl_baked_bake(
     }
     // SAFETY: the caller guarantees `values` is valid for `len` writes.
     let out = unsafe { std::slice::from_raw_parts_mut(values, len) };
-    *filled = translucent::baked::bake(&p.prepared.get(), &to_options(o), r_max, first, out);
+    *filled = bake(&p.prepared.get(), &to_options(o), r_max, first, out);
     TlStatus::Ok
 }
 
@@ -647,20 +682,19 @@ pub unsafe extern "C" fn tl_baked_bake_centres(
     len: usize,
     filled: *mut usize,
 ) -> TlStatus {
-    // SAFETY: as documented; `as_ref`/`as_mut` check null.
-    let (Some(p), Some(o), Some(filled)) =
-        (unsafe { (prepared.as_ref(), options.as_ref(), filled.as_mut()) })
-    else {
-        return TlStatus::NullPointer;
-    };
-    if values.is_null() {
-        return TlStatus::NullPointer;
+    // SAFETY: as documented.
+    unsafe {
+        bake_with(
+            translucent::baked::bake_centres,
+            prepared,
+            options,
+            r_max,
+            first,
+            values,
+            len,
+            filled,
+        )
     }
-    // SAFETY: the caller guarantees `values` is valid for `len` writes.
-    let out = unsafe { std::slice::from_raw_parts_mut(values, len) };
-    *filled =
-        translucent::baked::bake_centres(&p.prepared.get(), &to_options(o), r_max, first, out);
-    TlStatus::Ok
 }
 
 /// Fits a whole baked table (`len` = `tl_baked_len()` codes from [`tl_baked_bake`], rewritten

@@ -334,6 +334,16 @@ pub fn default_r_max(p: &Prepared<'_>) -> f32 {
     if far < 1.0e4 { far.max(16.0) } else { 1.0e4 }
 }
 
+/// What [`bake`] and [`bake_centres`] evaluate with: `p` at unit extinction of its densest
+/// channel, its `η` and the distance axis; `None` for an `r_max` not finite and positive.
+fn bake_setup<'a>(p: &Prepared<'a>, r_max: f32) -> Option<(Prepared<'a>, f32, RAxis)> {
+    if !(r_max.is_finite() && r_max > 0.0) {
+        return None;
+    }
+    let (_, eta, _, _) = p.constants();
+    Some((p.densest_unit(), eta, RAxis::new(r_max)))
+}
+
 /// Bakes angle nodes `first, first + 1, …` of `p` with `opts` into `out`, [`NODE_LEN`] values
 /// per node (as many whole nodes as `out` holds, up to the last of [`ANGLE_NODES`]); returns
 /// how many nodes it filled. A whole table is `bake(p, opts, r_max, 0, &mut [0; LEN])`; in
@@ -345,12 +355,9 @@ pub fn default_r_max(p: &Prepared<'_>) -> f32 {
 /// values ([`encode_log`]); a table to look up is these fitted to the cells' centres
 /// ([`bake_centres`], [`fit`]). `r_max` not finite and positive fills nothing. Never panics.
 pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mut [u16]) -> usize {
-    if !(r_max.is_finite() && r_max > 0.0) {
+    let Some((unit, eta, axis)) = bake_setup(p, r_max) else {
         return 0;
-    }
-    let unit = p.densest_unit();
-    let (_, eta, _, _) = p.constants();
-    let axis = RAxis::new(r_max);
+    };
     let mut filled = 0;
     for (k, node) in out.chunks_exact_mut(NODE_LEN).enumerate() {
         let a = first.saturating_add(k);
@@ -427,12 +434,9 @@ pub fn bake_centres(
     first: usize,
     out: &mut [u16],
 ) -> usize {
-    if !(r_max.is_finite() && r_max > 0.0) {
+    let Some((unit, eta, axis)) = bake_setup(p, r_max) else {
         return 0;
-    }
-    let unit = p.densest_unit();
-    let (_, eta, _, _) = p.constants();
-    let axis = RAxis::new(r_max);
+    };
     let mut filled = 0;
     let half = |k: usize, n: usize| (k as f32 + 0.5) / (n - 1) as f32;
     for (k, cell) in out.chunks_exact_mut(CENTRE_NODE_LEN).enumerate() {
