@@ -70,8 +70,8 @@
 //!
 //! Accuracy is the grid's: `baker baked-accuracy` measures the lookup against the
 //! evaluation it was baked from, against the exact double scattering and its energy against
-//! the simulator's (docs/baked.md): the energy of orders ≥ 2 within 1.2 % of the source for
-//! 18 materials, pointwise errors of several percent in median and tens of percent within half
+//! the simulator's (docs/baked.md): for 18 materials the energy of orders ≥ 2 0.976–1.008 of
+//! the source, pointwise errors of 0.7–2.8 % in median and tens of percent at worst within half
 //! a mean free path of the entry point, most for strongly forward scattering.
 
 use crate::bssrdf::{Geometry, Options, Prepared, unit_or_zero};
