@@ -276,7 +276,8 @@ enum TlStatus tl_baked_default_r_max(const struct TlPrepared *prepared, float *o
 // `tl_baked_angle_nodes()`), writing how many nodes it filled to `filled` (the kernel's
 // `baked::bake`; 0 for an `r_max` that is not finite and positive). A whole table is
 // `first = 0` into `tl_baked_len()` values; threads may bake disjoint ranges into their own
-// parts of one buffer. Seconds per whole table on one core. Allocates nothing.
+// parts of one buffer. Seconds per whole table on one core. Allocates nothing. A table to look
+// up is these codes fitted to the cells' centres ([`tl_baked_bake_centres`], [`tl_baked_fit`]).
 //
 // # Safety
 // `prepared` is null or a live `TlPrepared*`; `options` is null or points to a `TlOptions`;
@@ -334,12 +335,12 @@ enum TlStatus tl_baked_fit(uint16_t *values,
                            float *scratch,
                            size_t scratch_len);
 
-// A baked material from `len` values (a complete bake: `tl_baked_len()` of them, copied),
-// the bake's `r_max` and the `σt` per channel (per scene unit) and `η` it is evaluated with,
-// taken from `material` (its albedo and `g` are the bake's and are not read; its `σt` the
-// bake's, or those times one factor: the table holds their ratios). Writes a new
-// `TlBaked*` to `out` (free it with [`tl_baked_free`]), or a null pointer and
-// `TL_STATUS_BAD_BAKED` when the kernel's `Baked::new` refuses it.
+// A baked material from `len` values (a complete bake fitted by [`tl_baked_fit`],
+// `tl_baked_len()` of them, copied), the bake's `r_max` and the `σt` per channel (per scene
+// unit) and `η` it is evaluated with, taken from `material` (its albedo and `g` are the
+// bake's and are not read; its `σt` the bake's, or those times one factor: the table holds
+// their ratios). Writes a new `TlBaked*` to `out` (free it with [`tl_baked_free`]), or a
+// null pointer and `TL_STATUS_BAD_BAKED` when the kernel's `Baked::new` refuses it.
 //
 // # Safety
 // `values` is null or valid for `len` reads; `material` is null or points to a `TlMaterial`;

@@ -410,9 +410,6 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
     filled
 }
 
-/// Cells of the table: angle cells × distance cells × azimuth cells (periodic).
-pub const CELLS: usize =
-    (THETA_I_NODES - 1) * (THETA_O_NODES - 1) * (SIDE_NODES - 1) * (R_NODES - 1) * PHI_NODES;
 /// Values per angle cell in [`bake_centres`]'s output: distance cells × azimuth cells × three
 /// channels.
 pub const CENTRE_NODE_LEN: usize = (R_NODES - 1) * PHI_NODES * 3;
