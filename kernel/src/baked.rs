@@ -220,11 +220,11 @@ struct RAxis {
 impl RAxis {
     fn new(r_max: f32) -> Self {
         let scale = (R_NODES - 1) as f32 / octave_log2(1.0 + r_max / R0);
-        let node = |k: usize| R0 * (octave_exp2(k as f32 / scale) - 1.0);
-        let nodes = core::array::from_fn(&node);
-        let inv = core::array::from_fn(|k| {
-            let w = node(k + 1) - node(k);
-            if w > 0.0 { 1.0 / w } else { 0.0 }
+        let nodes: [f32; R_NODES] =
+            core::array::from_fn(|k| R0 * (octave_exp2(k as f32 / scale) - 1.0));
+        let inv = core::array::from_fn(|k| match (nodes.get(k), nodes.get(k + 1)) {
+            (Some(&lo), Some(&hi)) if hi > lo => 1.0 / (hi - lo),
+            _ => 0.0,
         });
         Self { scale, nodes, inv }
     }
@@ -241,9 +241,9 @@ impl RAxis {
         (i, ((d - lo) * inv).clamp(0.0, 1.0))
     }
 
-    /// The distance of node `k`, mean free paths.
+    /// The distance of node `k`, mean free paths (NaN past the last node).
     fn node(&self, k: usize) -> f32 {
-        R0 * (octave_exp2(k as f32 / self.scale) - 1.0)
+        self.nodes.get(k).copied().unwrap_or(f32::NAN)
     }
 
     /// The axis coordinate of distance `x` (mean free paths; node `k` at `k`): beyond the last
@@ -441,9 +441,7 @@ pub fn bake_centres(
         if a >= ANGLE_CELLS {
             break;
         }
-        let is = a % (SIDE_NODES - 1);
-        let io = (a / (SIDE_NODES - 1)) % (THETA_O_NODES - 1);
-        let ii = a / ((SIDE_NODES - 1) * (THETA_O_NODES - 1));
+        let (ii, io, is) = angle_cell(a);
         let (ti, to) = (half(ii, THETA_I_NODES), half(io, THETA_O_NODES));
         let (ci, co) = (1.0 - ti * ti, 1.0 - to * to);
         let theta_s = 2.0 * math::asin(math::clamp(half(is, SIDE_NODES), 0.0, 1.0));
@@ -475,13 +473,34 @@ pub const FIT_WEIGHT: f32 = 2.0;
 /// Conjugate-gradient iterations of [`fit`].
 pub const FIT_ITERATIONS: usize = 24;
 
-/// The first value of angle cell `a`'s lower corner in a table.
-fn cell_base(a: usize) -> usize {
+/// The `(θi, θo, θs)` node indices of angle cell `a`'s lower corner.
+fn angle_cell(a: usize) -> (usize, usize, usize) {
     let is = a % (SIDE_NODES - 1);
     let io = (a / (SIDE_NODES - 1)) % (THETA_O_NODES - 1);
     let ii = a / ((SIDE_NODES - 1) * (THETA_O_NODES - 1));
-    ((ii * THETA_O_NODES + io) * SIDE_NODES + is) * NODE_LEN
+    (ii, io, is)
 }
+
+/// The first value of value `k` of angle cell `a` ([`bake_centres`]'s order) in a table: its
+/// lower corner, to which [`CELL_CORNERS`] add the 32 corners.
+fn cell_first(a: usize, k: usize) -> usize {
+    let (ii, io, is) = angle_cell(a);
+    let (c, ip, ir) = (k % 3, (k / 3) % PHI_NODES, k / (3 * PHI_NODES));
+    ((ii * THETA_O_NODES + io) * SIDE_NODES + is) * NODE_LEN + ir * ROW_LEN + 3 * ip + c
+}
+
+/// The offsets of a cell's 32 corners from its lower one: the eight angle corners, each with
+/// the two azimuths of the two distance rows.
+const CELL_CORNERS: [usize; 32] = {
+    let mut out = [0; 32];
+    let mut k = 0;
+    while k < 32 {
+        let d = [0, 3, ROW_LEN, ROW_LEN + 3];
+        out[k] = CORNER_OFFSETS[k / 4] + d[k % 4];
+        k += 1;
+    }
+    out
+};
 
 /// Every row's repeated azimuth set to its first (before the cells are read).
 fn repeat_first_azimuth(x: &mut [f32]) {
@@ -495,16 +514,12 @@ fn repeat_first_azimuth(x: &mut [f32]) {
 /// centres, `out` in [`bake_centres`]'s order. `x` has its repeated azimuths set.
 fn cell_means(x: &[f32], out: &mut [f32]) {
     for (a, cells) in out.chunks_exact_mut(CENTRE_NODE_LEN).enumerate() {
-        let base = cell_base(a);
         for (k, v) in cells.iter_mut().enumerate() {
-            let (c, ip, ir) = (k % 3, (k / 3) % PHI_NODES, k / (3 * PHI_NODES));
-            let first = base + ir * ROW_LEN + 3 * ip + c;
-            let mut sum = 0.0;
-            for off in CORNER_OFFSETS {
-                for d in [0, 3, ROW_LEN, ROW_LEN + 3] {
-                    sum += x.get(first + off + d).copied().unwrap_or(0.0);
-                }
-            }
+            let first = cell_first(a, k);
+            let sum: f32 = CELL_CORNERS
+                .iter()
+                .map(|&off| x.get(first + off).copied().unwrap_or(0.0))
+                .sum();
             *v = sum * (1.0 / 32.0);
         }
     }
@@ -515,15 +530,11 @@ fn cell_means(x: &[f32], out: &mut [f32]) {
 fn spread(cells: &[f32], out: &mut [f32]) {
     out.iter_mut().for_each(|v| *v = 0.0);
     for (a, cells) in cells.chunks_exact(CENTRE_NODE_LEN).enumerate() {
-        let base = cell_base(a);
         for (k, v) in cells.iter().enumerate() {
-            let (c, ip, ir) = (k % 3, (k / 3) % PHI_NODES, k / (3 * PHI_NODES));
-            let first = base + ir * ROW_LEN + 3 * ip + c;
-            for off in CORNER_OFFSETS {
-                for d in [0, 3, ROW_LEN, ROW_LEN + 3] {
-                    if let Some(o) = out.get_mut(first + off + d) {
-                        *o += v * (1.0 / 32.0);
-                    }
+            let first = cell_first(a, k);
+            for off in CELL_CORNERS {
+                if let Some(o) = out.get_mut(first + off) {
+                    *o += v * (1.0 / 32.0);
                 }
             }
         }
