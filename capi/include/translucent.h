@@ -301,7 +301,7 @@ size_t tl_baked_centre_node_len(void);
 // times `tl_baked_centre_node_len()`.
 size_t tl_baked_angle_cells(void);
 
-// The `float`s of scratch [`tl_baked_fit`] needs (`baked::FIT_SCRATCH_LEN`, about 13 MB).
+// The `float`s of scratch [`tl_baked_fit`] needs (`baked::FIT_SCRATCH_LEN`, about 19 MB).
 size_t tl_baked_fit_scratch_len(void);
 
 // Bakes the cell centres of angle cells `first, first + 1, …` of `prepared` with `options`

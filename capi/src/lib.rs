@@ -660,7 +660,7 @@ pub extern "C" fn tl_baked_angle_cells() -> usize {
     translucent::baked::ANGLE_CELLS
 }
 
-/// The `float`s of scratch [`tl_baked_fit`] needs (`baked::FIT_SCRATCH_LEN`, about 13 MB).
+/// The `float`s of scratch [`tl_baked_fit`] needs (`baked::FIT_SCRATCH_LEN`, about 19 MB).
 #[unsafe(no_mangle)]
 pub extern "C" fn tl_baked_fit_scratch_len() -> usize {
     translucent::baked::FIT_SCRATCH_LEN

@@ -70,8 +70,8 @@
 //!
 //! Accuracy is the grid's: `baker baked-accuracy` measures the lookup against the
 //! evaluation it was baked from, against the exact double scattering and its energy against
-//! the simulator's (docs/baked.md): for 18 materials the energy of orders ≥ 2 0.976–1.008 of
-//! the source, pointwise errors of 0.7–2.8 % in median and tens of percent at worst within half
+//! the simulator's (docs/baked.md): for 18 materials the energy of orders ≥ 2 0.990–1.010 of
+//! the source, pointwise errors of 0.6–2.3 % in median and tens of percent at worst within half
 //! a mean free path of the entry point, most for strongly forward scattering.
 
 use crate::bssrdf::{Geometry, Options, Prepared, unit_or_zero};
@@ -86,7 +86,7 @@ pub const THETA_O_NODES: usize = 8;
 /// Nodes along the offset's angle `θs` with the plane of incidence, `[0, π]`.
 pub const SIDE_NODES: usize = 9;
 /// Nodes along the exit azimuth, periodic over `[−π, π)`.
-pub const PHI_NODES: usize = 16;
+pub const PHI_NODES: usize = 24;
 /// Nodes along the distance.
 pub const R_NODES: usize = 24;
 /// The distance axis's scale in mean free paths (of the densest channel): uniform in (a cheap
