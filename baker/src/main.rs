@@ -68,6 +68,10 @@ enum Command {
     /// against the exact double scattering at seeded geometries, and the energy of orders >= 2
     /// against the simulator's.
     BakedAccuracy(BakedAccuracyArgs),
+    /// Bake one material into a baked-table file (`translucent::baked::write_file`: the
+    /// fitted lookup table of its orders >= 2 and what it was baked from), to load with
+    /// `OwnedBaked::from_file` or `tl_baked_from_file`; seconds on 2 threads.
+    BakeMaterial(BakeMaterialArgs),
     /// Double scattering's energy (R2) of the kernel against the exact reference (baker::exact)
     /// integrated over the surface and the hemisphere on the same nodes: noise-free, for the
     /// energy issue's seven materials (or given ones), at 8 and 16 samples and with the table
@@ -269,8 +273,8 @@ struct ReportArgs {
 
 #[derive(Args)]
 struct CheckArgs {
-    /// Table and scene-blob files, or folders (every *.tbl and *.blob inside, recursively);
-    /// default: tables/.
+    /// Table, scene-blob and baked-table files, or folders (every *.tbl, *.blob and *.baked
+    /// inside, recursively); default: tables/.
     paths: Vec<PathBuf>,
 }
 
@@ -563,6 +567,34 @@ struct BakedAccuracyArgs {
 }
 
 #[derive(Args)]
+struct BakeMaterialArgs {
+    /// Extinction σt per channel, per scene unit: r,g,b (or one value for all three).
+    #[arg(long)]
+    sigma_t: String,
+    /// Single-scattering albedo per channel, in [0, 1]: r,g,b (or one value for all three).
+    #[arg(long)]
+    albedo: String,
+    /// Henyey–Greenstein mean cosine, in (−1, 1).
+    #[arg(long, allow_hyphen_values = true)]
+    g: f32,
+    /// Relative index of refraction, n_inside / n_outside.
+    #[arg(long)]
+    eta: f32,
+    /// Samples of the evaluation baked from (`Options::samples`; 8 is the kernel's default).
+    #[arg(long, default_value_t = 8)]
+    samples: u32,
+    /// The file to write (conventionally *.baked).
+    #[arg(long)]
+    out: PathBuf,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress lines on stderr
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
 struct StudyArgs {
     /// A small study (fewer g, 10× fewer photons; about 2 minutes).
     #[arg(long)]
@@ -721,6 +753,7 @@ fn main() {
         Command::DoubleEnergy(a) => double_energy(a),
         Command::Energy(a) => energy_closure(a),
         Command::BakedAccuracy(a) => baked_accuracy(a),
+        Command::BakeMaterial(a) => bake_material(a),
         Command::Check(a) => check(a),
         Command::Report(a) => report(a),
         Command::BakeScene(a) => bake_scene(a),
@@ -1867,6 +1900,77 @@ fn timed_bake(
     (table, start.elapsed().as_secs_f64())
 }
 
+/// Three comma-separated values (`flag` names them in the error), or one for all three.
+fn parse_channels(v: &str, flag: &str) -> Result<[f32; 3], String> {
+    let x: Vec<f32> = v
+        .split(',')
+        .map(|x| {
+            x.trim()
+                .parse::<f32>()
+                .map_err(|e| format!("{flag} {v}: {e}"))
+        })
+        .collect::<Result<_, _>>()?;
+    match x[..] {
+        [a] => Ok([a; 3]),
+        [a, b, c] => Ok([a, b, c]),
+        _ => Err(format!("{flag} {v}: expected r,g,b or one value")),
+    }
+}
+
+/// `baker bake-material`: one material's fitted table written as a baked-table file, then read
+/// back with the kernel's loader.
+fn bake_material(a: BakeMaterialArgs) -> Result<(), String> {
+    use translucent::baked::{self, FileInfo};
+    let m = translucent::Material {
+        sigma_t: parse_channels(&a.sigma_t, "--sigma-t")?,
+        albedo: parse_channels(&a.albedo, "--albedo")?,
+        g: a.g,
+        eta: a.eta,
+    };
+    let p = translucent::Prepared::try_new(
+        &m,
+        &translucent::default_density(),
+        &translucent::default_coefficients(),
+        &translucent::default_profiles(),
+    )
+    .map_err(|e| format!("the material: {e}"))?;
+    let opts = translucent::Options {
+        samples: a.samples,
+        ..translucent::Options::default()
+    };
+    let r_max = baked::default_r_max(&p);
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let label = format!("bake-material {}", a.out.display());
+    let (codes, seconds) = timed_bake(&p, &opts, r_max, threads, label, a.quiet);
+    let info = FileInfo {
+        material: m,
+        r_max,
+        samples: a.samples,
+    };
+    let mut bytes = vec![0u8; baked::FILE_LEN];
+    baked::write_file(&codes, &info, &mut bytes).map_err(|e| e.to_string())?;
+    sim::file::write_atomic(&a.out, &bytes).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let back = std::fs::read(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let (_, read) = translucent::owned::OwnedBaked::from_file(&back)
+        .map_err(|e| format!("{} read back: {e}", a.out.display()))?;
+    if read != info {
+        return Err(format!("{} read back as {read:?}", a.out.display()));
+    }
+    println!(
+        "wrote {} ({} bytes): σt {:?}, albedo {:?}, g {}, η {}, {} samples, r_max {r_max} mean \
+         free paths of the densest channel; baked in {seconds:.1} s on {threads} threads; read \
+         back and validated",
+        a.out.display(),
+        bytes.len(),
+        m.sigma_t,
+        m.albedo,
+        m.g,
+        m.eta,
+        a.samples
+    );
+    Ok(())
+}
+
 /// An agreement as "median % / worst % / weighted %".
 fn agreement_cell(x: baker::baked::Agreement) -> String {
     format!(
@@ -2180,7 +2284,10 @@ fn tables_in(dir: &std::path::Path, out: &mut Vec<PathBuf>) -> Result<(), String
     for p in entries {
         if p.is_dir() {
             tables_in(&p, out)?;
-        } else if p.extension().is_some_and(|x| x == "tbl" || x == "blob") {
+        } else if p
+            .extension()
+            .is_some_and(|x| x == "tbl" || x == "blob" || x == "baked")
+        {
             out.push(p);
         }
     }
@@ -2203,11 +2310,31 @@ fn check(a: CheckArgs) -> Result<(), String> {
         }
     }
     if files.is_empty() {
-        return Err("no .tbl or .blob files to check".into());
+        return Err("no .tbl, .blob or .baked files to check".into());
     }
     let mut bad = 0;
     for f in &files {
         let bytes = std::fs::read(f).map_err(|e| format!("{}: {e}", f.display()))?;
+        if f.extension().is_some_and(|x| x == "baked") {
+            match translucent::baked::read_file(&bytes) {
+                Ok(i) => println!(
+                    "ok   {} ({} bytes): baked table, σt {:?}, albedo {:?}, g {}, η {}, {} samples, r_max {}",
+                    f.display(),
+                    bytes.len(),
+                    i.material.sigma_t,
+                    i.material.albedo,
+                    i.material.g,
+                    i.material.eta,
+                    i.samples,
+                    i.r_max
+                ),
+                Err(e) => {
+                    bad += 1;
+                    println!("BAD  {}: {e}", f.display());
+                }
+            }
+            continue;
+        }
         if f.extension().is_some_and(|x| x == "blob") {
             match translucent::Scene::try_from_bytes(&bytes) {
                 Ok(s) => {

@@ -38,6 +38,11 @@ typedef enum TlStatus {
   // centres not `tl_baked_centre_len()` values, a fit's scratch shorter than
   // `tl_baked_fit_scratch_len()`, or `r_max`, `σt` or `η` not finite and positive.
   TL_STATUS_BAD_BAKED = 10,
+  // The bytes are not a baked-table file this kernel reads (`tl_baked_from_file`): not
+  // `tl_baked_file_len()` bytes, another magic or version, another grid or code encoding
+  // (a table baked by another version of the kernel: bake it again), non-zero reserved
+  // bytes, a checksum that does not match, or a material or `r_max` no bake writes.
+  TL_STATUS_BAD_BAKED_FILE = 11,
 } TlStatus;
 
 // A baked material (opaque; the kernel's `baked::Baked`): owns a copy of its values.
@@ -350,6 +355,43 @@ enum TlStatus tl_baked_new(const uint16_t *values,
                            float r_max,
                            const struct TlMaterial *material,
                            struct TlBaked **out);
+
+// The bytes of a baked-table file (the kernel's `baked::FILE_LEN`): what
+// [`tl_baked_write_file`] writes and [`tl_baked_from_file`] reads.
+size_t tl_baked_file_len(void);
+
+// Writes a baked table (`len` codes, `tl_baked_len()` of them, fitted), the bake's `r_max`,
+// the `material` it was baked from (all its fields are recorded) and the bake's `samples` as
+// one file of `tl_baked_file_len()` bytes into `out` (`out_len` bytes; the kernel's
+// `baked::write_file`, layout in its docs). `TL_STATUS_BAD_BAKED` for values of another length
+// or a material or `r_max` that a file cannot hold, `TL_STATUS_BAD_BAKED_FILE` for an `out_len`
+// that is not `tl_baked_file_len()`. Allocates nothing.
+//
+// # Safety
+// `values` is null or valid for `len` reads; `material` is null or points to a `TlMaterial`;
+// `out` is null or valid for `out_len` writes.
+enum TlStatus tl_baked_write_file(const uint16_t *values,
+                                  size_t len,
+                                  float r_max,
+                                  const struct TlMaterial *material,
+                                  uint32_t samples,
+                                  uint8_t *out,
+                                  size_t out_len);
+
+// A baked material from a baked-table file of `len` bytes (validated completely by the
+// kernel's `baked::read_codes`; its codes copied), evaluated with the `σt` and `η` the file
+// records. Writes a new `TlBaked*` to `out` (free it with [`tl_baked_free`]) and, where
+// `material` and `r_max` are not null, the material and `r_max` the file records; on
+// failure a null pointer and `TL_STATUS_BAD_BAKED_FILE`. Bytes need no alignment.
+//
+// # Safety
+// `bytes` is null or valid for `len` reads; `material` and `r_max` are null or valid for one
+// write each; `out` is null or valid for one write.
+enum TlStatus tl_baked_from_file(const uint8_t *bytes,
+                                 size_t len,
+                                 struct TlMaterial *material,
+                                 float *r_max,
+                                 struct TlBaked **out);
 
 // Frees a `TlBaked*` from [`tl_baked_new`]; null is ignored.
 //

@@ -148,18 +148,31 @@ class Baked {
   static Baked bake(const Prepared& p, const TlMaterial& m,
                     const TlOptions& o = tl_options_default()) {
     float r_max = 0.0f;
-    check(tl_baked_default_r_max(p.get(), &r_max));
-    std::vector<uint16_t> values(tl_baked_len());
-    size_t filled = 0;
-    check(tl_baked_bake(p.get(), &o, r_max, 0, values.data(), values.size(), &filled));
-    std::vector<uint16_t> centres(tl_baked_centre_len());
-    check(tl_baked_bake_centres(p.get(), &o, r_max, 0, centres.data(), centres.size(),
-                                &filled));
-    std::vector<float> scratch(tl_baked_fit_scratch_len());
-    check(tl_baked_fit(values.data(), values.size(), centres.data(), centres.size(),
-                       scratch.data(), scratch.size()));
+    std::vector<uint16_t> values = fitted(p, o, &r_max);
     TlBaked* b = nullptr;
     check(tl_baked_new(values.data(), values.size(), r_max, &m, &b));
+    return Baked(b);
+  }
+
+  // The same bake as a baked-table file (tl_baked_write_file: the codes, `m`, r_max and the
+  // samples of `o`), to store and load later with from_file.
+  static std::vector<std::uint8_t> bake_file(const Prepared& p, const TlMaterial& m,
+                                             const TlOptions& o = tl_options_default()) {
+    float r_max = 0.0f;
+    std::vector<uint16_t> values = fitted(p, o, &r_max);
+    std::vector<std::uint8_t> file(tl_baked_file_len());
+    check(tl_baked_write_file(values.data(), values.size(), r_max, &m, o.samples, file.data(),
+                              file.size()));
+    return file;
+  }
+
+  // A baked-table file (validated completely; copied). Writes the material and r_max it
+  // records where the pointers are not null. Throws Error(TL_STATUS_BAD_BAKED_FILE) for bytes
+  // that are not a file this library reads (e.g. baked by a version with another grid).
+  static Baked from_file(const std::uint8_t* bytes, std::size_t len,
+                         TlMaterial* material = nullptr, float* r_max = nullptr) {
+    TlBaked* b = nullptr;
+    check(tl_baked_from_file(bytes, len, material, r_max, &b));
     return Baked(b);
   }
 
@@ -185,6 +198,20 @@ class Baked {
 
  private:
   explicit Baked(TlBaked* b) : b_(b) {}
+  // The fitted codes of `p` with `o` over the default r_max (written to `r_max`).
+  static std::vector<uint16_t> fitted(const Prepared& p, const TlOptions& o, float* r_max) {
+    check(tl_baked_default_r_max(p.get(), r_max));
+    std::vector<uint16_t> values(tl_baked_len());
+    size_t filled = 0;
+    check(tl_baked_bake(p.get(), &o, *r_max, 0, values.data(), values.size(), &filled));
+    std::vector<uint16_t> centres(tl_baked_centre_len());
+    check(tl_baked_bake_centres(p.get(), &o, *r_max, 0, centres.data(), centres.size(),
+                                &filled));
+    std::vector<float> scratch(tl_baked_fit_scratch_len());
+    check(tl_baked_fit(values.data(), values.size(), centres.data(), centres.size(),
+                       scratch.data(), scratch.size()));
+    return values;
+  }
   TlBaked* b_;
 };
 

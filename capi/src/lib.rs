@@ -60,6 +60,11 @@ pub enum TlStatus {
     /// centres not `tl_baked_centre_len()` values, a fit's scratch shorter than
     /// `tl_baked_fit_scratch_len()`, or `r_max`, `σt` or `η` not finite and positive.
     BadBaked = 10,
+    /// The bytes are not a baked-table file this kernel reads (`tl_baked_from_file`): not
+    /// `tl_baked_file_len()` bytes, another magic or version, another grid or code encoding
+    /// (a table baked by another version of the kernel: bake it again), non-zero reserved
+    /// bytes, a checksum that does not match, or a material or `r_max` no bake writes.
+    BadBakedFile = 11,
 }
 
 /// A vector (`x, y, z`).
@@ -269,6 +274,16 @@ fn to_material(m: &TlMaterial) -> Material {
     }
 }
 
+/// The C material of a kernel `Material`.
+fn from_material(m: &Material) -> TlMaterial {
+    TlMaterial {
+        sigma_t: m.sigma_t,
+        albedo: m.albedo,
+        g: m.g,
+        eta: m.eta,
+    }
+}
+
 fn scene_status(e: SceneError) -> TlStatus {
     match e {
         SceneError::UnknownMaterial(_) => TlStatus::UnknownMaterial,
@@ -308,6 +323,9 @@ pub extern "C" fn tl_status_message(status: TlStatus) -> *const c_char {
         TlStatus::NoProfile => "the material has no profile table to sample exit points from\0",
         TlStatus::BadBaked => {
             "the baked table is incomplete or holds a bad value, or r_max, sigma_t or eta is not finite and positive\0"
+        }
+        TlStatus::BadBakedFile => {
+            "the bytes are not a baked-table file this kernel reads (length, magic, version, grid of another kernel version, checksum or values)\0"
         }
     };
     s.as_ptr().cast()
@@ -426,12 +444,7 @@ pub unsafe extern "C" fn tl_material_from_surface_albedo(
     };
     match Material::from_surface_albedo(*s, *l, g, eta, &default_profiles()) {
         Ok(m) => {
-            *out = TlMaterial {
-                sigma_t: m.sigma_t,
-                albedo: m.albedo,
-                g: m.g,
-                eta: m.eta,
-            };
+            *out = from_material(&m);
             TlStatus::Ok
         }
         Err(MaterialError::SurfaceAlbedo { .. }) => TlStatus::BadSurfaceAlbedo,
@@ -768,6 +781,101 @@ pub unsafe extern "C" fn tl_baked_new(
         }
         Err(_) => TlStatus::BadBaked,
     }
+}
+
+/// The bytes of a baked-table file (the kernel's `baked::FILE_LEN`): what
+/// [`tl_baked_write_file`] writes and [`tl_baked_from_file`] reads.
+#[unsafe(no_mangle)]
+pub extern "C" fn tl_baked_file_len() -> usize {
+    translucent::baked::FILE_LEN
+}
+
+/// Writes a baked table (`len` codes, `tl_baked_len()` of them, fitted), the bake's `r_max`,
+/// the `material` it was baked from (all its fields are recorded) and the bake's `samples` as
+/// one file of `tl_baked_file_len()` bytes into `out` (`out_len` bytes; the kernel's
+/// `baked::write_file`, layout in its docs). `TL_STATUS_BAD_BAKED` for values of another length
+/// or a material or `r_max` that a file cannot hold, `TL_STATUS_BAD_BAKED_FILE` for an `out_len`
+/// that is not `tl_baked_file_len()`. Allocates nothing.
+///
+/// # Safety
+/// `values` is null or valid for `len` reads; `material` is null or points to a `TlMaterial`;
+/// `out` is null or valid for `out_len` writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_baked_write_file(
+    values: *const u16,
+    len: usize,
+    r_max: f32,
+    material: *const TlMaterial,
+    samples: u32,
+    out: *mut u8,
+    out_len: usize,
+) -> TlStatus {
+    // SAFETY: as documented; `as_ref` checks null.
+    let Some(m) = (unsafe { material.as_ref() }) else {
+        return TlStatus::NullPointer;
+    };
+    if values.is_null() || out.is_null() {
+        return TlStatus::NullPointer;
+    }
+    // SAFETY: the caller guarantees `values` for `len` reads and `out` for `out_len` writes.
+    let (v, o) = unsafe {
+        (
+            std::slice::from_raw_parts(values, len),
+            std::slice::from_raw_parts_mut(out, out_len),
+        )
+    };
+    let info = translucent::baked::FileInfo {
+        material: to_material(m),
+        r_max,
+        samples,
+    };
+    match translucent::baked::write_file(v, &info, o) {
+        Ok(()) => TlStatus::Ok,
+        Err(translucent::baked::BakedError::FileLength { .. }) => TlStatus::BadBakedFile,
+        Err(_) => TlStatus::BadBaked,
+    }
+}
+
+/// A baked material from a baked-table file of `len` bytes (validated completely by the
+/// kernel's `baked::read_codes`; its codes copied), evaluated with the `σt` and `η` the file
+/// records. Writes a new `TlBaked*` to `out` (free it with [`tl_baked_free`]) and, where
+/// `material` and `r_max` are not null, the material and `r_max` the file records; on
+/// failure a null pointer and `TL_STATUS_BAD_BAKED_FILE`. Bytes need no alignment.
+///
+/// # Safety
+/// `bytes` is null or valid for `len` reads; `material` and `r_max` are null or valid for one
+/// write each; `out` is null or valid for one write.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tl_baked_from_file(
+    bytes: *const u8,
+    len: usize,
+    material: *mut TlMaterial,
+    r_max: *mut f32,
+    out: *mut *mut TlBaked,
+) -> TlStatus {
+    // SAFETY: as documented; `as_mut` checks null.
+    let Some(out) = (unsafe { out.as_mut() }) else {
+        return TlStatus::NullPointer;
+    };
+    *out = std::ptr::null_mut();
+    if bytes.is_null() {
+        return TlStatus::NullPointer;
+    }
+    // SAFETY: the caller guarantees `bytes` is valid for `len` reads.
+    let b = unsafe { std::slice::from_raw_parts(bytes, len) };
+    let Ok((baked, info)) = translucent::owned::OwnedBaked::from_file(b) else {
+        return TlStatus::BadBakedFile;
+    };
+    // SAFETY: as documented; `as_mut` checks null.
+    if let Some(m) = unsafe { material.as_mut() } {
+        *m = from_material(&info.material);
+    }
+    // SAFETY: as documented; `as_mut` checks null.
+    if let Some(r) = unsafe { r_max.as_mut() } {
+        *r = info.r_max;
+    }
+    *out = Box::into_raw(Box::new(TlBaked { baked }));
+    TlStatus::Ok
 }
 
 /// Frees a `TlBaked*` from [`tl_baked_new`]; null is ignored.

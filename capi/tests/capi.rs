@@ -19,16 +19,21 @@ fn fig1() -> TlMaterial {
     }
 }
 
+/// [`fig1`] as the kernel's `Material`.
+fn kernel_fig1_material() -> Material {
+    let m = fig1();
+    Material {
+        sigma_t: m.sigma_t,
+        albedo: m.albedo,
+        g: m.g,
+        eta: m.eta,
+    }
+}
+
 /// The kernel's own preparation of [`fig1`].
 fn kernel_fig1() -> Prepared<'static> {
-    let m = fig1();
     Prepared::new(
-        &Material {
-            sigma_t: m.sigma_t,
-            albedo: m.albedo,
-            g: m.g,
-            eta: m.eta,
-        },
+        &kernel_fig1_material(),
         &default_density(),
         &default_coefficients(),
         &default_profiles(),
@@ -216,7 +221,7 @@ fn every_error_code_and_no_crash_on_null_or_bad_bytes() {
                 .all(|x| x.is_finite() && *x >= 0.0)
         );
         tl_prepared_free(p);
-        for k in 0..11 {
+        for k in 0..12 {
             let msg = std::ffi::CStr::from_ptr(tl_status_message(std::mem::transmute::<
                 i32,
                 TlStatus,
@@ -575,6 +580,62 @@ fn baked_tables_are_the_kernels() {
             scratch.len(),
         );
         assert_eq!(status, TlStatus::NullPointer);
+        // A file of the fitted table through C, read back through C and through the kernel.
+        let mut file = vec![0u8; tl_baked_file_len()];
+        let status = tl_baked_write_file(
+            fitted.as_ptr(),
+            fitted.len(),
+            r_max,
+            &m,
+            8,
+            file.as_mut_ptr(),
+            file.len(),
+        );
+        assert_eq!(status, TlStatus::Ok);
+        let info = baked::read_file(&file).unwrap();
+        assert_eq!((info.r_max, info.samples), (r_max, 8));
+        assert_eq!(info.material, kernel_fig1_material());
+        let (mut back, mut rm) = (TlMaterial::default(), 0.0f32);
+        let mut b = null_mut();
+        let status = tl_baked_from_file(file.as_ptr(), file.len(), &mut back, &mut rm, &mut b);
+        assert_eq!((status, back, rm), (TlStatus::Ok, m, r_max));
+        let kernel = Baked::new(&fitted, r_max, m.sigma_t, m.eta).unwrap();
+        for i in 0..16 {
+            let (g, g_) = geometry(i);
+            let mut out = [f32::NAN; 3];
+            assert_eq!(tl_baked_evaluate(b, &g, out.as_mut_ptr()), TlStatus::Ok);
+            let k = kernel.evaluate(&g_);
+            assert_eq!(out.map(f32::to_bits), k.map(f32::to_bits), "geometry {i}");
+        }
+        tl_baked_free(b);
+        // Its refusals: a flipped byte, a short file, nulls; a short buffer to write.
+        file[1000] ^= 1;
+        let status = tl_baked_from_file(file.as_ptr(), file.len(), null_mut(), null_mut(), &mut b);
+        assert_eq!((status, b.is_null()), (TlStatus::BadBakedFile, true));
+        let status = tl_baked_from_file(file.as_ptr(), 100, null_mut(), null_mut(), &mut b);
+        assert_eq!(status, TlStatus::BadBakedFile);
+        let status = tl_baked_from_file(null(), 0, null_mut(), null_mut(), &mut b);
+        assert_eq!(status, TlStatus::NullPointer);
+        let status = tl_baked_write_file(
+            fitted.as_ptr(),
+            fitted.len(),
+            r_max,
+            &m,
+            8,
+            file.as_mut_ptr(),
+            file.len() - 1,
+        );
+        assert_eq!(status, TlStatus::BadBakedFile);
+        let status = tl_baked_write_file(
+            fitted.as_ptr(),
+            fitted.len() - 1,
+            r_max,
+            &m,
+            8,
+            file.as_mut_ptr(),
+            file.len(),
+        );
+        assert_eq!(status, TlStatus::BadBaked);
         tl_prepared_free(p);
     }
 }

@@ -56,6 +56,34 @@
 //! interpolant at each cell's centre (the mean of its 32 corners' codes) near the evaluation
 //! there, the centres weighted [`FIT_WEIGHT`] against the nodes.
 //!
+//! ## Files
+//! A baked table and what it was baked from travel as one file of [`FILE_LEN`] bytes
+//! ([`write_file`]; `baker bake-material` writes one), which [`read_file`] validates
+//! completely and [`read_codes`] unpacks into a caller's buffer of [`LEN`] codes (an
+//! `OwnedBaked::from_file` does both, feature `alloc`). A table from a kernel with another grid
+//! or encoding is refused ([`BakedError::Grid`]), never misread. Little-endian, no alignment
+//! needed:
+//!
+//! | offset | size | field |
+//! |---|---|---|
+//! | 0 | 8 | magic `TRNBAKED` |
+//! | 8 | 4 | version (1) |
+//! | 12 | 4 | header length (96) |
+//! | 16 | 4 | codes' length in bytes (`2 LEN`) |
+//! | 20 | 2 + 2 | [`THETA_I_NODES`], [`THETA_O_NODES`] (`u16`) |
+//! | 24 | 8 | FNV-1a 64 of the whole file with these 8 bytes read as zero |
+//! | 32 | 2 × 4 | [`SIDE_NODES`], [`R_NODES`], [`PHI_NODES`], [`LOG_STEPS`] (`u16`) |
+//! | 40 | 4 | [`LOG_FLOOR`] (`i32`) |
+//! | 44 | 4 | [`R0`] (`f32`) |
+//! | 48 | 4 | `r_max` (`f32`, mean free paths of the densest channel, finite, > 0) |
+//! | 52 | 12 | `σt` per channel (3 × `f32`, per scene unit, finite, > 0) |
+//! | 64 | 12 | albedo per channel (3 × `f32` in `[0, 1]`) |
+//! | 76 | 4 | `g` (`f32` in `[−1, 1]`) |
+//! | 80 | 4 | `η` (`f32`, finite, > 0) |
+//! | 84 | 4 | the bake's [`Options::samples`] (`u32`) |
+//! | 88 | 8 | reserved, zero |
+//! | 96 | `2 LEN` | the codes ([`encode_log`]), `u16` each, in the buffer's order |
+//!
 //! ## Domain and edges
 //! Beyond `r_max` the value is 0: [`default_r_max`] puts it where a diffusion profile of the
 //! farthest-reaching channel has fallen by `e⁻¹⁶`, from 16 to 10⁴ mean free paths of the
@@ -155,6 +183,29 @@ pub enum BakedError {
     },
     /// `η` is not finite and positive.
     Eta(f32),
+    /// A file ([`read_file`], [`write_file`]) is not [`FILE_LEN`] bytes.
+    FileLength {
+        /// Bytes given.
+        got: usize,
+    },
+    /// The bytes do not start with [`FILE_MAGIC`]: not a baked-table file.
+    Magic,
+    /// A file of another version than [`FILE_VERSION`].
+    Version(u32),
+    /// The file's grid, code encoding or distance axis is not this kernel's (a table baked by
+    /// another version of it, whose codes would be read at the wrong places).
+    Grid,
+    /// The file's reserved bytes are not zero.
+    Reserved,
+    /// The file's checksum does not match its bytes.
+    Checksum {
+        /// The checksum the file holds.
+        stored: u64,
+        /// The checksum of its bytes.
+        computed: u64,
+    },
+    /// The file's albedo is not within `[0, 1]` or its `g` not within `[−1, 1]`.
+    Material,
 }
 
 impl core::fmt::Display for BakedError {
@@ -176,6 +227,27 @@ impl core::fmt::Display for BakedError {
                 "sigma_t of channel {channel} is {value}: it must be finite and positive"
             ),
             Self::Eta(e) => write!(f, "eta is {e}: it must be finite and positive"),
+            Self::FileLength { got } => {
+                write!(f, "a baked-table file is {FILE_LEN} bytes, not {got}")
+            }
+            Self::Magic => write!(f, "not a baked-table file (no TRNBAKED magic)"),
+            Self::Version(v) => write!(
+                f,
+                "baked-table file version {v}: this kernel reads version {FILE_VERSION}"
+            ),
+            Self::Grid => write!(
+                f,
+                "the file's grid or code encoding is not this kernel's (baked by another version): bake it again"
+            ),
+            Self::Reserved => write!(f, "the file's reserved bytes are not zero"),
+            Self::Checksum { stored, computed } => write!(
+                f,
+                "checksum mismatch: the file holds {stored:#018x}, its bytes give {computed:#018x}"
+            ),
+            Self::Material => write!(
+                f,
+                "the file's albedo is not within [0, 1] or its g not within [-1, 1]"
+            ),
         }
     }
 }
@@ -676,6 +748,208 @@ pub fn decode_log(q: u16) -> f32 {
 #[inline]
 fn code_value(q: f32) -> f32 {
     math::exp_fast((q * (1.0 / LOG_STEPS) + LOG_FLOOR) * core::f32::consts::LN_2)
+}
+
+/// The first eight bytes of a baked-table file ([`write_file`], [`read_file`]).
+pub const FILE_MAGIC: [u8; 8] = *b"TRNBAKED";
+/// The file version this kernel writes and reads.
+pub const FILE_VERSION: u32 = 1;
+/// Bytes of a file's header, before its codes.
+pub const FILE_HEADER_LEN: usize = 96;
+/// Bytes of a whole baked-table file: the header and the [`LEN`] codes as little-endian `u16`.
+pub const FILE_LEN: usize = FILE_HEADER_LEN + 2 * LEN;
+/// Where the file's checksum sits (as in the kernel's table format: FNV-1a 64 of the whole
+/// file with these eight bytes read as zero).
+const FILE_CHECKSUM_AT: usize = 24;
+/// Where the reserved bytes start (zero up to the codes).
+const FILE_RESERVED_AT: usize = 88;
+
+/// What a baked-table file records besides its codes: the material and bake options it was
+/// baked from, and its `r_max`. [`Baked::new`] takes `r_max`, `material.sigma_t` and
+/// `material.eta` (or `σt` times one factor, a density scale); `albedo`, `g` and `samples`
+/// say what the table is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FileInfo {
+    /// The material baked (its `σt` per scene unit, as given to the bake's [`Prepared`]).
+    pub material: crate::bssrdf::Material,
+    /// The bake's `r_max`, in mean free paths of the densest channel.
+    pub r_max: f32,
+    /// The bake's [`Options::samples`].
+    pub samples: u32,
+}
+
+/// The header fields in file order after the checksum: `(offset, value)` of each `f32`.
+fn info_floats(info: &FileInfo) -> [(usize, f32); 10] {
+    let m = &info.material;
+    [
+        (48, info.r_max),
+        (52, m.sigma_t[0]),
+        (56, m.sigma_t[1]),
+        (60, m.sigma_t[2]),
+        (64, m.albedo[0]),
+        (68, m.albedo[1]),
+        (72, m.albedo[2]),
+        (76, m.g),
+        (80, m.eta),
+        (44, R0),
+    ]
+}
+
+/// The grid and encoding fields: `(offset, u16 value)`.
+const FILE_GRID: [(usize, u16); 6] = [
+    (20, THETA_I_NODES as u16),
+    (22, THETA_O_NODES as u16),
+    (32, SIDE_NODES as u16),
+    (34, R_NODES as u16),
+    (36, PHI_NODES as u16),
+    (38, LOG_STEPS as u16),
+];
+
+/// The `u32` fields fixed by the format: `(offset, value)` (the log floor as two's complement).
+const FILE_FIXED: [(usize, u32); 4] = [
+    (8, FILE_VERSION),
+    (12, FILE_HEADER_LEN as u32),
+    (16, (2 * LEN) as u32),
+    (40, LOG_FLOOR as i32 as u32),
+];
+
+/// Checks a file's material and `r_max` as [`Baked::new`] would, and its albedo and `g`.
+fn check_info(info: &FileInfo) -> Result<(), BakedError> {
+    let m = &info.material;
+    if !(info.r_max.is_finite() && info.r_max > 0.0) {
+        return Err(BakedError::RMax(info.r_max));
+    }
+    for (channel, &value) in m.sigma_t.iter().enumerate() {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(BakedError::SigmaT { channel, value });
+        }
+    }
+    if !(m.eta.is_finite() && m.eta > 0.0) {
+        return Err(BakedError::Eta(m.eta));
+    }
+    let albedo_ok = m.albedo.iter().all(|a| (0.0..=1.0).contains(a));
+    if !(albedo_ok && (-1.0..=1.0).contains(&m.g)) {
+        return Err(BakedError::Material);
+    }
+    Ok(())
+}
+
+/// The little-endian bytes `N` at `at`, zeros where `b` is too short (never, once its length
+/// is checked).
+fn bytes_at<const N: usize>(b: &[u8], at: usize) -> [u8; N] {
+    b.get(at..at + N)
+        .and_then(|s| s.first_chunk::<N>())
+        .copied()
+        .unwrap_or([0; N])
+}
+
+/// Writes `bytes` at `at` in `out` (nothing where `out` is too short: never, once checked).
+fn put(out: &mut [u8], at: usize, bytes: &[u8]) {
+    if let Some(d) = out.get_mut(at..at + bytes.len()) {
+        d.copy_from_slice(bytes);
+    }
+}
+
+/// Writes a baked table and what it was baked from as one file of [`FILE_LEN`] bytes into
+/// `out` (little-endian; the layout in the module docs, "Files"), checksum included. Refuses values that are not [`LEN`] codes, an `out` that is not [`FILE_LEN`]
+/// bytes and an `info` that [`read_file`] would refuse. Never panics, never allocates.
+pub fn write_file(values: &[u16], info: &FileInfo, out: &mut [u8]) -> Result<(), BakedError> {
+    if values.len() != LEN {
+        return Err(BakedError::Length { got: values.len() });
+    }
+    if out.len() != FILE_LEN {
+        return Err(BakedError::FileLength { got: out.len() });
+    }
+    check_info(info)?;
+    out.fill(0);
+    put(out, 0, &FILE_MAGIC);
+    for (at, v) in FILE_FIXED {
+        put(out, at, &v.to_le_bytes());
+    }
+    for (at, v) in FILE_GRID {
+        put(out, at, &v.to_le_bytes());
+    }
+    for (at, v) in info_floats(info) {
+        put(out, at, &v.to_le_bytes());
+    }
+    put(out, 84, &info.samples.to_le_bytes());
+    if let Some(codes) = out.get_mut(FILE_HEADER_LEN..) {
+        for (pair, &q) in codes.chunks_exact_mut(2).zip(values) {
+            pair.copy_from_slice(&q.to_le_bytes());
+        }
+    }
+    let sum = crate::table::checksum(out);
+    put(out, FILE_CHECKSUM_AT, &sum.to_le_bytes());
+    Ok(())
+}
+
+/// Validates a baked-table file completely — magic, version, length, grid and encoding (this
+/// kernel's: a table baked by a version with another grid is refused, not misread), reserved
+/// bytes, checksum, material and `r_max` — and returns what it records. The codes themselves
+/// need no check (every code is a value). Never panics, never allocates.
+pub fn read_file(bytes: &[u8]) -> Result<FileInfo, BakedError> {
+    if bytes.get(..8) != Some(&FILE_MAGIC[..]) {
+        return Err(if bytes.len() < 8 {
+            BakedError::FileLength { got: bytes.len() }
+        } else {
+            BakedError::Magic
+        });
+    }
+    if bytes.len() < 12 {
+        return Err(BakedError::FileLength { got: bytes.len() });
+    }
+    let u32_at = |at| u32::from_le_bytes(bytes_at(bytes, at));
+    let version = u32_at(8);
+    if version != FILE_VERSION {
+        return Err(BakedError::Version(version));
+    }
+    if bytes.len() != FILE_LEN {
+        return Err(BakedError::FileLength { got: bytes.len() });
+    }
+    let fixed = FILE_FIXED.iter().all(|&(at, v)| u32_at(at) == v);
+    let grid = FILE_GRID
+        .iter()
+        .all(|&(at, v)| u16::from_le_bytes(bytes_at(bytes, at)) == v);
+    let f32_at = |at| f32::from_le_bytes(bytes_at(bytes, at));
+    if !(fixed && grid && f32_at(44) == R0) {
+        return Err(BakedError::Grid);
+    }
+    if bytes_at::<8>(bytes, FILE_RESERVED_AT) != [0; 8] {
+        return Err(BakedError::Reserved);
+    }
+    let stored = u64::from_le_bytes(bytes_at(bytes, FILE_CHECKSUM_AT));
+    let computed = crate::table::checksum(bytes);
+    if stored != computed {
+        return Err(BakedError::Checksum { stored, computed });
+    }
+    let info = FileInfo {
+        material: crate::bssrdf::Material {
+            sigma_t: [f32_at(52), f32_at(56), f32_at(60)],
+            albedo: [f32_at(64), f32_at(68), f32_at(72)],
+            g: f32_at(76),
+            eta: f32_at(80),
+        },
+        r_max: f32_at(48),
+        samples: u32_at(84),
+    };
+    check_info(&info)?;
+    Ok(info)
+}
+
+/// [`read_file`], then the file's codes into `out` ([`LEN`] of them): what [`Baked::new`]
+/// looks up, with the returned [`FileInfo`]'s `r_max`, `σt` and `η`. Refuses an `out` of
+/// another length. Never panics, never allocates.
+pub fn read_codes(bytes: &[u8], out: &mut [u16]) -> Result<FileInfo, BakedError> {
+    let info = read_file(bytes)?;
+    if out.len() != LEN {
+        return Err(BakedError::Length { got: out.len() });
+    }
+    if let Some(codes) = bytes.get(FILE_HEADER_LEN..) {
+        for (q, pair) in out.iter_mut().zip(codes.chunks_exact(2)) {
+            *q = u16::from_le_bytes(bytes_at(pair, 0));
+        }
+    }
+    Ok(info)
 }
 
 /// `v` normalised: as it is where its squared length is within 10⁻⁶ of 1 (a unit vector to
@@ -1608,5 +1882,199 @@ mod tests {
         // as many of the third's.
         let p = prepared_with([1.0, 1.0, 4.0], 0.99, 0.5, 1.3);
         assert!((default_r_max(&p) - 4.0 * want).abs() < 4e-3 * want);
+    }
+
+    fn file_info() -> FileInfo {
+        FileInfo {
+            material: Material {
+                sigma_t: [0.5, 0.8, 3.6],
+                albedo: [0.99, 0.9, 0.7],
+                g: 0.7,
+                eta: 1.3,
+            },
+            r_max: 160.0,
+            samples: 8,
+        }
+    }
+
+    /// Codes that differ everywhere (a multiplicative hash of the index), all 16 bits used.
+    fn varied_codes() -> std::vec::Vec<u16> {
+        (0..LEN)
+            .map(|i| ((i as u32).wrapping_mul(2_654_435_761) >> 16) as u16)
+            .collect()
+    }
+
+    /// A valid file of `codes` and `info`.
+    fn file_of(codes: &[u16], info: &FileInfo) -> std::vec::Vec<u8> {
+        let mut bytes = std::vec![0u8; FILE_LEN];
+        write_file(codes, info, &mut bytes).unwrap();
+        bytes
+    }
+
+    /// `bytes` with its checksum written again (to reach the checks after it).
+    fn resealed(mut bytes: std::vec::Vec<u8>) -> std::vec::Vec<u8> {
+        let sum = crate::table::checksum(&bytes);
+        bytes[FILE_CHECKSUM_AT..FILE_CHECKSUM_AT + 8].copy_from_slice(&sum.to_le_bytes());
+        bytes
+    }
+
+    #[test]
+    fn a_file_gives_back_its_codes_and_what_it_was_baked_from() {
+        let (codes, info) = (varied_codes(), file_info());
+        let bytes = file_of(&codes, &info);
+        assert_eq!(&bytes[..8], b"TRNBAKED");
+        assert_eq!(read_file(&bytes), Ok(info));
+        let mut back = std::vec![0u16; LEN];
+        assert_eq!(read_codes(&bytes, &mut back), Ok(info));
+        assert_eq!(back, codes);
+        // Little-endian codes after the header, whatever the target.
+        assert_eq!(
+            u16::from_le_bytes([bytes[FILE_HEADER_LEN + 2], bytes[FILE_HEADER_LEN + 3]]),
+            codes[1]
+        );
+        // The table read back evaluates as the one written.
+        let m = &info.material;
+        let a = Baked::new(&codes, info.r_max, m.sigma_t, m.eta).unwrap();
+        let b = Baked::new(&back, info.r_max, m.sigma_t, m.eta).unwrap();
+        let geo = Geometry {
+            xi: Vec3::ZERO,
+            wi: Vec3::new(0.6, 0.0, -0.8),
+            xo: Vec3::new(0.7, 0.4, 0.0),
+            wo: Vec3::new(0.0, 0.6, 0.8),
+            n: Vec3::Z,
+        };
+        assert_eq!(a.evaluate(&geo), b.evaluate(&geo));
+        // The same bytes from the same inputs, and the edges of the material's domain pass.
+        assert_eq!(file_of(&codes, &info), bytes);
+        let mut edge = info;
+        edge.material.albedo = [0.0, 1.0, 1.0];
+        edge.material.g = -1.0;
+        assert_eq!(read_file(&file_of(&codes, &edge)), Ok(edge));
+    }
+
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn an_owned_table_loads_from_a_file() {
+        let (codes, info) = (varied_codes(), file_info());
+        let bytes = file_of(&codes, &info);
+        let (owned, read) = crate::owned::OwnedBaked::from_file(&bytes).unwrap();
+        assert_eq!(read, info);
+        assert_eq!(
+            owned.get().medium(),
+            (info.material.sigma_t, info.material.eta)
+        );
+        assert_eq!(owned.get().r_max(), info.r_max);
+        assert_eq!(
+            crate::owned::OwnedBaked::from_file(&bytes[..100]).unwrap_err(),
+            BakedError::FileLength { got: 100 }
+        );
+    }
+
+    #[test]
+    fn a_file_is_refused_for_every_fault_with_its_reason() {
+        let (codes, info) = (varied_codes(), file_info());
+        let good = file_of(&codes, &info);
+        // Length: empty, short, truncated, one byte too many.
+        for n in [0, 7, 11, FILE_HEADER_LEN, FILE_LEN - 1] {
+            assert_eq!(
+                read_file(&good[..n]),
+                Err(BakedError::FileLength { got: n })
+            );
+        }
+        let mut long = good.clone();
+        long.push(0);
+        assert_eq!(
+            read_file(&long),
+            Err(BakedError::FileLength { got: FILE_LEN + 1 })
+        );
+        // Magic and version, before the length.
+        let mut b = good.clone();
+        b[0] = b'X';
+        assert_eq!(read_file(&b), Err(BakedError::Magic));
+        assert_eq!(read_file(&[0u8; 64]), Err(BakedError::Magic));
+        let mut b = good.clone();
+        b[8..12].copy_from_slice(&2u32.to_le_bytes());
+        assert_eq!(read_file(&b[..100]), Err(BakedError::Version(2)));
+        // Another grid or encoding (each field), checked before the checksum.
+        for at in [12, 16, 20, 22, 32, 34, 36, 38, 40, 44] {
+            let mut b = good.clone();
+            b[at] ^= 1;
+            assert_eq!(read_file(&b), Err(BakedError::Grid), "field at {at}");
+        }
+        let mut b = good.clone();
+        b[FILE_RESERVED_AT + 3] = 1;
+        assert_eq!(read_file(&b), Err(BakedError::Reserved));
+        // A flipped bit in a code, in the header's values, in the checksum itself.
+        for at in [
+            FILE_LEN - 1,
+            FILE_HEADER_LEN + LEN,
+            50,
+            85,
+            FILE_CHECKSUM_AT,
+        ] {
+            let mut b = good.clone();
+            b[at] ^= 0x10;
+            assert!(
+                matches!(read_file(&b), Err(BakedError::Checksum { .. })),
+                "byte {at}"
+            );
+        }
+        // Values that a bake cannot have written, with a valid checksum.
+        let bad_f32 = |at: usize, v: f32| {
+            let mut b = good.clone();
+            b[at..at + 4].copy_from_slice(&v.to_le_bytes());
+            read_file(&resealed(b))
+        };
+        assert!(matches!(bad_f32(48, f32::NAN), Err(BakedError::RMax(_))));
+        assert!(matches!(bad_f32(48, 0.0), Err(BakedError::RMax(_))));
+        assert!(matches!(
+            bad_f32(56, -1.0),
+            Err(BakedError::SigmaT { channel: 1, .. })
+        ));
+        assert!(matches!(
+            bad_f32(80, f32::INFINITY),
+            Err(BakedError::Eta(_))
+        ));
+        assert_eq!(bad_f32(64, 1.5), Err(BakedError::Material));
+        assert_eq!(bad_f32(72, f32::NAN), Err(BakedError::Material));
+        assert_eq!(bad_f32(76, 1.01), Err(BakedError::Material));
+        // read_codes: the file's faults first, then the buffer's length.
+        let mut out = std::vec![0u16; LEN - 1];
+        assert_eq!(
+            read_codes(&good, &mut out),
+            Err(BakedError::Length { got: LEN - 1 })
+        );
+        assert_eq!(read_codes(&good[1..], &mut out), Err(BakedError::Magic));
+        // write_file refuses what read_file would.
+        let mut out = std::vec![0u8; FILE_LEN];
+        assert_eq!(
+            write_file(&codes[1..], &info, &mut out),
+            Err(BakedError::Length { got: LEN - 1 })
+        );
+        assert_eq!(
+            write_file(&codes, &info, &mut out[1..]),
+            Err(BakedError::FileLength { got: FILE_LEN - 1 })
+        );
+        let mut bad = info;
+        bad.material.g = f32::NAN;
+        assert_eq!(
+            write_file(&codes, &bad, &mut out),
+            Err(BakedError::Material)
+        );
+        let mut bad = info;
+        bad.r_max = f32::INFINITY;
+        assert!(matches!(
+            write_file(&codes, &bad, &mut out),
+            Err(BakedError::RMax(_))
+        ));
+        // Every error says what is wrong.
+        for (e, says) in [
+            (BakedError::Magic, "TRNBAKED"),
+            (BakedError::Version(7), "version 7"),
+            (BakedError::Grid, "bake it again"),
+            (BakedError::FileLength { got: 5 }, "not 5"),
+        ] {
+            assert!(std::format!("{e}").contains(says), "{e}");
+        }
     }
 }

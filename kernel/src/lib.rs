@@ -188,7 +188,9 @@
 //! baked from for 18 materials, tens of percent at worst near the entry point and for forward
 //! scattering, the energy of orders ≥ 2 within 1 % of it).
 //! The table holds the ratios of the channels' `σt`, not their scale, so one bake serves any
-//! density of the material.
+//! density of the material. A table travels as a file of its codes and what it was baked from
+//! ([`baked::write_file`], [`baked::read_codes`]; `baker bake-material` writes one), refused
+//! with a typed error when it is damaged or was baked by a kernel with another grid.
 //!
 //! ```no_run
 //! use translucent::baked::{self, Baked};
@@ -198,10 +200,22 @@
 //! let m = Material { sigma_t: [0.164, 0.26, 1.192], albedo: [0.95; 3], g: 0.3, eta: 1.3 };
 //! let p = Prepared::new(&m, &default_density(), &default_coefficients(), &default_profiles());
 //! let r_max = baked::default_r_max(&p);
-//! let mut values = vec![0u16; baked::LEN]; // or a static buffer: the kernel never allocates
+//! let opts = Options::default();
+//! let mut values = vec![0u16; baked::LEN]; // or static buffers: the kernel never allocates
+//! let mut centres = vec![0u16; baked::CENTRE_LEN];
+//! let mut scratch = vec![0.0f32; baked::FIT_SCRATCH_LEN];
 //! // Seconds on one core; split the angle nodes over threads with `first` and sub-slices.
-//! baked::bake(&p, &Options::default(), r_max, 0, &mut values);
-//! let b = Baked::new(&values, r_max, m.sigma_t, m.eta).expect("a complete bake");
+//! baked::bake(&p, &opts, r_max, 0, &mut values);
+//! baked::bake_centres(&p, &opts, r_max, 0, &mut centres);
+//! baked::fit(&mut values, &centres, &mut scratch).expect("whole buffers");
+//! // Store it with what it was baked from (`baker bake-material` writes the same file) ...
+//! let info = baked::FileInfo { material: m, r_max, samples: opts.samples };
+//! let mut file = vec![0u8; baked::FILE_LEN];
+//! baked::write_file(&values, &info, &mut file).expect("a whole table");
+//! // ... and load it later: validated completely, a typed error for anything else.
+//! let info = baked::read_codes(&file, &mut values).expect("a file of this kernel");
+//! let b = Baked::new(&values, info.r_max, info.material.sigma_t, info.material.eta)
+//!     .expect("a file's material");
 //! let rgb = b.evaluate(&Geometry {
 //!     xi: Vec3::ZERO,
 //!     wi: Vec3::new(0.5, 0.0, -0.866),

@@ -367,6 +367,18 @@ impl OwnedBaked {
         Ok(Self { values, parked })
     }
 
+    /// A baked-table file ([`crate::baked::read_codes`]: validated completely) unpacked into
+    /// owned values, evaluated with the `σt` and `η` it records; also what it records. Never
+    /// panics.
+    pub fn from_file(
+        bytes: &[u8],
+    ) -> Result<(Self, crate::baked::FileInfo), crate::baked::BakedError> {
+        let mut values = alloc::vec![0u16; crate::baked::LEN];
+        let info = crate::baked::read_codes(bytes, &mut values)?;
+        let m = &info.material;
+        Ok((Self::new(values, info.r_max, m.sigma_t, m.eta)?, info))
+    }
+
     /// The borrowing table, over the held values (a copy of a few constants; no check again).
     pub fn get(&self) -> crate::baked::Baked<'_> {
         crate::baked::Baked::checked(&self.parked, &self.values)

@@ -85,5 +85,19 @@ pub extern "C" fn _start() -> ! {
             black_box(b.evaluate_many(geos, &mut out));
             black_box(out);
         }
+        // A baked-table file: written, validated and unpacked (buffers behind black_box, so
+        // their lengths are unknown and every path is linked).
+        let mut file = [0u8; 16];
+        let info = translucent::baked::FileInfo {
+            material: m,
+            r_max: 20.0,
+            samples: 8,
+        };
+        let file: &mut [u8] = black_box(&mut file[..]);
+        black_box(translucent::baked::write_file(black_box(&BAKED[..]), &info, file).is_ok());
+        let mut codes = [0u16; 8];
+        let codes: &mut [u16] = black_box(&mut codes[..]);
+        let bytes: &[u8] = black_box(&RUNTIME_BYTES[..]);
+        black_box(translucent::baked::read_codes(bytes, codes).is_ok());
     }
 }

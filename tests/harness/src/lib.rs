@@ -7,6 +7,7 @@
 //! from the input) over a payload from the input, sealed, so parsing reaches the payload checks
 //! and the lookups see arbitrary values. Whatever loads is then looked up at coordinates taken
 //! from the input. Nothing may panic; every lookup must be finite, with `d₂ ≥ 0` and `g_P < 1`.
+//! The whole input also goes to the baked-table file's validation (`baked::read_file`).
 
 use translucent::table;
 use translucent::{DensityTable, default_density, default_profiles};
@@ -41,6 +42,11 @@ fn check(t: &DensityTable<'_>, coords: &[u8]) {
 
 /// The table target: see the crate docs.
 pub fn table(data: &[u8]) {
+    // The baked-table file's validation on arbitrary bytes (refusals; a whole valid file is
+    // 2 MB, beyond the fuzzer's inputs, and is tested in the kernel).
+    if let Ok(info) = translucent::baked::read_file(data) {
+        assert!(info.r_max.is_finite() && info.r_max > 0.0);
+    }
     let Some((&mode, rest)) = data.split_first() else {
         return;
     };
