@@ -421,11 +421,11 @@ fn sphere_light_paths(radius: f64, p: DVec3, wl: DVec3, eta: f64, out: &mut Vec<
                 continue;
             };
             // (Whether the root lies ahead on its segment is checked at the root.)
-            if let Some((b0, f0)) = prev
-                && f0 * f <= 0.0
-                && f0 != f
-                && let Some(root) = illinois(&f_of, (b0, f0), (beta, f))
-            {
+            let root = match prev {
+                Some((b0, f0)) if f0 * f <= 0.0 && f0 != f => illinois(&f_of, (b0, f0), (beta, f)),
+                _ => None,
+            };
+            if let Some(root) = root {
                 let h = 1e-6;
                 if let (Some((s, along, _, t, w)), Some(fa), Some(fb)) =
                     (ray(root, bounces), f_of(root - h), f_of(root + h))
