@@ -36,7 +36,8 @@ typedef enum TlStatus {
   TL_STATUS_NO_PROFILE = 9,
   // A baked table that cannot be evaluated or fitted: not `tl_baked_len()` values, cell
   // centres not `tl_baked_centre_len()` values, a fit's scratch shorter than
-  // `tl_baked_fit_scratch_len()`, or `r_max`, `σt` or `η` not finite and positive.
+  // `tl_baked_fit_scratch_len()`, or `r_max`, `σt` or `η` not finite and positive (for
+  // `tl_baked_write_file` also an albedo outside [0, 1] or a `g` outside [−1, 1]).
   TL_STATUS_BAD_BAKED = 10,
   // The bytes are not a baked-table file this kernel reads (`tl_baked_from_file`): not
   // `tl_baked_file_len()` bytes, another magic or version, another grid or code encoding

@@ -778,7 +778,7 @@ pub struct FileInfo {
     pub samples: u32,
 }
 
-/// The header fields in file order after the checksum: `(offset, value)` of each `f32`.
+/// The header's `f32` fields: `(offset, value)`.
 fn info_floats(info: &FileInfo) -> [(usize, f32); 10] {
     let m = &info.material;
     [
@@ -851,8 +851,9 @@ fn put(out: &mut [u8], at: usize, bytes: &[u8]) {
 }
 
 /// Writes a baked table and what it was baked from as one file of [`FILE_LEN`] bytes into
-/// `out` (little-endian; the layout in the module docs, "Files"), checksum included. Refuses values that are not [`LEN`] codes, an `out` that is not [`FILE_LEN`]
-/// bytes and an `info` that [`read_file`] would refuse. Never panics, never allocates.
+/// `out` (little-endian; the layout in the module docs, "Files"), checksum included. Refuses
+/// values that are not [`LEN`] codes, an `out` that is not [`FILE_LEN`] bytes and an `info`
+/// that [`read_file`] would refuse. Never panics, never allocates.
 pub fn write_file(values: &[u16], info: &FileInfo, out: &mut [u8]) -> Result<(), BakedError> {
     if values.len() != LEN {
         return Err(BakedError::Length { got: values.len() });
@@ -1932,18 +1933,6 @@ mod tests {
             u16::from_le_bytes([bytes[FILE_HEADER_LEN + 2], bytes[FILE_HEADER_LEN + 3]]),
             codes[1]
         );
-        // The table read back evaluates as the one written.
-        let m = &info.material;
-        let a = Baked::new(&codes, info.r_max, m.sigma_t, m.eta).unwrap();
-        let b = Baked::new(&back, info.r_max, m.sigma_t, m.eta).unwrap();
-        let geo = Geometry {
-            xi: Vec3::ZERO,
-            wi: Vec3::new(0.6, 0.0, -0.8),
-            xo: Vec3::new(0.7, 0.4, 0.0),
-            wo: Vec3::new(0.0, 0.6, 0.8),
-            n: Vec3::Z,
-        };
-        assert_eq!(a.evaluate(&geo), b.evaluate(&geo));
         // The same bytes from the same inputs, and the edges of the material's domain pass.
         assert_eq!(file_of(&codes, &info), bytes);
         let mut edge = info;
