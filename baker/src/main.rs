@@ -2108,17 +2108,7 @@ fn baked_accuracy_channels(a: &BakedAccuracyArgs, sigma: &str) -> Result<(), Str
     use baker::baked::{self as bk, agreement};
     use baker::double_accuracy as da;
     use translucent::baked::{Baked, default_r_max};
-    let sigma_t: Vec<f32> = sigma
-        .split(',')
-        .map(|v| {
-            v.trim()
-                .parse::<f32>()
-                .map_err(|e| format!("--sigma-t {v}: {e}"))
-        })
-        .collect::<Result<_, _>>()?;
-    let sigma_t: [f32; 3] = sigma_t
-        .try_into()
-        .map_err(|_| "--sigma-t takes three values r,g,b".to_string())?;
+    let sigma_t = parse_channels(sigma, "--sigma-t")?;
     let top = sigma_t.iter().fold(0.0f32, |m, &s| m.max(s));
     let list = energy_materials(&a.material)?;
     let threads = a.threads.unwrap_or_else(default_threads).max(1);

@@ -582,16 +582,20 @@ fn baked_tables_are_the_kernels() {
         assert_eq!(status, TlStatus::NullPointer);
         // A file of the fitted table through C, read back through C and through the kernel.
         let mut file = vec![0u8; tl_baked_file_len()];
-        let status = tl_baked_write_file(
-            fitted.as_ptr(),
-            fitted.len(),
-            r_max,
-            &m,
-            8,
-            file.as_mut_ptr(),
-            file.len(),
-        );
-        assert_eq!(status, TlStatus::Ok);
+        // The fitted codes (the first `len` of them) into the first `out_len` bytes of `file`.
+        let write = |len: usize, file: &mut [u8], out_len: usize| {
+            tl_baked_write_file(
+                fitted.as_ptr(),
+                len,
+                r_max,
+                &m,
+                8,
+                file.as_mut_ptr(),
+                out_len,
+            )
+        };
+        let n = file.len();
+        assert_eq!(write(fitted.len(), &mut file, n), TlStatus::Ok);
         let info = baked::read_file(&file).unwrap();
         assert_eq!((info.r_max, info.samples), (r_max, 8));
         assert_eq!(info.material, kernel_fig1_material());
@@ -616,26 +620,11 @@ fn baked_tables_are_the_kernels() {
         assert_eq!(status, TlStatus::BadBakedFile);
         let status = tl_baked_from_file(null(), 0, null_mut(), null_mut(), &mut b);
         assert_eq!(status, TlStatus::NullPointer);
-        let status = tl_baked_write_file(
-            fitted.as_ptr(),
-            fitted.len(),
-            r_max,
-            &m,
-            8,
-            file.as_mut_ptr(),
-            file.len() - 1,
+        assert_eq!(
+            write(fitted.len(), &mut file, n - 1),
+            TlStatus::BadBakedFile
         );
-        assert_eq!(status, TlStatus::BadBakedFile);
-        let status = tl_baked_write_file(
-            fitted.as_ptr(),
-            fitted.len() - 1,
-            r_max,
-            &m,
-            8,
-            file.as_mut_ptr(),
-            file.len(),
-        );
-        assert_eq!(status, TlStatus::BadBaked);
+        assert_eq!(write(fitted.len() - 1, &mut file, n), TlStatus::BadBaked);
         tl_prepared_free(p);
     }
 }
