@@ -62,6 +62,9 @@ pub enum Model {
     OtherProfiles,
     /// The material baked (`translucent::baked`, default options): one table lookup.
     Baked,
+    /// The same table written as a file and looked up in its bytes in place
+    /// (`Baked::from_file`: little-endian codes, no alignment).
+    BakedFile,
     /// The classical dipole in `f32` with the kernel's `f32` Fresnel: the reference.
     Classical32,
     /// The better dipole in `f32`.
@@ -84,6 +87,9 @@ impl Model {
             Model::Owned => "kernel, 8 samples, the same blob held owned (OwnedPrepared)".into(),
             Model::OtherProfiles => "kernel, 8 samples, the --profiles table".into(),
             Model::Baked => "kernel, baked table (translucent::baked, from 8 samples)".into(),
+            Model::BakedFile => {
+                "kernel, the same baked table in a file's bytes (Baked::from_file)".into()
+            }
             Model::Classical32 => "classical dipole, f32 (reference)".into(),
             Model::Better32 => "better dipole, f32".into(),
             Model::Classical64 => "classical dipole, f64 (baker)".into(),
@@ -278,6 +284,17 @@ pub fn run(
     let baked = translucent::baked::Baked::new(&table, r_max, MATERIAL.sigma_t, MATERIAL.eta)
         .map_err(|e| format!("baked table: {e}"))?;
     let baked = &baked;
+    let info = translucent::baked::FileInfo {
+        material: MATERIAL,
+        r_max,
+        samples: 8,
+    };
+    let mut file = vec![0u8; translucent::baked::FILE_LEN];
+    translucent::baked::write_file(&table, &info, &mut file)
+        .map_err(|e| format!("baked file: {e}"))?;
+    let (from_file, _) =
+        translucent::baked::Baked::from_file(&file).map_err(|e| format!("baked file: {e}"))?;
+    let from_file = &from_file;
     let mut models: Vec<(Model, PerCall, Batch)> = Vec::new();
     for &n in samples {
         let o = Options {
@@ -329,6 +346,8 @@ pub fn run(
     }
     let (a, b) = baked_fns(baked);
     models.push((Model::Baked, a, b));
+    let (a, b) = baked_fns(from_file);
+    models.push((Model::BakedFile, a, b));
     let (cd32, bd32, cd, bd) = (&cd32, &bd32, &cd, &bd);
     let (a, b) = dipole_fns(move |c, r, ci, co| cd32[c].bssrdf(r, ci, co));
     models.push((Model::Classical32, a, b));
@@ -510,14 +529,16 @@ mod tests {
     #[test]
     fn one_round_times_every_model() {
         let b = run(&[1, 8], 1, None, |_, _| {}).expect("no table given");
-        // Two sample counts, double only, paper, table model, scene, owned, baked, four dipoles.
-        assert_eq!(b.rows.len(), 2 + 6 + 4);
+        // Two sample counts, double only, paper, table model, scene, owned, baked (from a buffer
+        // and from a file's bytes), four dipoles.
+        assert_eq!(b.rows.len(), 2 + 7 + 4);
         for r in &b.rows {
             assert!(r.per_call > 0.0 && r.batch > 0.0 && r.ratio > 0.0, "{r:?}");
         }
         assert_eq!(b.get(Model::Classical32).map(|r| r.ratio), Some(1.0));
         assert!(b.get(Model::Scene).is_some() && b.get(Model::Table).is_some());
         assert!(b.get(Model::Owned).is_some() && b.get(Model::Baked).is_some());
+        assert!(b.get(Model::BakedFile).is_some());
         assert!(table(&b).contains("Goal: the default quality (8 samples)"));
         assert!(table(&b).contains("The same material baked"));
     }

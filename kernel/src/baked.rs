@@ -59,8 +59,9 @@
 //! ## Files
 //! A baked table and what it was baked from travel as one file of [`FILE_LEN`] bytes
 //! ([`write_file`]; `baker bake-material` writes one), which [`read_file`] validates
-//! completely and [`read_codes`] unpacks into a caller's buffer of [`LEN`] codes (an
-//! `OwnedBaked::from_file` does both, feature `alloc`). A table from a kernel with another grid
+//! completely, [`Baked::from_file`] validates and looks up in place (no copy: a file embedded
+//! with `include_bytes!` serves as it is) and [`read_codes`] unpacks into a caller's buffer of
+//! [`LEN`] codes (an `OwnedBaked::from_file` does both, feature `alloc`). A table from a kernel with another grid
 //! or encoding is refused ([`BakedError::Grid`]), never misread. Little-endian, no alignment
 //! needed:
 //!
@@ -708,12 +709,20 @@ pub fn fit(values: &mut [u16], centres: &[u16], scratch: &mut [f32]) -> Result<(
 /// with.
 #[derive(Clone, Copy, Debug)]
 pub struct Baked<'a> {
-    values: &'a [u16],
+    values: Codes<'a>,
     sigma_t: [f32; 3],
     sigma_ref: f32,
     eta: f32,
     r_max: f32,
     axis: RAxis,
+}
+
+/// Where a table's codes are: a buffer of them ([`Baked::new`]) or a file's bytes, read as
+/// little-endian `u16` in place ([`Baked::from_file`]).
+#[derive(Clone, Copy, Debug)]
+enum Codes<'a> {
+    Words(&'a [u16]),
+    Bytes(&'a [u8]),
 }
 
 /// Codes per octave of the stored values' logarithm.
@@ -953,6 +962,49 @@ pub fn read_codes(bytes: &[u8], out: &mut [u16]) -> Result<FileInfo, BakedError>
     Ok(info)
 }
 
+/// The interpolated value of `cell` in a buffer of codes ([`Baked::new`]).
+#[inline(always)]
+fn read_words(v: &[u16], cell: &Cell) -> [f32; 3] {
+    // Every read lies within the block (the cells' construction; checked once, so that the
+    // reads need no check of their own).
+    if cell.row + ROW_LEN + PAIR > NODE_LEN {
+        return [0.0; 3];
+    }
+    match v.get(cell.base..).and_then(|v| v.first_chunk::<BLOCK>()) {
+        Some(block) => Baked::interpolate(cell, |at| match block.get(at..at + PAIR) {
+            Some(&[a, b, c, d, e, f]) => [a, b, c, d, e, f],
+            _ => [0; PAIR],
+        }),
+        None => [0.0; 3],
+    }
+}
+
+/// The interpolated value of `cell` in a file's codes, little-endian bytes
+/// ([`Baked::from_file`]).
+#[inline(always)]
+fn read_bytes(v: &[u8], cell: &Cell) -> [f32; 3] {
+    if cell.row + ROW_LEN + PAIR > NODE_LEN {
+        return [0.0; 3];
+    }
+    let block = v
+        .get(2 * cell.base..)
+        .and_then(|v| v.first_chunk::<{ 2 * BLOCK }>());
+    match block {
+        Some(block) => Baked::interpolate(cell, |at| match block.get(2 * at..2 * at + 12) {
+            Some(&[a0, a1, b0, b1, c0, c1, d0, d1, e0, e1, f0, f1]) => [
+                u16::from_le_bytes([a0, a1]),
+                u16::from_le_bytes([b0, b1]),
+                u16::from_le_bytes([c0, c1]),
+                u16::from_le_bytes([d0, d1]),
+                u16::from_le_bytes([e0, e1]),
+                u16::from_le_bytes([f0, f1]),
+            ],
+            _ => [0; PAIR],
+        }),
+        None => [0.0; 3],
+    }
+}
+
 /// `v` normalised: as it is where its squared length is within 10⁻⁶ of 1 (a unit vector to
 /// single precision, what a renderer passes), one square root and one division where it is a
 /// normal number, else [`unit_or_zero`] (which scales first; zero for zero or non-finite
@@ -1001,6 +1053,16 @@ impl<'a> Baked<'a> {
         if values.len() != LEN {
             return Err(BakedError::Length { got: values.len() });
         }
+        Self::over(Codes::Words(values), r_max, sigma_t, eta)
+    }
+
+    /// The table over `values` (of the right length), its constants checked.
+    fn over(
+        values: Codes<'a>,
+        r_max: f32,
+        sigma_t: [f32; 3],
+        eta: f32,
+    ) -> Result<Self, BakedError> {
         if !(r_max.is_finite() && r_max > 0.0) {
             return Err(BakedError::RMax(r_max));
         }
@@ -1026,7 +1088,22 @@ impl<'a> Baked<'a> {
     /// nothing is scanned again.
     #[cfg(feature = "alloc")]
     pub(crate) fn checked(b: &Baked<'_>, values: &'a [u16]) -> Self {
-        Self { values, ..*b }
+        Self {
+            values: Codes::Words(values),
+            ..*b
+        }
+    }
+
+    /// A baked-table file's bytes looked up in place — no copy, no alignment needed, so a file
+    /// embedded with `include_bytes!` or mapped from disk serves as it is — after
+    /// [`read_file`] has validated them completely; evaluated with the `r_max`, `σt` and `η`
+    /// the file records, which it also returns. The same values as [`Baked::new`] over the
+    /// file's codes ([`read_codes`]), bit for bit. Never panics.
+    pub fn from_file(bytes: &'a [u8]) -> Result<(Self, FileInfo), BakedError> {
+        let info = read_file(bytes)?;
+        let codes = Codes::Bytes(bytes.get(FILE_HEADER_LEN..).unwrap_or(&[]));
+        let m = &info.material;
+        Ok((Self::over(codes, info.r_max, m.sigma_t, m.eta)?, info))
     }
 
     /// The extinction per channel and `η` the table is evaluated with.
@@ -1044,8 +1121,18 @@ impl<'a> Baked<'a> {
     /// domain). Directions need not be unit; the results are finite and non-negative for every
     /// input. Never panics.
     pub fn evaluate(&self, geo: &Geometry) -> [f32; 3] {
+        // One branch per call on where the codes are; each path its own code.
+        match self.values {
+            Codes::Words(v) => self.evaluate_with(geo, |c| read_words(v, c)),
+            Codes::Bytes(v) => self.evaluate_with(geo, |c| read_bytes(v, c)),
+        }
+    }
+
+    /// [`Baked::evaluate`] with the codes read by `read`.
+    #[inline(always)]
+    fn evaluate_with(&self, geo: &Geometry, read: impl Fn(&Cell) -> [f32; 3]) -> [f32; 3] {
         match self.cell(geo) {
-            Some(c) => self.read(&c),
+            Some(c) => read(&c),
             None => [0.0; 3],
         }
     }
@@ -1193,31 +1280,19 @@ impl<'a> Baked<'a> {
         (Vec4::ONE - f, k2.cmpgt(Vec4::ZERO))
     }
 
-    /// The interpolated value of a cell: eight angle corners × two distance rows × two
+    /// The interpolated value of a cell whose six neighbouring codes at offset `at` from its
+    /// first angle corner's are `codes(at)`: eight angle corners × two distance rows × two
     /// azimuths, three channels.
-    #[inline]
-    fn read(&self, cell: &Cell) -> [f32; 3] {
-        let zero = [0.0; 3];
-        let Some(block) = self
-            .values
-            .get(cell.base..)
-            .and_then(|v| v.first_chunk::<BLOCK>())
-        else {
-            return zero;
-        };
-        // Every read lies within the block (the cells' construction; checked once, so that
-        // the reads need no check of their own).
+    #[inline(always)]
+    fn interpolate(cell: &Cell, codes: impl Fn(usize) -> [u16; PAIR]) -> [f32; 3] {
         let row = cell.row;
-        if row + ROW_LEN + PAIR > NODE_LEN {
-            return zero;
-        }
         // Two azimuths × three channels as two lane sets: (R₀, G₀, B₀, R₁) and (G₁, B₁, 0, 0).
-        let pair = |at: usize| match block.get(at..at + PAIR) {
-            Some(&[a, b, c, d, e, f]) => (
+        let pair = |at: usize| {
+            let [a, b, c, d, e, f] = codes(at);
+            (
                 Vec4::new(f32::from(a), f32::from(b), f32::from(c), f32::from(d)),
                 Vec4::new(f32::from(e), f32::from(f), 0.0, 0.0),
-            ),
-            _ => (Vec4::ZERO, Vec4::ZERO),
+            )
         };
         // The corners weighted and summed, lane by lane.
         let (mut lo0, mut hi0, mut lo1, mut hi1) = (Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ZERO);
@@ -1248,21 +1323,42 @@ impl<'a> Baked<'a> {
     /// the two; returns that count): the same values, four queries' set-up at a time. Never
     /// panics.
     pub fn evaluate_many(&self, geos: &[Geometry], out: &mut [[f32; 3]]) -> usize {
+        // One branch per batch on where the codes are; each path its own loop.
+        match self.values {
+            Codes::Words(v) => self.evaluate_many_with(geos, out, |c| read_words(v, c)),
+            Codes::Bytes(v) => self.evaluate_many_with(geos, out, |c| read_bytes(v, c)),
+        }
+    }
+
+    /// [`Baked::evaluate_many`] with the codes read by `read`.
+    #[inline(always)]
+    fn evaluate_many_with(
+        &self,
+        geos: &[Geometry],
+        out: &mut [[f32; 3]],
+        read: impl Fn(&Cell) -> [f32; 3] + Copy,
+    ) -> usize {
         let n = geos.len().min(out.len());
-        for (g4, o4) in geos.chunks_exact(4).zip(out.chunks_exact_mut(4)) {
-            let Ok(g4) = <&[Geometry; 4]>::try_from(g4) else {
+        // Groups of four by index (a zip of two `chunks_exact` kept its divisions by the chunk
+        // size, and their panic paths, out of line once the loop had two instances).
+        for k in (0..n - n % 4).step_by(4) {
+            let (Some(g4), Some(o4)) = (
+                geos.get(k..k + 4)
+                    .and_then(|g| <&[Geometry; 4]>::try_from(g).ok()),
+                out.get_mut(k..k + 4),
+            ) else {
                 continue;
             };
             for ((cell, g), o) in self.cells4(g4).iter().zip(g4).zip(o4) {
                 *o = match cell {
-                    Some(c) => self.read(c),
-                    None => self.evaluate(g),
+                    Some(c) => read(c),
+                    None => self.evaluate_with(g, read),
                 };
             }
         }
         // The queries after the last group of four.
         for (g, o) in geos.iter().zip(out.iter_mut()).skip(n - n % 4) {
-            *o = self.evaluate(g);
+            *o = self.evaluate_with(g, read);
         }
         n
     }
@@ -1586,6 +1682,29 @@ mod tests {
             // the common path is exercised.
             let mut out = std::vec![[0.0f32; 3]; geos.len()];
             b.evaluate_many(&geos, &mut out);
+            // The same table looked up in a file's bytes, in place and at an odd address:
+            // the same bits, one query and a batch.
+            let info = FileInfo {
+                material: Material {
+                    sigma_t: [0.5, 1.0, 2.0],
+                    albedo: [0.95, 0.76, 0.475],
+                    g: 0.3,
+                    eta,
+                },
+                r_max: 40.0,
+                samples: 8,
+            };
+            let mut file = std::vec![0u8; FILE_LEN + 1];
+            write_file(&table, &info, &mut file[1..]).unwrap();
+            let (from_file, read) = Baked::from_file(&file[1..]).unwrap();
+            assert_eq!(read, info);
+            let mut again = std::vec![[f32::NAN; 3]; geos.len()];
+            assert_eq!(from_file.evaluate_many(&geos, &mut again), geos.len());
+            for ((g, o), a) in geos.iter().zip(&out).zip(&again) {
+                assert_eq!(a.map(f32::to_bits), o.map(f32::to_bits), "η {eta}: {g:?}");
+                let one = from_file.evaluate(g).map(f32::to_bits);
+                assert_eq!(one, o.map(f32::to_bits), "η {eta}: {g:?}");
+            }
             let nonzero = out.iter().filter(|o| o[0] > 0.0).count();
             assert!(nonzero > geos.len() / 5, "η {eta}: {nonzero}");
         }
@@ -2034,6 +2153,11 @@ mod tests {
             Err(BakedError::Length { got: LEN - 1 })
         );
         assert_eq!(read_codes(&good[1..], &mut out), Err(BakedError::Magic));
+        assert_eq!(
+            Baked::from_file(&good[..FILE_LEN - 2]).unwrap_err(),
+            BakedError::FileLength { got: FILE_LEN - 2 }
+        );
+        assert!(Baked::from_file(&good).is_ok());
         // write_file refuses what read_file would.
         let mut out = std::vec![0u8; FILE_LEN];
         assert_eq!(

@@ -189,8 +189,10 @@
 //! scattering, the energy of orders ≥ 2 within 1 % of it).
 //! The table holds the ratios of the channels' `σt`, not their scale, so one bake serves any
 //! density of the material. A table travels as a file of its codes and what it was baked from
-//! ([`baked::write_file`], [`baked::read_codes`]; `baker bake-material` writes one), refused
-//! with a typed error when it is damaged or was baked by a kernel with another grid.
+//! ([`baked::write_file`]; `baker bake-material` writes one), looked up in its bytes in place
+//! ([`baked::Baked::from_file`], e.g. over `include_bytes!`) or copied out
+//! ([`baked::read_codes`]), refused with a typed error when it is damaged or was baked by a
+//! kernel with another grid.
 //!
 //! ```no_run
 //! use translucent::baked::{self, Baked};

@@ -99,5 +99,14 @@ pub extern "C" fn _start() -> ! {
         let codes: &mut [u16] = black_box(&mut codes[..]);
         let bytes: &[u8] = black_box(&RUNTIME_BYTES[..]);
         black_box(translucent::baked::read_codes(bytes, codes).is_ok());
+        // A file's bytes looked up in place.
+        if let Ok((b, _)) = translucent::baked::Baked::from_file(bytes) {
+            black_box(b.evaluate(&geo));
+            let geos = [geo; 5];
+            let mut out = [[0.0f32; 3]; 5];
+            let geos: &[translucent::Geometry] = black_box(&geos[..]);
+            black_box(b.evaluate_many(geos, &mut out));
+            black_box(out);
+        }
     }
 }
