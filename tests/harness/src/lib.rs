@@ -228,6 +228,41 @@ pub fn bssrdf(data: &[u8]) {
             f(96)
         );
     }
+    // The same codes looked up in a file's bytes in place: the same bits as the buffer.
+    static FILE: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+    static FROM_FILE: std::sync::OnceLock<translucent::baked::Baked<'static>> =
+        std::sync::OnceLock::new();
+    let info = translucent::baked::FileInfo {
+        material: translucent::Material {
+            sigma_t: [1.0, 2.0, 0.5],
+            albedo: [0.9; 3],
+            g: 0.5,
+            eta: 1.3,
+        },
+        r_max: 40.0,
+        samples: 8,
+    };
+    let from_file = FROM_FILE.get_or_init(|| {
+        let file = FILE.get_or_init(|| {
+            let mut bytes = vec![0u8; translucent::baked::FILE_LEN];
+            translucent::baked::write_file(table, &info, &mut bytes).expect("a valid file");
+            bytes
+        });
+        translucent::baked::Baked::from_file(file)
+            .expect("a valid file")
+            .0
+    });
+    let words = translucent::baked::Baked::new(table, 40.0, info.material.sigma_t, 1.3)
+        .expect("valid constants");
+    let (a, b2) = (from_file.evaluate(&geo), words.evaluate(&geo));
+    assert_eq!(a.map(f32::to_bits), b2.map(f32::to_bits), "{geo:?}");
+    let mut out = [[f32::NAN; 3]; 5];
+    assert_eq!(from_file.evaluate_many(&[geo; 5], &mut out), 5);
+    assert!(
+        out.iter()
+            .all(|o| o.map(f32::to_bits) == a.map(f32::to_bits)),
+        "{geo:?}"
+    );
 }
 
 /// The committed one-material scene blob, the valid starting point of the `scene` target.
