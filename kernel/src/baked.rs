@@ -61,9 +61,9 @@
 //! ([`write_file`]; `baker bake-material` writes one), which [`read_file`] validates
 //! completely, [`Baked::from_file`] validates and looks up in place (no copy: a file embedded
 //! with `include_bytes!` serves as it is) and [`read_codes`] unpacks into a caller's buffer of
-//! [`LEN`] codes (an `OwnedBaked::from_file` does both, feature `alloc`). A table from a kernel with another grid
-//! or encoding is refused ([`BakedError::Grid`]), never misread. Little-endian, no alignment
-//! needed:
+//! [`LEN`] codes (an `OwnedBaked::from_file` does both, feature `alloc`). A table from a
+//! kernel with another grid or encoding is refused ([`BakedError::Grid`]), never misread.
+//! Little-endian, no alignment needed:
 //!
 //! | offset | size | field |
 //! |---|---|---|
