@@ -70,7 +70,8 @@ enum Command {
     BakedAccuracy(BakedAccuracyArgs),
     /// Bake one material into a baked-table file (`translucent::baked::write_file`: the
     /// fitted lookup table of its orders >= 2 and what it was baked from), to load with
-    /// `OwnedBaked::from_file` or `tl_baked_from_file`; seconds on 2 threads.
+    /// `Baked::from_file`, `OwnedBaked::from_file` or `tl_baked_from_file`; seconds on 2
+    /// threads.
     BakeMaterial(BakeMaterialArgs),
     /// Double scattering's energy (R2) of the kernel against the exact reference (baker::exact)
     /// integrated over the surface and the hemisphere on the same nodes: noise-free, for the
@@ -558,10 +559,10 @@ struct BakedAccuracyArgs {
     /// No progress lines on stderr
     #[arg(long)]
     quiet: bool,
-    /// Instead: the materials with these σt per channel (r,g,b; e.g. Figure 1's
-    /// 0.164,0.26,1.192), the lookup against its source channel by channel (the channels
-    /// share one distance axis in mean free paths of the densest); no exact or simulator
-    /// columns.
+    /// Instead: the materials with these σt per channel (r,g,b, or one value for all three;
+    /// e.g. Figure 1's 0.164,0.26,1.192), the lookup against its source channel by channel
+    /// (the channels share one distance axis in mean free paths of the densest); no exact or
+    /// simulator columns.
     #[arg(long)]
     sigma_t: Option<String>,
 }
@@ -1951,24 +1952,28 @@ fn bake_material(a: BakeMaterialArgs) -> Result<(), String> {
     baked::write_file(&codes, &info, &mut bytes).map_err(|e| e.to_string())?;
     sim::file::write_atomic(&a.out, &bytes).map_err(|e| format!("{}: {e}", a.out.display()))?;
     let back = std::fs::read(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
-    let (_, read) = translucent::owned::OwnedBaked::from_file(&back)
-        .map_err(|e| format!("{} read back: {e}", a.out.display()))?;
+    let read =
+        baked::read_file(&back).map_err(|e| format!("{} read back: {e}", a.out.display()))?;
     if read != info {
         return Err(format!("{} read back as {read:?}", a.out.display()));
     }
     println!(
-        "wrote {} ({} bytes): σt {:?}, albedo {:?}, g {}, η {}, {} samples, r_max {r_max} mean \
-         free paths of the densest channel; baked in {seconds:.1} s on {threads} threads; read \
-         back and validated",
+        "wrote {} ({} bytes): {} (mean free paths of the densest channel); baked in \
+         {seconds:.1} s on {threads} threads; read back and validated",
         a.out.display(),
         bytes.len(),
-        m.sigma_t,
-        m.albedo,
-        m.g,
-        m.eta,
-        a.samples
+        baked_summary(&info)
     );
     Ok(())
+}
+
+/// What a baked-table file records, for `bake-material` and `check`.
+fn baked_summary(i: &translucent::baked::FileInfo) -> String {
+    let m = &i.material;
+    format!(
+        "baked table, σt {:?}, albedo {:?}, g {}, η {}, {} samples, r_max {}",
+        m.sigma_t, m.albedo, m.g, m.eta, i.samples, i.r_max
+    )
 }
 
 /// An agreement as "median % / worst % / weighted %".
@@ -2308,15 +2313,10 @@ fn check(a: CheckArgs) -> Result<(), String> {
         if f.extension().is_some_and(|x| x == "baked") {
             match translucent::baked::read_file(&bytes) {
                 Ok(i) => println!(
-                    "ok   {} ({} bytes): baked table, σt {:?}, albedo {:?}, g {}, η {}, {} samples, r_max {}",
+                    "ok   {} ({} bytes): {}",
                     f.display(),
                     bytes.len(),
-                    i.material.sigma_t,
-                    i.material.albedo,
-                    i.material.g,
-                    i.material.eta,
-                    i.samples,
-                    i.r_max
+                    baked_summary(&i)
                 ),
                 Err(e) => {
                     bad += 1;

@@ -772,6 +772,15 @@ pub const FILE_LEN: usize = FILE_HEADER_LEN + 2 * LEN;
 const FILE_CHECKSUM_AT: usize = 24;
 /// Where the reserved bytes start (zero up to the codes).
 const FILE_RESERVED_AT: usize = 88;
+/// Where the header's fields sit (module docs, "Files"): `R0`, `r_max`, the three `σt`, the
+/// three albedos, `g`, `η` (`f32` each, the channels 4 bytes apart) and the samples (`u32`).
+const FILE_R0_AT: usize = 44;
+const FILE_R_MAX_AT: usize = 48;
+const FILE_SIGMA_T_AT: usize = 52;
+const FILE_ALBEDO_AT: usize = 64;
+const FILE_G_AT: usize = 76;
+const FILE_ETA_AT: usize = 80;
+const FILE_SAMPLES_AT: usize = 84;
 
 /// What a baked-table file records besides its codes: the material and bake options it was
 /// baked from, and its `r_max`. [`Baked::new`] takes `r_max`, `material.sigma_t` and
@@ -791,16 +800,16 @@ pub struct FileInfo {
 fn info_floats(info: &FileInfo) -> [(usize, f32); 10] {
     let m = &info.material;
     [
-        (48, info.r_max),
-        (52, m.sigma_t[0]),
-        (56, m.sigma_t[1]),
-        (60, m.sigma_t[2]),
-        (64, m.albedo[0]),
-        (68, m.albedo[1]),
-        (72, m.albedo[2]),
-        (76, m.g),
-        (80, m.eta),
-        (44, R0),
+        (FILE_R_MAX_AT, info.r_max),
+        (FILE_SIGMA_T_AT, m.sigma_t[0]),
+        (FILE_SIGMA_T_AT + 4, m.sigma_t[1]),
+        (FILE_SIGMA_T_AT + 8, m.sigma_t[2]),
+        (FILE_ALBEDO_AT, m.albedo[0]),
+        (FILE_ALBEDO_AT + 4, m.albedo[1]),
+        (FILE_ALBEDO_AT + 8, m.albedo[2]),
+        (FILE_G_AT, m.g),
+        (FILE_ETA_AT, m.eta),
+        (FILE_R0_AT, R0),
     ]
 }
 
@@ -822,20 +831,27 @@ const FILE_FIXED: [(usize, u32); 4] = [
     (40, LOG_FLOOR as i32 as u32),
 ];
 
-/// Checks a file's material and `r_max` as [`Baked::new`] would, and its albedo and `g`.
-fn check_info(info: &FileInfo) -> Result<(), BakedError> {
-    let m = &info.material;
-    if !(info.r_max.is_finite() && info.r_max > 0.0) {
-        return Err(BakedError::RMax(info.r_max));
+/// What [`Baked::new`] checks besides the length: `r_max`, every `σt` and `η` finite and
+/// positive.
+fn check_constants(r_max: f32, sigma_t: [f32; 3], eta: f32) -> Result<(), BakedError> {
+    if !(r_max.is_finite() && r_max > 0.0) {
+        return Err(BakedError::RMax(r_max));
     }
-    for (channel, &value) in m.sigma_t.iter().enumerate() {
+    for (channel, &value) in sigma_t.iter().enumerate() {
         if !(value.is_finite() && value > 0.0) {
             return Err(BakedError::SigmaT { channel, value });
         }
     }
-    if !(m.eta.is_finite() && m.eta > 0.0) {
-        return Err(BakedError::Eta(m.eta));
+    if !(eta.is_finite() && eta > 0.0) {
+        return Err(BakedError::Eta(eta));
     }
+    Ok(())
+}
+
+/// Checks a file's material and `r_max` as [`Baked::new`] would, and its albedo and `g`.
+fn check_info(info: &FileInfo) -> Result<(), BakedError> {
+    let m = &info.material;
+    check_constants(info.r_max, m.sigma_t, m.eta)?;
     let albedo_ok = m.albedo.iter().all(|a| (0.0..=1.0).contains(a));
     if !(albedo_ok && (-1.0..=1.0).contains(&m.g)) {
         return Err(BakedError::Material);
@@ -882,7 +898,7 @@ pub fn write_file(values: &[u16], info: &FileInfo, out: &mut [u8]) -> Result<(),
     for (at, v) in info_floats(info) {
         put(out, at, &v.to_le_bytes());
     }
-    put(out, 84, &info.samples.to_le_bytes());
+    put(out, FILE_SAMPLES_AT, &info.samples.to_le_bytes());
     if let Some(codes) = out.get_mut(FILE_HEADER_LEN..) {
         for (pair, &q) in codes.chunks_exact_mut(2).zip(values) {
             pair.copy_from_slice(&q.to_le_bytes());
@@ -921,7 +937,7 @@ pub fn read_file(bytes: &[u8]) -> Result<FileInfo, BakedError> {
         .iter()
         .all(|&(at, v)| u16::from_le_bytes(bytes_at(bytes, at)) == v);
     let f32_at = |at| f32::from_le_bytes(bytes_at(bytes, at));
-    if !(fixed && grid && f32_at(44) == R0) {
+    if !(fixed && grid && f32_at(FILE_R0_AT) == R0) {
         return Err(BakedError::Grid);
     }
     if bytes_at::<8>(bytes, FILE_RESERVED_AT) != [0; 8] {
@@ -934,13 +950,13 @@ pub fn read_file(bytes: &[u8]) -> Result<FileInfo, BakedError> {
     }
     let info = FileInfo {
         material: crate::bssrdf::Material {
-            sigma_t: [f32_at(52), f32_at(56), f32_at(60)],
-            albedo: [f32_at(64), f32_at(68), f32_at(72)],
-            g: f32_at(76),
-            eta: f32_at(80),
+            sigma_t: core::array::from_fn(|c| f32_at(FILE_SIGMA_T_AT + 4 * c)),
+            albedo: core::array::from_fn(|c| f32_at(FILE_ALBEDO_AT + 4 * c)),
+            g: f32_at(FILE_G_AT),
+            eta: f32_at(FILE_ETA_AT),
         },
-        r_max: f32_at(48),
-        samples: u32_at(84),
+        r_max: f32_at(FILE_R_MAX_AT),
+        samples: u32_at(FILE_SAMPLES_AT),
     };
     check_info(&info)?;
     Ok(info)
@@ -1063,17 +1079,7 @@ impl<'a> Baked<'a> {
         sigma_t: [f32; 3],
         eta: f32,
     ) -> Result<Self, BakedError> {
-        if !(r_max.is_finite() && r_max > 0.0) {
-            return Err(BakedError::RMax(r_max));
-        }
-        for (channel, &value) in sigma_t.iter().enumerate() {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(BakedError::SigmaT { channel, value });
-            }
-        }
-        if !(eta.is_finite() && eta > 0.0) {
-            return Err(BakedError::Eta(eta));
-        }
+        check_constants(r_max, sigma_t, eta)?;
         Ok(Self {
             values,
             sigma_t,
