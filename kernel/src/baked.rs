@@ -39,15 +39,32 @@
 //! value, so that the table keeps the energy near that singular point; every other node is the
 //! evaluation at the node.
 //!
-//! The stored value at a node is `V = S/(T_in T_out)` for the material with its
-//! extinction divided by the largest channel's (`σt = 1` there), as the code
+//! The stored value at a node is `V = S/(T_in T_out A)` for the material with its
+//! extinction divided by the largest channel's (`σt = 1` there), `A` the shape below, as the code
 //! `round((log₂ V − LOG_FLOOR) · LOG_STEPS)` ([`encode_log`]: 1024 codes per octave, relative
 //! steps of 6.8e−4, 64 octaves from 2⁻⁴⁸; below the floor, zero included, the floor). The
 //! lookup interpolates the codes — the logarithm, so that a value falling by a factor between
 //! two nodes falls geometrically — with fractions linear in `√(1 − cos θ)`, `sin(θs/2)` and
 //! `φo` and, along the distance, linear in `r` itself (not in its axis's coordinate: an
-//! exponential decay is then exact), and its value is `σ² · T_in T_out · 2^ℓ`, `σ` the query's
-//! largest `σt`.
+//! exponential decay is then exact), and its value is `σ² · T_in T_out A · 2^ℓ`, `σ` the
+//! query's largest `σt` and `A` the shape at the query.
+//!
+//! ## The shape
+//! Double scattering is singular where the refracted incident ray and the refracted exit ray
+//! (followed back into the medium) meet — it grows like the logarithm of their distance `m` —
+//! and, far from the entry point, it is peaked where either ray runs along the offset (the
+//! light's path from one ray to the other is then shortest: a Laplace estimate of the integral
+//! over the two scattering depths gives `1/((1 − μa)(1 − μb))`, `μ` the rays' cosines with the
+//! offset). Neither is a product of functions of the five axes, so a multilinear interpolant
+//! of the logarithm smears them over its cells. The bake divides every value by a closed form
+//! of both, `A = (1 + ln(1 + L/m)) / ((1 − μa)(1 − μb))` (`μ` scaled by `d/(d + RC)`, so that
+//! near the entry point, where no direction of the offset is preferred, the far factor tends
+//! to 1; [`SHAPE_RC`], [`SHAPE_L`]; a few dozen flops, no table, the same function at the bake
+//! and at the lookup), and the lookup multiplies it back at the query: the table holds the
+//! smoother remainder. Measured by `baker baked-accuracy` on 18 materials (docs/baked.md): the
+//! lookup's pointwise median errors up to 45 % lower than without it (double scattering alone:
+//! up to 67 %, a quarter higher for two back-scattering materials), its worst errors up to two
+//! thirds lower; its cost about a tenth of the lookup in batches (`baker bench-kernel`).
 //!
 //! A geometric interpolant lies below the arithmetic one between nodes, and the BSSRDF's lobes
 //! are peaked: point values at the nodes alone would lose 1–5 % of the energy of orders ≥ 2
@@ -68,7 +85,7 @@
 //! | offset | size | field |
 //! |---|---|---|
 //! | 0 | 8 | magic `TRNBAKED` |
-//! | 8 | 4 | version (1) |
+//! | 8 | 4 | version (2; version 1, without the shape, is refused) |
 //! | 12 | 4 | header length (96) |
 //! | 16 | 4 | codes' length in bytes (`2 LEN`) |
 //! | 20 | 2 + 2 | [`THETA_I_NODES`], [`THETA_O_NODES`] (`u16`) |
@@ -99,9 +116,9 @@
 //!
 //! Accuracy is the grid's: `baker baked-accuracy` measures the lookup against the
 //! evaluation it was baked from, against the exact double scattering and its energy against
-//! the simulator's (docs/baked.md): for 18 materials the energy of orders ≥ 2 0.990–1.010 of
-//! the source, pointwise errors of 0.6–2.3 % in median and tens of percent at worst within half
-//! a mean free path of the entry point, most for strongly forward scattering.
+//! the simulator's (docs/baked.md): for 18 materials the energy of orders ≥ 2 0.996–1.011 of
+//! the source, pointwise errors of 0.6–1.8 % in median and up to 7–40 % at worst within half a
+//! mean free path of the entry point, most for strongly forward scattering.
 
 use crate::bssrdf::{Geometry, Options, Prepared, unit_or_zero};
 use crate::fresnel::{clamp_eta, fresnel_dielectric};
@@ -154,6 +171,112 @@ const PAIR: usize = 6;
 
 /// The cosine the grazing angular node is baked at.
 const GRAZING_COS: f32 = 1e-3;
+
+/// The distance scale of the shape's far factor ([`shape`]), mean free paths of the densest
+/// channel.
+pub const SHAPE_RC: f32 = 0.25;
+/// The miss distance of the two refracted rays below which the shape's singular factor rises
+/// ([`shape`]), mean free paths of the densest channel.
+pub const SHAPE_L: f32 = 0.03;
+/// The largest of each of the far factor's two terms `1/(1 − μ)` ([`shape`]).
+const SHAPE_CAP: f32 = 16.0;
+
+/// The shape of double scattering that the bake divides out of every stored value and the
+/// lookup puts back at the query (module docs, "The shape"): with `a` and `b` the refracted
+/// incident ray from the entry point and the refracted exit ray followed back from the exit
+/// point into the medium, `w` the offset on the surface in mean free paths of the densest
+/// channel (`d = |w|`), `μa = a·w/(d + SHAPE_RC)` and `μb = −b·w/(d + SHAPE_RC)`,
+/// `(1 + ln(1 + SHAPE_L/m)) / ((1 − μa)(1 − μb))` where `m` is the distance between the two
+/// half-lines (at least 10⁻⁶; the logarithm is [`octave_log2`]'s stand-in times `ln 2`), each
+/// `1 − μ` within `[1/SHAPE_CAP, 2]`. `n` is the unit normal, `wh` and `h` the incident and
+/// exit directions' components along the surface (unit directions: their lengths are the
+/// sines of `θi`, `θo`), `inv_eta` = 1/η, light crossing both ways (`|wh|, |h| ≤ η`).
+/// Finite and within `[1/4, SHAPE_CAP² (1 + ln(1 + 10⁶ SHAPE_L))]` for finite inputs.
+/// [`shape4`] is the same in four lanes.
+#[inline]
+fn shape(n: Vec3, wh: Vec3, h: Vec3, w: Vec3, d: f32, inv_eta: f32) -> f32 {
+    let k = inv_eta / (d + SHAPE_RC);
+    let far = |mu: f32| math::clamp(1.0 - mu, 1.0 / SHAPE_CAP, 2.0);
+    let (fa, fb) = (far(wh.dot(w) * k), far(h.dot(w) * k));
+    // The refracted rays, into the medium: horizontal parts scaled by 1/η (Snell).
+    let e2 = inv_eta * inv_eta;
+    let a = wh * inv_eta - n * math::sqrt_clamped(1.0 - wh.dot(wh) * e2);
+    let b = -(h * inv_eta) - n * math::sqrt_clamped(1.0 - h.dot(h) * e2);
+    // The squared distance between the half-lines `t a` and `w + s b` (t, s ≥ 0; a, b unit):
+    // the nearer of each half-line's closest point to the other's origin (`|w|² − p²` for
+    // `p = a·w > 0`, `|w|² − q²` for `q = b·w < 0`) and, where the closest points of the two
+    // lines have non-negative parameters (`(p a·b − q)/det`, `(p − q a·b)/det`), theirs,
+    // `(w·(a × b))²/det` with `det = 1 − (a·b)² = |a × b|²`.
+    let (ab, p, q) = (a.dot(b), a.dot(w), b.dot(w));
+    let ww = w.dot(w);
+    let (tp, sq) = (p.max(0.0), (-q).max(0.0));
+    let ends = (ww - tp * tp).min(ww - sq * sq);
+    let det = 1.0 - ab * ab;
+    let wc = w.dot(a.cross(b));
+    let lines = wc * wc / det;
+    let inner = det > 1e-6 && p * ab - q >= 0.0 && p - q * ab >= 0.0;
+    let m2 = if inner { ends.min(lines) } else { ends };
+    let m2 = if m2 > 1e-12 { m2 } else { 1e-12 };
+    let sing = 1.0 + core::f32::consts::LN_2 * octave_log2(1.0 + SHAPE_L / math::sqrt(m2));
+    sing / (fa * fb)
+}
+
+/// [`shape`] of four queries, a lane each: the same operations in the same order (so the same
+/// values, kept so by the test `the_batch_is_the_single_query_bit_for_bit`), the branches as
+/// selections.
+#[inline]
+fn shape4(n: Lanes3, wh: Lanes3, h: Lanes3, w: Lanes3, d: Vec4, inv_eta: f32) -> Vec4 {
+    let clamp = |x: Vec4, lo: f32, hi: f32| {
+        Vec4::select(
+            x.cmplt(Vec4::splat(lo)),
+            Vec4::splat(lo),
+            Vec4::select(x.cmpgt(Vec4::splat(hi)), Vec4::splat(hi), x),
+        )
+    };
+    let sqrt_clamped = |x: Vec4| Vec4::select(x.cmplt(Vec4::ZERO), Vec4::ZERO, x.sqrt());
+    let ie = Vec4::splat(inv_eta);
+    let k = ie / (d + Vec4::splat(SHAPE_RC));
+    let far = |mu: Vec4| clamp(Vec4::ONE - mu, 1.0 / SHAPE_CAP, 2.0);
+    let (fa, fb) = (far(wh.dot(w) * k), far(h.dot(w) * k));
+    let e2 = Vec4::splat(inv_eta * inv_eta);
+    let a = wh
+        .scale(ie)
+        .sub(n.scale(sqrt_clamped(Vec4::ONE - wh.dot(wh) * e2)));
+    let b = h
+        .scale(ie)
+        .neg()
+        .sub(n.scale(sqrt_clamped(Vec4::ONE - h.dot(h) * e2)));
+    let (ab, p, q) = (a.dot(b), a.dot(w), b.dot(w));
+    let ww = w.dot(w);
+    let (tp, sq) = (p.max(Vec4::ZERO), (-q).max(Vec4::ZERO));
+    let ends = (ww - tp * tp).min(ww - sq * sq);
+    let det = Vec4::ONE - ab * ab;
+    let wc = w.dot(a.cross(b));
+    let lines = wc * wc / det;
+    let inner = det.cmpgt(Vec4::splat(1e-6))
+        & (p * ab - q).cmpge(Vec4::ZERO)
+        & (p - q * ab).cmpge(Vec4::ZERO);
+    let m2 = Vec4::select(inner, ends.min(lines), ends);
+    let m2 = Vec4::select(m2.cmpgt(Vec4::splat(1e-12)), m2, Vec4::splat(1e-12));
+    let x = (Vec4::ONE + Vec4::splat(SHAPE_L) / m2.sqrt()).to_array();
+    let l = Vec4::from_array(x.map(octave_log2));
+    let sing = Vec4::ONE + Vec4::splat(core::f32::consts::LN_2) * l;
+    sing / (fa * fb)
+}
+
+/// [`shape`] at a bake's geometry (normal `+z`, entry at the origin, mean free paths).
+fn shape_at(geo: &Geometry, eta: f32) -> f32 {
+    let flat = |v: Vec3| Vec3::new(v.x, v.y, 0.0);
+    let w = flat(geo.xo);
+    shape(
+        Vec3::Z,
+        flat(geo.wi),
+        flat(geo.wo),
+        w,
+        w.length(),
+        1.0 / eta,
+    )
+}
 
 /// Why a baked table was refused ([`Baked::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -455,8 +578,9 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
                             for sign in [1.0, -1.0] {
                                 let geo = geometry(ci, co, r, sign * theta_s, phi + half_phi * xp);
                                 let e = unit.evaluate(&geo, opts).orders_ge2();
+                                let w = 0.125 * ws * wp / shape_at(&geo, eta);
                                 for (acc, v) in sum.iter_mut().zip(e) {
-                                    *acc += 0.125 * ws * wp * v;
+                                    *acc += w * v;
                                 }
                             }
                         }
@@ -464,7 +588,8 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
                     sum
                 } else {
                     let geo = geometry(ci, co, r, theta_node, phi);
-                    unit.evaluate(&geo, opts).orders_ge2()
+                    let a = shape_at(&geo, eta);
+                    unit.evaluate(&geo, opts).orders_ge2().map(|v| v / a)
                 };
                 for (c, s) in sum.iter().enumerate() {
                     let v = encode_log(if t > 0.0 { s / t } else { 0.0 });
@@ -524,7 +649,8 @@ pub fn bake_centres(
             for ip in 0..PHI_NODES {
                 let phi = phi_node(ip) + core::f32::consts::PI / PHI_NODES as f32;
                 let geo = geometry(ci, co, r, theta_s, phi);
-                let e = unit.evaluate(&geo, opts).orders_ge2();
+                let a = shape_at(&geo, eta);
+                let e = unit.evaluate(&geo, opts).orders_ge2().map(|v| v / a);
                 for (c, s) in e.iter().enumerate() {
                     if let Some(o) = cell.get_mut((ir * PHI_NODES + ip) * 3 + c) {
                         *o = encode_log(if t > 0.0 { s / t } else { 0.0 });
@@ -762,7 +888,7 @@ fn code_value(q: f32) -> f32 {
 /// The first eight bytes of a baked-table file ([`write_file`], [`read_file`]).
 pub const FILE_MAGIC: [u8; 8] = *b"TRNBAKED";
 /// The file version this kernel writes and reads.
-pub const FILE_VERSION: u32 = 1;
+pub const FILE_VERSION: u32 = 2;
 /// Bytes of a file's header, before its codes.
 pub const FILE_HEADER_LEN: usize = 96;
 /// Bytes of a whole baked-table file: the header and the [`LEN`] codes as little-endian `u16`.
@@ -1191,6 +1317,7 @@ impl<'a> Baked<'a> {
         if tr.is_nan() || tr > (R_NODES - 1) as f32 {
             return None;
         }
+        let a = shape(n, wh, h, dh * self.sigma_ref, d, 1.0 / self.eta);
         Some(Cell::new(
             [
                 math::sqrt_clamped(1.0 - cos_i),
@@ -1199,7 +1326,7 @@ impl<'a> Baked<'a> {
             ],
             phi,
             self.axis.split(tr, d),
-            self.sigma_ref * self.sigma_ref * t,
+            self.sigma_ref * self.sigma_ref * t * a,
         ))
     }
 
@@ -1238,7 +1365,10 @@ impl<'a> Baked<'a> {
         let h = wo.sub(n.scale(cos_o));
         let (py, px) = (side * h.dot(y), h.dot(wh));
         let d = r * self.sigma_ref;
-        let scale = Vec4::splat(self.sigma_ref * self.sigma_ref) * t;
+        let w = dh.scale(Vec4::splat(self.sigma_ref));
+        let scale = Vec4::splat(self.sigma_ref * self.sigma_ref)
+            * t
+            * shape4(n, wh, h, w, d, 1.0 / self.eta);
         let a = (Vec4::ONE - cos_i).max(Vec4::ZERO).sqrt();
         let b = (Vec4::ONE - cos_o).max(Vec4::ZERO).sqrt();
         let c = (Vec4::splat(0.5) * (Vec4::ONE - cos_s))
@@ -1381,6 +1511,14 @@ struct Lanes3 {
 
 impl Lanes3 {
     #[inline]
+    fn neg(self) -> Self {
+        Self {
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
+    }
+    #[inline]
     fn dot(self, o: Self) -> Vec4 {
         (self.x * o.x) + (self.y * o.y) + (self.z * o.z)
     }
@@ -1508,6 +1646,86 @@ mod tests {
 
     extern crate std;
 
+    /// The shape ([`shape`]) and the rays' miss distance for light entering at `θi` in the
+    /// `xz` plane and leaving at `θo`, azimuth `φo`, at `x` mean free paths in the direction
+    /// `θs` (radians), in double precision and from the angles, not from the lookup's vectors:
+    /// `μ` from the sines, the half-lines' distance by a ternary search (it is convex).
+    fn shape_reference(ti: f32, to: f32, ts: f32, po: f32, x: f32, eta: f32) -> (f64, f64) {
+        let [ti, to, ts, po, x, eta] = [ti, to, ts, po, x, eta].map(f64::from);
+        let (si, so) = (ti.sin() / eta, to.sin() / eta);
+        let rc = f64::from(SHAPE_RC);
+        let far = |mu: f64| 1.0 / (1.0 - mu).clamp(1.0 / f64::from(SHAPE_CAP), 2.0);
+        let f = far(si * x * ts.cos() / (x + rc)) * far(so * x * (po - ts).cos() / (x + rc));
+        let a = [si, 0.0, -(1.0 - si * si).sqrt()];
+        let b = [-so * po.cos(), -so * po.sin(), -(1.0 - so * so).sqrt()];
+        let w = [x * ts.cos(), x * ts.sin(), 0.0];
+        let dist = |s: f64| {
+            let p: std::vec::Vec<f64> = (0..3).map(|k| w[k] + s * b[k]).collect();
+            let t = (0..3).map(|k| p[k] * a[k]).sum::<f64>().max(0.0);
+            (0..3)
+                .map(|k| (p[k] - t * a[k]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        // Nearly parallel rays come closest far below the surface.
+        let (mut lo, mut hi) = (0.0, 1e7);
+        for _ in 0..400 {
+            let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+            if dist(m1) < dist(m2) {
+                hi = m2;
+            } else {
+                lo = m1;
+            }
+        }
+        let m = dist(0.5 * (lo + hi));
+        let l = f64::from(octave_log2(1.0 + SHAPE_L / m.max(1e-6) as f32));
+        (f * (1.0 + core::f64::consts::LN_2 * l), m)
+    }
+
+    #[test]
+    fn the_shape_is_finite_and_bounded_at_its_edges() {
+        let singular_top = 1.0 + core::f32::consts::LN_2 * octave_log2(1.0 + SHAPE_L / 1e-6);
+        let top = SHAPE_CAP * SHAPE_CAP * singular_top * (1.0 + 1e-6);
+        let n = Vec3::Z;
+        let mut state = 11u32;
+        let mut u = || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (state >> 8) as f32 / (1u32 << 24) as f32
+        };
+        for k in 0..4000 {
+            // Relative indices below and above 1; sines up to η (light crossing both ways),
+            // distances from 0 to beyond the largest r_max; every fourth at r = 0 or with an
+            // incident or exit direction along the normal.
+            let eta: f32 = [0.7, 1.0, 1.33, 2.0][k % 4];
+            let (ai, ao, az) = (6.3 * u(), 6.3 * u(), 6.3 * u());
+            let (si, so) = (eta.min(1.0) * u(), eta.min(1.0) * u());
+            let d = [0.0, 1e-3, 1.0, 2e4][k / 4 % 4] * u();
+            let wh = Vec3::new(ai.cos(), ai.sin(), 0.0) * if k % 16 == 5 { 0.0 } else { si };
+            let h = Vec3::new(ao.cos(), ao.sin(), 0.0) * if k % 16 == 9 { 0.0 } else { so };
+            let w = Vec3::new(az.cos(), az.sin(), 0.0) * d;
+            let a = shape(n, wh, h, w, d, 1.0 / eta);
+            assert!(a.is_finite() && (0.25..=top).contains(&a), "{a} at {k}");
+        }
+        // Grazing both ways along the offset, η = 1: both far terms at their cap, and the two
+        // rays on one line along the surface (distance 0): the largest shape.
+        let g = shape(n, Vec3::X, Vec3::X, Vec3::X * 1e4, 1e4, 1.0);
+        assert!((g / top - 1.0).abs() < 1e-5, "{g} {top}");
+        // At r = 0 the rays meet at their origins: the singular factor at its largest, the far
+        // factor 1.
+        let z = shape(n, Vec3::X * 0.5, Vec3::Y * 0.5, Vec3::ZERO, 0.0, 1.0 / 1.3);
+        assert!((z / singular_top - 1.0).abs() <= 1e-6, "{z} {singular_top}");
+        // Far from the rays and the offset across the light: the factor near 1.
+        let q = shape(
+            n,
+            Vec3::X * 0.3,
+            Vec3::X * 0.3,
+            Vec3::Y * 8.0,
+            8.0,
+            1.0 / 1.3,
+        );
+        assert!((q - 1.0).abs() < 0.02, "{q}");
+    }
+
     #[test]
     fn bake_in_pieces_is_one_bake() {
         let p = prepared(0.9, 0.3, 1.3);
@@ -1611,10 +1829,13 @@ mod tests {
             let got = b.evaluate(&geo);
             // Distances in mean free paths of the densest channel.
             let x = r * 2.0;
+            let (a, m) = shape_reference(ti, to, ts, po, x, eta);
+            // The shape's f32 miss distance is off by rounding of the offset's size.
+            let tol = (1e-4 + 1e-6 * f64::from(x + 1.0) / m) as f32;
             for c in 0..3 {
-                let want = if x <= 50.0 { 4.0 * t } else { 0.0 };
+                let want = if x <= 50.0 { 4.0 * t * a as f32 } else { 0.0 };
                 assert!(
-                    (got[c] - want).abs() <= 1e-4 * want + 1e-30,
+                    (got[c] - want).abs() <= tol * want + 1e-30,
                     "{got:?} against {want} (r {r}, channel {c})"
                 );
             }
@@ -1768,7 +1989,7 @@ mod tests {
         let phi = 0.5 * (phi_node(3) + phi_node(4));
         let geo = geometry(ci, co, r, 2.0 * ts.asin(), phi);
         let want = p.evaluate(&geo, &opts).orders_ge2();
-        let t = transmissions(ci, co, 1.3);
+        let t = transmissions(ci, co, 1.3) * shape_at(&geo, 1.3);
         for c in 0..3 {
             let got = decode_log(whole[(5 * PHI_NODES + 3) * 3 + c]) * t;
             assert!((got / want[c] - 1.0).abs() < 1e-3, "{c}: {got} {}", want[c]);
@@ -2106,9 +2327,13 @@ mod tests {
         b[0] = b'X';
         assert_eq!(read_file(&b), Err(BakedError::Magic));
         assert_eq!(read_file(&[0u8; 64]), Err(BakedError::Magic));
-        let mut b = good.clone();
-        b[8..12].copy_from_slice(&2u32.to_le_bytes());
-        assert_eq!(read_file(&b[..100]), Err(BakedError::Version(2)));
+        // Version 1's codes held the values without the shape (stop 33): refused, as is any
+        // other version.
+        for v in [1u32, 3, u32::MAX] {
+            let mut b = good.clone();
+            b[8..12].copy_from_slice(&v.to_le_bytes());
+            assert_eq!(read_file(&b[..100]), Err(BakedError::Version(v)));
+        }
         // Another grid or encoding (each field), checked before the checksum.
         for at in [12, 16, 20, 22, 32, 34, 36, 38, 40, 44] {
             let mut b = good.clone();
