@@ -172,11 +172,11 @@ const PAIR: usize = 6;
 /// The cosine the grazing angular node is baked at.
 const GRAZING_COS: f32 = 1e-3;
 
-/// The distance scale of the shape's far factor ([`shape`]), mean free paths of the densest
-/// channel.
+/// The distance scale of the shape's far factor (module docs, "The shape"), mean free paths
+/// of the densest channel.
 pub const SHAPE_RC: f32 = 0.25;
 /// The miss distance of the two refracted rays below which the shape's singular factor rises
-/// ([`shape`]), mean free paths of the densest channel.
+/// (module docs, "The shape"), mean free paths of the densest channel.
 pub const SHAPE_L: f32 = 0.03;
 /// The largest of each of the far factor's two terms `1/(1 − μ)` ([`shape`]).
 const SHAPE_CAP: f32 = 16.0;
@@ -223,29 +223,22 @@ fn shape(n: Vec3, wh: Vec3, h: Vec3, w: Vec3, d: f32, inv_eta: f32) -> f32 {
 
 /// [`shape`] of four queries, a lane each: the same operations in the same order (so the same
 /// values, kept so by the test `the_batch_is_the_single_query_bit_for_bit`), the branches as
-/// selections.
+/// selections and `math::clamp` / `math::sqrt_clamped` as `max`/`min` (the same for the
+/// non-NaN values of the lanes used, as in [`Baked::cells4`]'s angle axes).
 #[inline]
 fn shape4(n: Lanes3, wh: Lanes3, h: Lanes3, w: Lanes3, d: Vec4, inv_eta: f32) -> Vec4 {
-    let clamp = |x: Vec4, lo: f32, hi: f32| {
-        Vec4::select(
-            x.cmplt(Vec4::splat(lo)),
-            Vec4::splat(lo),
-            Vec4::select(x.cmpgt(Vec4::splat(hi)), Vec4::splat(hi), x),
-        )
-    };
-    let sqrt_clamped = |x: Vec4| Vec4::select(x.cmplt(Vec4::ZERO), Vec4::ZERO, x.sqrt());
     let ie = Vec4::splat(inv_eta);
     let k = ie / (d + Vec4::splat(SHAPE_RC));
-    let far = |mu: Vec4| clamp(Vec4::ONE - mu, 1.0 / SHAPE_CAP, 2.0);
+    let far = |mu: Vec4| {
+        (Vec4::ONE - mu)
+            .max(Vec4::splat(1.0 / SHAPE_CAP))
+            .min(Vec4::splat(2.0))
+    };
     let (fa, fb) = (far(wh.dot(w) * k), far(h.dot(w) * k));
     let e2 = Vec4::splat(inv_eta * inv_eta);
-    let a = wh
-        .scale(ie)
-        .sub(n.scale(sqrt_clamped(Vec4::ONE - wh.dot(wh) * e2)));
-    let b = h
-        .scale(ie)
-        .neg()
-        .sub(n.scale(sqrt_clamped(Vec4::ONE - h.dot(h) * e2)));
+    let cos_in = |hz: Lanes3| (Vec4::ONE - hz.dot(hz) * e2).max(Vec4::ZERO).sqrt();
+    let a = wh.scale(ie).sub(n.scale(cos_in(wh)));
+    let b = h.scale(ie).neg().sub(n.scale(cos_in(h)));
     let (ab, p, q) = (a.dot(b), a.dot(w), b.dot(w));
     let ww = w.dot(w);
     let (tp, sq) = (p.max(Vec4::ZERO), (-q).max(Vec4::ZERO));
@@ -1660,7 +1653,7 @@ mod tests {
         let b = [-so * po.cos(), -so * po.sin(), -(1.0 - so * so).sqrt()];
         let w = [x * ts.cos(), x * ts.sin(), 0.0];
         let dist = |s: f64| {
-            let p: std::vec::Vec<f64> = (0..3).map(|k| w[k] + s * b[k]).collect();
+            let p: [f64; 3] = core::array::from_fn(|k| w[k] + s * b[k]);
             let t = (0..3).map(|k| p[k] * a[k]).sum::<f64>().max(0.0);
             (0..3)
                 .map(|k| (p[k] - t * a[k]).powi(2))
