@@ -88,6 +88,42 @@ pub fn agreement(pairs: &[(f64, f64)]) -> Agreement {
     }
 }
 
+/// [`agreement`] of the pairs whose key is below `split` and of the others, and the share of
+/// the whole `Σ|m − r|` that the first carry: where a model's error lives (`baker
+/// baked-accuracy` splits its cases by the refracted rays' miss distance).
+pub fn split_agreement(
+    pairs: &[(f64, f64)],
+    keys: &[f64],
+    split: f64,
+) -> (Agreement, Agreement, f64) {
+    let (mut near, mut far) = (Vec::new(), Vec::new());
+    for (&p, &k) in pairs.iter().zip(keys) {
+        if k < split { near.push(p) } else { far.push(p) }
+    }
+    let err = |ps: &[(f64, f64)]| ps.iter().map(|p| (p.0 - p.1).abs()).sum::<f64>();
+    let all = err(&near) + err(&far);
+    let share = if all > 0.0 {
+        err(&near) / all
+    } else {
+        f64::NAN
+    };
+    (agreement(&near), agreement(&far), share)
+}
+
+/// The indices of the `n` pairs with the largest `|m − r|`, largest first, each with its share
+/// of the whole `Σ|m − r|`.
+pub fn largest_errors(pairs: &[(f64, f64)], n: usize) -> Vec<(usize, f64)> {
+    let err: Vec<f64> = pairs.iter().map(|p| (p.0 - p.1).abs()).collect();
+    let all: f64 = err.iter().sum();
+    let mut order: Vec<usize> = (0..pairs.len()).collect();
+    order.sort_by(|&a, &b| err[b].total_cmp(&err[a]));
+    order
+        .into_iter()
+        .take(n)
+        .map(|i| (i, if all > 0.0 { err[i] / all } else { f64::NAN }))
+        .collect()
+}
+
 /// `cases` with the material `(α, g, η)` put in place of each case's own.
 pub fn with_material(cases: &[Case], albedo: f64, g: f64, eta: f64) -> Vec<Case> {
     cases
@@ -159,5 +195,20 @@ mod tests {
         assert_eq!(a.counted, 3);
         assert!((a.median - 0.1).abs() < 1e-12 && (a.worst - 0.1).abs() < 1e-12);
         assert!((a.weighted - (0.2 + 5.0) / (3.0 + 1e-9)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_split_and_the_largest_errors_say_where_the_error_is() {
+        let pairs = [(1.5, 1.0), (1.1, 1.0), (2.0, 2.0), (0.7, 1.0)];
+        let keys = [0.01, 0.02, 1.0, 3.0];
+        let (near, far, share) = split_agreement(&pairs, &keys, 0.1);
+        assert_eq!((near.counted, far.counted), (2, 2));
+        assert!((near.worst - 0.5).abs() < 1e-12 && (far.worst - 0.3).abs() < 1e-12);
+        // |errors| 0.5, 0.1, 0, 0.3: the first two carry 0.6 of 0.9.
+        assert!((share - 0.6 / 0.9).abs() < 1e-12);
+        let top = largest_errors(&pairs, 2);
+        assert_eq!(top.iter().map(|t| t.0).collect::<Vec<_>>(), [0, 3]);
+        assert!((top[0].1 - 0.5 / 0.9).abs() < 1e-12 && (top[1].1 - 0.3 / 0.9).abs() < 1e-12);
+        assert!(split_agreement(&[], &[], 0.1).2.is_nan() && largest_errors(&[], 3).is_empty());
     }
 }

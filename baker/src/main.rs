@@ -565,7 +565,15 @@ struct BakedAccuracyArgs {
     /// simulator columns.
     #[arg(long)]
     sigma_t: Option<String>,
+    /// Also list, per material, this many cases carrying the largest errors of the
+    /// double-only bake against the exact double scattering (their geometry and share).
+    #[arg(long, default_value_t = 0)]
+    worst: usize,
 }
+
+/// The refracted rays' miss distance (mean free paths) below which `baked-accuracy` counts a
+/// case as near the singular set of double scattering.
+const NEAR_SINGULAR: f64 = 0.1;
 
 #[derive(Args)]
 struct BakeMaterialArgs {
@@ -2017,6 +2025,8 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         "| α, g, η, θi | r_max (mfp) | bake s | orders ≥ 2: baked / default (median / worst / weighted) | the same at r ≥ 0.5 mfp | double: baked / exact | double: default / exact | R≥2 baked / default | ∫\\|baked − default\\| / R≥2 default | R≥2 baked / simulator | R≥2 default / simulator |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    // Per material, where the double-only bake's error lives (printed after the table).
+    let mut located = Vec::new();
     for [albedo, g, eta, theta] in list {
         let p = baker::compare::grey_unit(albedo, g, eta);
         let r_max = default_r_max(&p);
@@ -2101,6 +2111,57 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
             e_baked / e_source,
             100.0 * l1 / e_source
         );
+        // The pointwise cases carry their own incidence angles: one line per (α, g, η).
+        if located.iter().any(|(m, _)| *m == [albedo, g, eta]) {
+            continue;
+        }
+        let doubles: Vec<(f64, f64)> = rows.iter().map(|r| r.1).collect();
+        let defaults: Vec<(f64, f64)> = rows.iter().map(|r| r.2).collect();
+        let misses: Vec<f64> = cases.iter().map(da::Case::miss).collect();
+        let (near, beyond, share) = bk::split_agreement(&doubles, &misses, NEAR_SINGULAR);
+        let (d_near, d_beyond, d_share) = bk::split_agreement(&defaults, &misses, NEAR_SINGULAR);
+        let pct =
+            |x: bk::Agreement| format!("{:.1} % / {:.1} %", 100.0 * x.median, 100.0 * x.worst);
+        let mut line = format!(
+            "| {albedo}, {g}, {eta} | {} / {} | {} ({}) | {:.0} % ({:.0} %) | {} ({}) |",
+            near.counted,
+            beyond.counted,
+            pct(near),
+            pct(d_near),
+            100.0 * share,
+            100.0 * d_share,
+            pct(beyond),
+            pct(d_beyond)
+        );
+        for (i, part) in bk::largest_errors(&doubles, a.worst) {
+            let (c, (x, y)) = (&cases[i], doubles[i]);
+            line += &format!(
+                "\n  θi {:.1}°, θo {:.1}°, θs {:.1}°, r {:.3}, φo {:.1}°, miss {:.3}: baked / exact {:.3}, {:.1} % of Σ|baked − exact|",
+                c.theta_i,
+                c.theta_o,
+                c.theta_s,
+                c.r,
+                c.phi_o,
+                misses[i],
+                x / y,
+                100.0 * part
+            );
+        }
+        located.push(([albedo, g, eta], line));
+    }
+    println!(
+        "\nWhere the double-only bake's error against the exact double scattering lives (the \
+         default evaluation's in brackets): the cases whose refracted incident and exit rays pass \
+         within {NEAR_SINGULAR} mean free paths of each other (near the singular set of double \
+         scattering) and the others, median / worst |model/exact − 1| (cases ≥ 1e−3 of the \
+         largest), and the near cases' share of Σ|model − exact|.\n"
+    );
+    println!(
+        "| α, g, η | cases near / beyond | near: median / worst | near: share of the error | beyond: median / worst |"
+    );
+    println!("|---|---|---|---|---|");
+    for (_, line) in located {
+        println!("{line}");
     }
     Ok(())
 }
