@@ -2112,7 +2112,7 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
             100.0 * l1 / e_source
         );
         // The pointwise cases carry their own incidence angles: one line per (α, g, η).
-        if located.iter().any(|(m, _)| *m == [albedo, g, eta]) {
+        if located.iter().any(|(m, _, _)| *m == [albedo, g, eta]) {
             continue;
         }
         let doubles: Vec<(f64, f64)> = rows.iter().map(|r| r.1).collect();
@@ -2122,7 +2122,7 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         let (d_near, d_beyond, d_share) = bk::split_agreement(&defaults, &misses, NEAR_SINGULAR);
         let pct =
             |x: bk::Agreement| format!("{:.1} % / {:.1} %", 100.0 * x.median, 100.0 * x.worst);
-        let mut line = format!(
+        let line = format!(
             "| {albedo}, {g}, {eta} | {} / {} | {} ({}) | {:.0} % ({:.0} %) | {} ({}) |",
             near.counted,
             beyond.counted,
@@ -2133,10 +2133,11 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
             pct(beyond),
             pct(d_beyond)
         );
+        let mut worst = String::new();
         for (i, part) in bk::largest_errors(&doubles, a.worst) {
             let (c, (x, y)) = (&cases[i], doubles[i]);
-            line += &format!(
-                "\n  θi {:.1}°, θo {:.1}°, θs {:.1}°, r {:.3}, φo {:.1}°, miss {:.3}: baked / exact {:.3}, {:.1} % of Σ|baked − exact|",
+            worst += &format!(
+                "- {albedo}, {g}, {eta}: θi {:.1}°, θo {:.1}°, θs {:.1}°, r {:.3}, φo {:.1}°, miss {:.3}: baked / exact {:.3}, {:.1} % of Σ|baked − exact|\n",
                 c.theta_i,
                 c.theta_o,
                 c.theta_s,
@@ -2147,21 +2148,30 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
                 100.0 * part
             );
         }
-        located.push(([albedo, g, eta], line));
+        located.push(([albedo, g, eta], line, worst));
     }
     println!(
         "\nWhere the double-only bake's error against the exact double scattering lives (the \
          default evaluation's in brackets): the cases whose refracted incident and exit rays pass \
          within {NEAR_SINGULAR} mean free paths of each other (near the singular set of double \
          scattering) and the others, median / worst |model/exact − 1| (cases ≥ 1e−3 of the \
-         largest), and the near cases' share of Σ|model − exact|.\n"
+         largest in their group), and the near cases' share of Σ|model − exact|.\n"
     );
     println!(
         "| α, g, η | cases near / beyond | near: median / worst | near: share of the error | beyond: median / worst |"
     );
     println!("|---|---|---|---|---|");
-    for (_, line) in located {
+    for (_, line, _) in &located {
         println!("{line}");
+    }
+    if a.worst > 0 {
+        println!(
+            "\nPer material, the {} cases carrying most of the double-only bake's Σ|baked − exact|:\n",
+            a.worst
+        );
+        for (_, _, worst) in &located {
+            print!("{worst}");
+        }
     }
     Ok(())
 }
