@@ -101,9 +101,9 @@ pub fn split_agreement(
         if k < split { near.push(p) } else { far.push(p) }
     }
     let err = |ps: &[(f64, f64)]| ps.iter().map(|p| (p.0 - p.1).abs()).sum::<f64>();
-    let all = err(&near) + err(&far);
-    let share = if all > 0.0 {
-        err(&near) / all
+    let (en, ef) = (err(&near), err(&far));
+    let share = if en + ef > 0.0 {
+        en / (en + ef)
     } else {
         f64::NAN
     };
