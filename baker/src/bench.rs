@@ -281,8 +281,9 @@ pub fn run(
         crate::parallel::default_threads(),
         |_, _| {},
     );
-    let baked = translucent::baked::Baked::new(&table, r_max, MATERIAL.sigma_t, MATERIAL.eta)
-        .map_err(|e| format!("baked table: {e}"))?;
+    let baked =
+        translucent::baked::Baked::new(&table, r_max, MATERIAL.sigma_t, MATERIAL.g, MATERIAL.eta)
+            .map_err(|e| format!("baked table: {e}"))?;
     let baked = &baked;
     let info = translucent::baked::FileInfo {
         material: MATERIAL,

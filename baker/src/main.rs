@@ -2041,8 +2041,10 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
             format!("{label}: double-only bake"),
             a.quiet,
         );
-        let b = Baked::new(&table, r_max, [1.0; 3], eta as f32).map_err(|e| e.to_string())?;
-        let b2 = Baked::new(&table2, r_max, [1.0; 3], eta as f32).map_err(|e| e.to_string())?;
+        let b =
+            Baked::new(&table, r_max, [1.0; 3], g as f32, eta as f32).map_err(|e| e.to_string())?;
+        let b2 = Baked::new(&table2, r_max, [1.0; 3], g as f32, eta as f32)
+            .map_err(|e| e.to_string())?;
         let cases = bk::with_material(&geometries, albedo, g, eta);
         let mut report = progress_printer(format!("{label}: exact"), "cases", a.quiet);
         let rows = baker::parallel::map(
@@ -2226,7 +2228,7 @@ fn baked_accuracy_channels(a: &BakedAccuracyArgs, sigma: &str) -> Result<(), Str
         let label = format!("baked-accuracy {albedo},{g},{eta}, σt {sigma}");
         let (table, bake_seconds) =
             timed_bake(&p, &full, r_max, threads, format!("{label}: bake"), a.quiet);
-        let b = Baked::new(&table, r_max, sigma_t, m.eta).map_err(|e| e.to_string())?;
+        let b = Baked::new(&table, r_max, sigma_t, m.g, m.eta).map_err(|e| e.to_string())?;
         let cases = bk::with_material(&geometries, albedo, g, eta);
         let pairs: Vec<([f32; 3], [f32; 3])> = cases
             .iter()

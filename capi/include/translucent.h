@@ -343,10 +343,11 @@ enum TlStatus tl_baked_fit(uint16_t *values,
 
 // A baked material from `len` values (a complete bake fitted by [`tl_baked_fit`],
 // `tl_baked_len()` of them, copied), the bake's `r_max` and the `σt` per channel (per scene
-// unit) and `η` it is evaluated with, taken from `material` (its albedo and `g` are the
-// bake's and are not read; its `σt` the bake's, or those times one factor: the table holds
-// their ratios). Writes a new `TlBaked*` to `out` (free it with [`tl_baked_free`]), or a
-// null pointer and `TL_STATUS_BAD_BAKED` when the kernel's `Baked::new` refuses it.
+// unit), `g` and `η` it is evaluated with, taken from `material` (its albedo is the bake's
+// and is not read; its `g` and `η` the bake's; its `σt` the bake's, or those times one
+// factor: the table holds their ratios). Writes a new `TlBaked*` to `out` (free it with
+// [`tl_baked_free`]), or a null pointer and `TL_STATUS_BAD_BAKED` when the kernel's
+// `Baked::new` refuses it.
 //
 // # Safety
 // `values` is null or valid for `len` reads; `material` is null or points to a `TlMaterial`;

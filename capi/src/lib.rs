@@ -749,10 +749,11 @@ pub unsafe extern "C" fn tl_baked_fit(
 
 /// A baked material from `len` values (a complete bake fitted by [`tl_baked_fit`],
 /// `tl_baked_len()` of them, copied), the bake's `r_max` and the `σt` per channel (per scene
-/// unit) and `η` it is evaluated with, taken from `material` (its albedo and `g` are the
-/// bake's and are not read; its `σt` the bake's, or those times one factor: the table holds
-/// their ratios). Writes a new `TlBaked*` to `out` (free it with [`tl_baked_free`]), or a
-/// null pointer and `TL_STATUS_BAD_BAKED` when the kernel's `Baked::new` refuses it.
+/// unit), `g` and `η` it is evaluated with, taken from `material` (its albedo is the bake's
+/// and is not read; its `g` and `η` the bake's; its `σt` the bake's, or those times one
+/// factor: the table holds their ratios). Writes a new `TlBaked*` to `out` (free it with
+/// [`tl_baked_free`]), or a null pointer and `TL_STATUS_BAD_BAKED` when the kernel's
+/// `Baked::new` refuses it.
 ///
 /// # Safety
 /// `values` is null or valid for `len` reads; `material` is null or points to a `TlMaterial`;
@@ -775,7 +776,7 @@ pub unsafe extern "C" fn tl_baked_new(
     }
     // SAFETY: the caller guarantees `values` is valid for `len` reads.
     let v = unsafe { std::slice::from_raw_parts(values, len) };
-    match translucent::owned::OwnedBaked::new(v.to_vec(), r_max, m.sigma_t, m.eta) {
+    match translucent::owned::OwnedBaked::new(v.to_vec(), r_max, m.sigma_t, m.g, m.eta) {
         Ok(baked) => {
             *out = Box::into_raw(Box::new(TlBaked { baked }));
             TlStatus::Ok

@@ -528,7 +528,7 @@ fn baked_tables_are_the_kernels() {
             tl_baked_new(values.as_ptr(), values.len(), r_max, &m, &mut b),
             TlStatus::Ok
         );
-        let kernel = Baked::new(&values, r_max, m.sigma_t, m.eta).unwrap();
+        let kernel = Baked::new(&values, r_max, m.sigma_t, m.g, m.eta).unwrap();
         for i in 0..64 {
             let (g, g_) = geometry(i);
             let mut out = [f32::NAN; 3];
@@ -603,7 +603,7 @@ fn baked_tables_are_the_kernels() {
         let mut b = null_mut();
         let status = tl_baked_from_file(file.as_ptr(), file.len(), &mut back, &mut rm, &mut b);
         assert_eq!((status, back, rm), (TlStatus::Ok, m, r_max));
-        let kernel = Baked::new(&fitted, r_max, m.sigma_t, m.eta).unwrap();
+        let kernel = Baked::new(&fitted, r_max, m.sigma_t, m.g, m.eta).unwrap();
         for i in 0..16 {
             let (g, g_) = geometry(i);
             let mut out = [f32::NAN; 3];

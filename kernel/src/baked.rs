@@ -57,11 +57,16 @@
 //! over the two scattering depths gives `1/((1 − μa)(1 − μb))`, `μ` the rays' cosines with the
 //! offset). Neither is a product of functions of the five axes, so a multilinear interpolant
 //! of the logarithm smears them over its cells. The bake divides every value by a closed form
-//! of both, `A = (1 + ln(1 + L/m)) / ((1 − μa)(1 − μb))` (`μ` scaled by `d/(d + RC)`, so that
-//! near the entry point, where no direction of the offset is preferred, the far factor tends
-//! to 1; [`SHAPE_RC`], [`SHAPE_L`]; a few dozen flops, no table, the same function at the bake
-//! and at the lookup), and the lookup multiplies it back at the query: the table holds the
-//! smoother remainder. Measured by `baker baked-accuracy` on 18 materials (docs/baked.md): the
+//! of both, `A = (1 + K ln(1 + L/m)) / ((1 − μa)(1 − μb))` (`μ` scaled by `d/(d + RC)`, so
+//! that near the entry point, where no direction of the offset is preferred, the far factor
+//! tends to 1; [`SHAPE_RC`], [`SHAPE_L`]; a few dozen flops, no table, the same function at
+//! the bake and at the lookup), and the lookup multiplies it back at the query: the table holds
+//! the smoother remainder. The singular factor's strength `K` grows with the phase function's
+//! `g` near the entry point ([`singular_strength`], [`SHAPE_G_RANGE`]): there a
+//! forward-scattering material's light also turns from one ray into the other in one nearly
+//! straight step, a second logarithm of strength `~1/(1 − g)` against the isotropic one
+//! (docs/baked.md, "Where the error lives"), so [`Baked::new`] takes `g` too (a file records
+//! it). Measured by `baker baked-accuracy` on 18 materials (docs/baked.md): the
 //! lookup's pointwise median errors up to 45 % lower than without it (double scattering alone:
 //! up to 67 %, a quarter higher for two back-scattering materials), its worst errors up to two
 //! thirds lower; its cost about a tenth of the lookup in batches (`baker bench-kernel`).
@@ -85,7 +90,7 @@
 //! | offset | size | field |
 //! |---|---|---|
 //! | 0 | 8 | magic `TRNBAKED` |
-//! | 8 | 4 | version (2; version 1, without the shape, is refused) |
+//! | 8 | 4 | version (3; version 1, without the shape, and 2, whose shape did not grow with `g`, are refused) |
 //! | 12 | 4 | header length (96) |
 //! | 16 | 4 | codes' length in bytes (`2 LEN`) |
 //! | 20 | 2 + 2 | [`THETA_I_NODES`], [`THETA_O_NODES`] (`u16`) |
@@ -180,21 +185,45 @@ pub const SHAPE_RC: f32 = 0.25;
 pub const SHAPE_L: f32 = 0.03;
 /// The largest of each of the far factor's two terms `1/(1 − μ)` ([`shape`]).
 const SHAPE_CAP: f32 = 16.0;
+/// How fast the singular factor's strength grows with `g` ([`singular_strength`]).
+pub const SHAPE_G_GROWTH: f32 = 0.5;
+/// The `g` beyond which the singular factor's strength grows no more ([`singular_strength`]):
+/// the most forward-scattering material it was measured on (docs/baked.md).
+pub const SHAPE_G_MAX: f32 = 0.95;
+/// The distance over which the singular factor's growth with `g` fades ([`shape`]), mean free
+/// paths of the densest channel.
+pub const SHAPE_G_RANGE: f32 = 0.3;
+
+/// The strength `K₀` of the shape's singular factor ([`shape`]) at the entry point for the
+/// phase function's `g`: `1 + SHAPE_G_GROWTH · g/(1 − g)` with `g` clamped to
+/// `[0, SHAPE_G_MAX]` (so 1 for isotropic and back-scattering materials, 10.5 from `g` = 0.95
+/// on). Near the meeting of the refracted rays a forward-scattering material's double
+/// scattering rises more steeply than the isotropic logarithm (the light scattered nearly
+/// along one ray into the other), by a factor growing like `1/(1 − g)` (module docs, "The
+/// shape"). NaN gives 1. Never panics.
+#[inline]
+pub fn singular_strength(g: f32) -> f32 {
+    let g = if g > 0.0 { g.min(SHAPE_G_MAX) } else { 0.0 };
+    1.0 + SHAPE_G_GROWTH * g / (1.0 - g)
+}
 
 /// The shape of double scattering that the bake divides out of every stored value and the
 /// lookup puts back at the query (module docs, "The shape"): with `a` and `b` the refracted
 /// incident ray from the entry point and the refracted exit ray followed back from the exit
 /// point into the medium, `w` the offset on the surface in mean free paths of the densest
 /// channel (`d = |w|`), `μa = a·w/(d + SHAPE_RC)` and `μb = −b·w/(d + SHAPE_RC)`,
-/// `(1 + ln(1 + SHAPE_L/m)) / ((1 − μa)(1 − μb))` where `m` is the distance between the two
+/// `(1 + K ln(1 + SHAPE_L/m)) / ((1 − μa)(1 − μb))` where `m` is the distance between the two
 /// half-lines (at least 10⁻⁶; the logarithm is [`octave_log2`]'s stand-in times `ln 2`), each
-/// `1 − μ` within `[1/SHAPE_CAP, 2]`. `n` is the unit normal, `wh` and `h` the incident and
+/// `1 − μ` within `[1/SHAPE_CAP, 2]`, `K = 1 + (K₀ − 1) R²/(R² + d²)` with `K₀ = strength`
+/// ([`singular_strength`] of the material's `g`, in `[1, 10.5]`) and `R` = [`SHAPE_G_RANGE`]:
+/// the growth with `g` confined to the entry point's neighbourhood, where double scattering
+/// carries orders ≥ 2 (farther, multiple scattering, which has no singular factor, does). `n` is the unit normal, `wh` and `h` the incident and
 /// exit directions' components along the surface (unit directions: their lengths are the
 /// sines of `θi`, `θo`), `inv_eta` = 1/η, light crossing both ways (`|wh|, |h| ≤ η`).
-/// Finite and within `[1/4, SHAPE_CAP² (1 + ln(1 + 10⁶ SHAPE_L))]` for finite inputs.
+/// Finite and within `[1/4, SHAPE_CAP² (1 + K₀ ln(1 + 10⁶ SHAPE_L))]` for finite inputs.
 /// [`shape4`] is the same in four lanes.
 #[inline]
-fn shape(n: Vec3, wh: Vec3, h: Vec3, w: Vec3, d: f32, inv_eta: f32) -> f32 {
+fn shape(n: Vec3, wh: Vec3, h: Vec3, w: Vec3, d: f32, inv_eta: f32, strength: f32) -> f32 {
     let k = inv_eta / (d + SHAPE_RC);
     let far = |mu: f32| math::clamp(1.0 - mu, 1.0 / SHAPE_CAP, 2.0);
     let (fa, fb) = (far(wh.dot(w) * k), far(h.dot(w) * k));
@@ -217,8 +246,13 @@ fn shape(n: Vec3, wh: Vec3, h: Vec3, w: Vec3, d: f32, inv_eta: f32) -> f32 {
     let inner = det > 1e-6 && p * ab - q >= 0.0 && p - q * ab >= 0.0;
     let m2 = if inner { ends.min(lines) } else { ends };
     let m2 = if m2 > 1e-12 { m2 } else { 1e-12 };
-    let sing = 1.0 + core::f32::consts::LN_2 * octave_log2(1.0 + SHAPE_L / math::sqrt(m2));
-    sing / (fa * fb)
+    let ln = core::f32::consts::LN_2 * octave_log2(1.0 + SHAPE_L / math::sqrt(m2));
+    // (1 + K ln)/(fa fb) with K = 1 + (K₀ − 1) R²/qd, qd = R² + d², over one division (the
+    // distance capped so that qd stays finite).
+    let r2 = SHAPE_G_RANGE * SHAPE_G_RANGE;
+    let dc = d.min(1e6);
+    let qd = r2 + dc * dc;
+    ((1.0 + ln) * qd + (strength - 1.0) * r2 * ln) / (qd * (fa * fb))
 }
 
 /// [`shape`] of four queries, a lane each: the same operations in the same order (so the same
@@ -226,7 +260,15 @@ fn shape(n: Vec3, wh: Vec3, h: Vec3, w: Vec3, d: f32, inv_eta: f32) -> f32 {
 /// selections and `math::clamp` / `math::sqrt_clamped` as `max`/`min` (the same for the
 /// non-NaN values of the lanes used, as in [`Baked::cells4`]'s angle axes).
 #[inline]
-fn shape4(n: Lanes3, wh: Lanes3, h: Lanes3, w: Lanes3, d: Vec4, inv_eta: f32) -> Vec4 {
+fn shape4(
+    n: Lanes3,
+    wh: Lanes3,
+    h: Lanes3,
+    w: Lanes3,
+    d: Vec4,
+    inv_eta: f32,
+    strength: f32,
+) -> Vec4 {
     let ie = Vec4::splat(inv_eta);
     let k = ie / (d + Vec4::splat(SHAPE_RC));
     let far = |mu: Vec4| {
@@ -253,12 +295,15 @@ fn shape4(n: Lanes3, wh: Lanes3, h: Lanes3, w: Lanes3, d: Vec4, inv_eta: f32) ->
     let m2 = Vec4::select(m2.cmpgt(Vec4::splat(1e-12)), m2, Vec4::splat(1e-12));
     let x = (Vec4::ONE + Vec4::splat(SHAPE_L) / m2.sqrt()).to_array();
     let l = Vec4::from_array(x.map(octave_log2));
-    let sing = Vec4::ONE + Vec4::splat(core::f32::consts::LN_2) * l;
-    sing / (fa * fb)
+    let ln = Vec4::splat(core::f32::consts::LN_2) * l;
+    let r2 = SHAPE_G_RANGE * SHAPE_G_RANGE;
+    let dc = d.min(Vec4::splat(1e6));
+    let qd = Vec4::splat(r2) + dc * dc;
+    ((Vec4::ONE + ln) * qd + Vec4::splat((strength - 1.0) * r2) * ln) / (qd * (fa * fb))
 }
 
 /// [`shape`] at a bake's geometry (normal `+z`, entry at the origin, mean free paths).
-fn shape_at(geo: &Geometry, eta: f32) -> f32 {
+fn shape_at(geo: &Geometry, eta: f32, strength: f32) -> f32 {
     let flat = |v: Vec3| Vec3::new(v.x, v.y, 0.0);
     let w = flat(geo.xo);
     shape(
@@ -268,6 +313,7 @@ fn shape_at(geo: &Geometry, eta: f32) -> f32 {
         w,
         w.length(),
         1.0 / eta,
+        strength,
     )
 }
 
@@ -300,6 +346,8 @@ pub enum BakedError {
     },
     /// `η` is not finite and positive.
     Eta(f32),
+    /// `g` is not within `[−1, 1]` (NaN included).
+    G(f32),
     /// A file ([`read_file`], [`write_file`]) is not [`FILE_LEN`] bytes.
     FileLength {
         /// Bytes given.
@@ -344,6 +392,7 @@ impl core::fmt::Display for BakedError {
                 "sigma_t of channel {channel} is {value}: it must be finite and positive"
             ),
             Self::Eta(e) => write!(f, "eta is {e}: it must be finite and positive"),
+            Self::G(g) => write!(f, "g is {g}: it must be within [-1, 1]"),
             Self::FileLength { got } => {
                 write!(f, "a baked-table file is {FILE_LEN} bytes, not {got}")
             }
@@ -524,13 +573,15 @@ pub fn default_r_max(p: &Prepared<'_>) -> f32 {
 }
 
 /// What [`bake`] and [`bake_centres`] evaluate with: `p` at unit extinction of its densest
-/// channel, its `η` and the distance axis; `None` for an `r_max` not finite and positive.
-fn bake_setup<'a>(p: &Prepared<'a>, r_max: f32) -> Option<(Prepared<'a>, f32, RAxis)> {
+/// channel, its `η`, the shape's [`singular_strength`] for its `g` and the distance axis;
+/// `None` for an `r_max` not finite and positive.
+fn bake_setup<'a>(p: &Prepared<'a>, r_max: f32) -> Option<(Prepared<'a>, f32, f32, RAxis)> {
     if !(r_max.is_finite() && r_max > 0.0) {
         return None;
     }
-    let (_, eta, _, _) = p.constants();
-    Some((p.densest_unit(), eta, RAxis::new(r_max)))
+    let (_, eta, g, _) = p.constants();
+    let strength = singular_strength(g);
+    Some((p.densest_unit(), eta, strength, RAxis::new(r_max)))
 }
 
 /// Bakes angle nodes `first, first + 1, …` of `p` with `opts` into `out`, [`NODE_LEN`] values
@@ -544,7 +595,7 @@ fn bake_setup<'a>(p: &Prepared<'a>, r_max: f32) -> Option<(Prepared<'a>, f32, RA
 /// values ([`encode_log`]); a table to look up is these fitted to the cells' centres
 /// ([`bake_centres`], [`fit`]). `r_max` not finite and positive fills nothing. Never panics.
 pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mut [u16]) -> usize {
-    let Some((unit, eta, axis)) = bake_setup(p, r_max) else {
+    let Some((unit, eta, strength, axis)) = bake_setup(p, r_max) else {
         return 0;
     };
     let mut filled = 0;
@@ -571,7 +622,7 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
                             for sign in [1.0, -1.0] {
                                 let geo = geometry(ci, co, r, sign * theta_s, phi + half_phi * xp);
                                 let e = unit.evaluate(&geo, opts).orders_ge2();
-                                let w = 0.125 * ws * wp / shape_at(&geo, eta);
+                                let w = 0.125 * ws * wp / shape_at(&geo, eta, strength);
                                 for (acc, v) in sum.iter_mut().zip(e) {
                                     *acc += w * v;
                                 }
@@ -581,7 +632,7 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
                     sum
                 } else {
                     let geo = geometry(ci, co, r, theta_node, phi);
-                    let a = shape_at(&geo, eta);
+                    let a = shape_at(&geo, eta, strength);
                     unit.evaluate(&geo, opts).orders_ge2().map(|v| v / a)
                 };
                 for (c, s) in sum.iter().enumerate() {
@@ -622,7 +673,7 @@ pub fn bake_centres(
     first: usize,
     out: &mut [u16],
 ) -> usize {
-    let Some((unit, eta, axis)) = bake_setup(p, r_max) else {
+    let Some((unit, eta, strength, axis)) = bake_setup(p, r_max) else {
         return 0;
     };
     let mut filled = 0;
@@ -642,7 +693,7 @@ pub fn bake_centres(
             for ip in 0..PHI_NODES {
                 let phi = phi_node(ip) + core::f32::consts::PI / PHI_NODES as f32;
                 let geo = geometry(ci, co, r, theta_s, phi);
-                let a = shape_at(&geo, eta);
+                let a = shape_at(&geo, eta, strength);
                 let e = unit.evaluate(&geo, opts).orders_ge2().map(|v| v / a);
                 for (c, s) in e.iter().enumerate() {
                     if let Some(o) = cell.get_mut((ir * PHI_NODES + ip) * 3 + c) {
@@ -832,6 +883,8 @@ pub struct Baked<'a> {
     sigma_t: [f32; 3],
     sigma_ref: f32,
     eta: f32,
+    /// The shape's [`singular_strength`] for the material's `g`.
+    strength: f32,
     r_max: f32,
     axis: RAxis,
 }
@@ -881,7 +934,7 @@ fn code_value(q: f32) -> f32 {
 /// The first eight bytes of a baked-table file ([`write_file`], [`read_file`]).
 pub const FILE_MAGIC: [u8; 8] = *b"TRNBAKED";
 /// The file version this kernel writes and reads.
-pub const FILE_VERSION: u32 = 2;
+pub const FILE_VERSION: u32 = 3;
 /// Bytes of a file's header, before its codes.
 pub const FILE_HEADER_LEN: usize = 96;
 /// Bytes of a whole baked-table file: the header and the [`LEN`] codes as little-endian `u16`.
@@ -951,8 +1004,8 @@ const FILE_FIXED: [(usize, u32); 4] = [
 ];
 
 /// What [`Baked::new`] checks besides the length: `r_max`, every `σt` and `η` finite and
-/// positive.
-fn check_constants(r_max: f32, sigma_t: [f32; 3], eta: f32) -> Result<(), BakedError> {
+/// positive, `g` within `[−1, 1]`.
+fn check_constants(r_max: f32, sigma_t: [f32; 3], g: f32, eta: f32) -> Result<(), BakedError> {
     if !(r_max.is_finite() && r_max > 0.0) {
         return Err(BakedError::RMax(r_max));
     }
@@ -960,6 +1013,9 @@ fn check_constants(r_max: f32, sigma_t: [f32; 3], eta: f32) -> Result<(), BakedE
         if !(value.is_finite() && value > 0.0) {
             return Err(BakedError::SigmaT { channel, value });
         }
+    }
+    if !(-1.0..=1.0).contains(&g) {
+        return Err(BakedError::G(g));
     }
     if !(eta.is_finite() && eta > 0.0) {
         return Err(BakedError::Eta(eta));
@@ -970,12 +1026,11 @@ fn check_constants(r_max: f32, sigma_t: [f32; 3], eta: f32) -> Result<(), BakedE
 /// Checks a file's material and `r_max` as [`Baked::new`] would, and its albedo and `g`.
 fn check_info(info: &FileInfo) -> Result<(), BakedError> {
     let m = &info.material;
-    check_constants(info.r_max, m.sigma_t, m.eta)?;
     let albedo_ok = m.albedo.iter().all(|a| (0.0..=1.0).contains(a));
     if !(albedo_ok && (-1.0..=1.0).contains(&m.g)) {
         return Err(BakedError::Material);
     }
-    Ok(())
+    check_constants(info.r_max, m.sigma_t, m.g, m.eta)
 }
 
 /// The little-endian bytes `N` at `at`, zeros where `b` is too short (never, once its length
@@ -1174,21 +1229,24 @@ fn locate(t: f32, n: usize) -> (usize, f32) {
 }
 
 impl<'a> Baked<'a> {
-    /// A baked table with the extinction `σt` per channel (per scene unit) and the `η` it was
-    /// baked with (the Fresnel transmissions put back at each query), `r_max` the bake's. The
-    /// `σt` may be the bake's times any one factor (a density scale: module docs); only the
-    /// largest is read at a query. Checks the length (every code is a value).
+    /// A baked table with the extinction `σt` per channel (per scene unit) and the `g` and `η`
+    /// it was baked with (the Fresnel transmissions put back at each query, the shape's
+    /// [`singular_strength`] taken from `g`), `r_max` the bake's. The `σt` may be the bake's
+    /// times any one factor (a density scale: module docs); only the largest is read at a
+    /// query. Checks the length (every code is a value) and the constants
+    /// ([`BakedError::RMax`], [`BakedError::SigmaT`], [`BakedError::G`], [`BakedError::Eta`]).
     /// Never panics.
     pub fn new(
         values: &'a [u16],
         r_max: f32,
         sigma_t: [f32; 3],
+        g: f32,
         eta: f32,
     ) -> Result<Self, BakedError> {
         if values.len() != LEN {
             return Err(BakedError::Length { got: values.len() });
         }
-        Self::over(Codes::Words(values), r_max, sigma_t, eta)
+        Self::over(Codes::Words(values), r_max, sigma_t, g, eta)
     }
 
     /// The table over `values` (of the right length), its constants checked.
@@ -1196,14 +1254,16 @@ impl<'a> Baked<'a> {
         values: Codes<'a>,
         r_max: f32,
         sigma_t: [f32; 3],
+        g: f32,
         eta: f32,
     ) -> Result<Self, BakedError> {
-        check_constants(r_max, sigma_t, eta)?;
+        check_constants(r_max, sigma_t, g, eta)?;
         Ok(Self {
             values,
             sigma_t,
             sigma_ref: sigma_t.iter().fold(0.0, |a, &s| a.max(s)),
             eta: clamp_eta(eta),
+            strength: singular_strength(g),
             r_max,
             axis: RAxis::new(r_max),
         })
@@ -1228,7 +1288,7 @@ impl<'a> Baked<'a> {
         let info = read_file(bytes)?;
         let codes = Codes::Bytes(bytes.get(FILE_HEADER_LEN..).unwrap_or(&[]));
         let m = &info.material;
-        Ok((Self::over(codes, info.r_max, m.sigma_t, m.eta)?, info))
+        Ok((Self::over(codes, info.r_max, m.sigma_t, m.g, m.eta)?, info))
     }
 
     /// The extinction per channel and `η` the table is evaluated with.
@@ -1310,7 +1370,15 @@ impl<'a> Baked<'a> {
         if tr.is_nan() || tr > (R_NODES - 1) as f32 {
             return None;
         }
-        let a = shape(n, wh, h, dh * self.sigma_ref, d, 1.0 / self.eta);
+        let a = shape(
+            n,
+            wh,
+            h,
+            dh * self.sigma_ref,
+            d,
+            1.0 / self.eta,
+            self.strength,
+        );
         Some(Cell::new(
             [
                 math::sqrt_clamped(1.0 - cos_i),
@@ -1361,7 +1429,7 @@ impl<'a> Baked<'a> {
         let w = dh.scale(Vec4::splat(self.sigma_ref));
         let scale = Vec4::splat(self.sigma_ref * self.sigma_ref)
             * t
-            * shape4(n, wh, h, w, d, 1.0 / self.eta);
+            * shape4(n, wh, h, w, d, 1.0 / self.eta, self.strength);
         let a = (Vec4::ONE - cos_i).max(Vec4::ZERO).sqrt();
         let b = (Vec4::ONE - cos_o).max(Vec4::ZERO).sqrt();
         let c = (Vec4::splat(0.5) * (Vec4::ONE - cos_s))
@@ -1642,9 +1710,10 @@ mod tests {
     /// The shape ([`shape`]) and the rays' miss distance for light entering at `θi` in the
     /// `xz` plane and leaving at `θo`, azimuth `φo`, at `x` mean free paths in the direction
     /// `θs` (radians), in double precision and from the angles, not from the lookup's vectors:
-    /// `μ` from the sines, the half-lines' distance by a ternary search (it is convex).
-    fn shape_reference(ti: f32, to: f32, ts: f32, po: f32, x: f32, eta: f32) -> (f64, f64) {
-        let [ti, to, ts, po, x, eta] = [ti, to, ts, po, x, eta].map(f64::from);
+    /// `μ` from the sines, the half-lines' distance by a ternary search (it is convex); `k` the
+    /// singular factor's strength at the entry point ([`singular_strength`]).
+    fn shape_reference(ti: f32, to: f32, ts: f32, po: f32, x: f32, eta: f32, k: f32) -> (f64, f64) {
+        let [ti, to, ts, po, x, eta, k] = [ti, to, ts, po, x, eta, k].map(f64::from);
         let (si, so) = (ti.sin() / eta, to.sin() / eta);
         let rc = f64::from(SHAPE_RC);
         let far = |mu: f64| 1.0 / (1.0 - mu).clamp(1.0 / f64::from(SHAPE_CAP), 2.0);
@@ -1672,12 +1741,24 @@ mod tests {
         }
         let m = dist(0.5 * (lo + hi));
         let l = f64::from(octave_log2(1.0 + SHAPE_L / m.max(1e-6) as f32));
-        (f * (1.0 + core::f64::consts::LN_2 * l), m)
+        let r2 = f64::from(SHAPE_G_RANGE).powi(2);
+        let k = 1.0 + (k - 1.0) * r2 / (r2 + x * x);
+        (f * (1.0 + k * core::f64::consts::LN_2 * l), m)
     }
 
     #[test]
     fn the_shape_is_finite_and_bounded_at_its_edges() {
-        let singular_top = 1.0 + core::f32::consts::LN_2 * octave_log2(1.0 + SHAPE_L / 1e-6);
+        // The singular factor's strength: isotropic, forward, and the largest.
+        for g in [0.0, 0.8, 1.0] {
+            shape_bounded_at_its_edges(singular_strength(g));
+        }
+    }
+
+    fn shape_bounded_at_its_edges(strength: f32) {
+        // The singular factor at the rays' least distance for a strength k, and the bound on
+        // the shape (k is at most the strength, at the entry point).
+        let ln_top = core::f32::consts::LN_2 * octave_log2(1.0 + SHAPE_L / 1e-6);
+        let singular_top = 1.0 + strength * ln_top;
         let top = SHAPE_CAP * SHAPE_CAP * singular_top * (1.0 + 1e-6);
         let n = Vec3::Z;
         let mut state = 11u32;
@@ -1696,16 +1777,28 @@ mod tests {
             let wh = Vec3::new(ai.cos(), ai.sin(), 0.0) * if k % 16 == 5 { 0.0 } else { si };
             let h = Vec3::new(ao.cos(), ao.sin(), 0.0) * if k % 16 == 9 { 0.0 } else { so };
             let w = Vec3::new(az.cos(), az.sin(), 0.0) * d;
-            let a = shape(n, wh, h, w, d, 1.0 / eta);
+            let a = shape(n, wh, h, w, d, 1.0 / eta, strength);
             assert!(a.is_finite() && (0.25..=top).contains(&a), "{a} at {k}");
         }
         // Grazing both ways along the offset, η = 1: both far terms at their cap, and the two
-        // rays on one line along the surface (distance 0): the largest shape.
-        let g = shape(n, Vec3::X, Vec3::X, Vec3::X * 1e4, 1e4, 1.0);
-        assert!((g / top - 1.0).abs() < 1e-5, "{g} {top}");
+        // rays on one line along the surface (distance 0): the largest shape at that offset,
+        // where the strength's growth with g has faded.
+        let g = shape(n, Vec3::X, Vec3::X, Vec3::X * 1e4, 1e4, 1.0, strength);
+        let r2 = SHAPE_G_RANGE * SHAPE_G_RANGE;
+        let k_far = 1.0 + (strength - 1.0) * r2 / (r2 + 1e8);
+        let g_top = SHAPE_CAP * SHAPE_CAP * (1.0 + k_far * ln_top);
+        assert!((g / g_top - 1.0).abs() < 1e-5, "{g} {g_top}");
         // At r = 0 the rays meet at their origins: the singular factor at its largest, the far
         // factor 1.
-        let z = shape(n, Vec3::X * 0.5, Vec3::Y * 0.5, Vec3::ZERO, 0.0, 1.0 / 1.3);
+        let z = shape(
+            n,
+            Vec3::X * 0.5,
+            Vec3::Y * 0.5,
+            Vec3::ZERO,
+            0.0,
+            1.0 / 1.3,
+            strength,
+        );
         assert!((z / singular_top - 1.0).abs() <= 1e-6, "{z} {singular_top}");
         // Far from the rays and the offset across the light: the factor near 1.
         let q = shape(
@@ -1715,6 +1808,7 @@ mod tests {
             Vec3::Y * 8.0,
             8.0,
             1.0 / 1.3,
+            strength,
         );
         assert!((q - 1.0).abs() < 0.02, "{q}");
     }
@@ -1755,13 +1849,14 @@ mod tests {
     fn the_lookup_is_its_source_at_the_nodes() {
         // Baked at unit extinction and looked up at a density scale of it; baked and looked
         // up with channels of different extinction.
+        // g = 0.9: the shape's singular factor at 5.5 times its isotropic strength.
         let cases = [
-            (1.3f32, [1.0f32; 3], 1.0f32),
-            (1.0, [1.0; 3], 2.5),
-            (1.3, [0.4, 1.0, 2.5], 1.0),
+            (1.3f32, [1.0f32; 3], 1.0f32, 0.3f32),
+            (1.0, [1.0; 3], 2.5, 0.9),
+            (1.3, [0.4, 1.0, 2.5], 1.0, -0.3),
         ];
-        for (eta, baked_sigma, scale) in cases {
-            let p = prepared_with(baked_sigma, 0.95, 0.3, eta);
+        for (eta, baked_sigma, scale, g) in cases {
+            let p = prepared_with(baked_sigma, 0.95, g, eta);
             let r_max = default_r_max(&p);
             // θi node 1, θs node 1 (interior), θo nodes 0 and 1.
             let nodes = [
@@ -1771,9 +1866,9 @@ mod tests {
             let table = partly_baked(&p, r_max, &nodes);
             let sigma = baked_sigma.map(|s| s * scale);
             let top = sigma.iter().fold(0.0f32, |a, &s| a.max(s));
-            let b = Baked::new(&table, r_max, sigma, eta).unwrap();
+            let b = Baked::new(&table, r_max, sigma, g, eta).unwrap();
             let axis = RAxis::new(r_max);
-            let source = prepared_with(sigma, 0.95, 0.3, eta);
+            let source = prepared_with(sigma, 0.95, g, eta);
             for &a in &nodes {
                 let (ci, co, theta_s, _, _) = angle_node(a);
                 for ir in [3, 10, 20] {
@@ -1800,8 +1895,8 @@ mod tests {
     #[test]
     fn a_constant_table_gives_its_closed_form_everywhere() {
         let table = std::vec![encode_log(1.0); LEN];
-        let (sigma, eta) = ([0.5f32, 1.0, 2.0], 1.4f32);
-        let b = Baked::new(&table, 50.0, sigma, eta).unwrap();
+        let (sigma, eta, g) = ([0.5f32, 1.0, 2.0], 1.4f32, 0.8f32);
+        let b = Baked::new(&table, 50.0, sigma, g, eta).unwrap();
         let mut state = 7u32;
         let mut u = || {
             state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
@@ -1822,7 +1917,7 @@ mod tests {
             let got = b.evaluate(&geo);
             // Distances in mean free paths of the densest channel.
             let x = r * 2.0;
-            let (a, m) = shape_reference(ti, to, ts, po, x, eta);
+            let (a, m) = shape_reference(ti, to, ts, po, x, eta, singular_strength(g));
             // The shape's f32 miss distance is off by rounding of the offset's size.
             let tol = (1e-4 + 1e-6 * f64::from(x + 1.0) / m) as f32;
             for c in 0..3 {
@@ -1849,7 +1944,7 @@ mod tests {
             }
         }
         for eta in [1.3f32, 1.0, 0.75] {
-            let b = Baked::new(&table, 40.0, [0.5, 1.0, 2.0], eta).unwrap();
+            let b = Baked::new(&table, 40.0, [0.5, 1.0, 2.0], 0.3, eta).unwrap();
             let mut state = 11u32;
             let mut u = || {
                 state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
@@ -1982,7 +2077,7 @@ mod tests {
         let phi = 0.5 * (phi_node(3) + phi_node(4));
         let geo = geometry(ci, co, r, 2.0 * ts.asin(), phi);
         let want = p.evaluate(&geo, &opts).orders_ge2();
-        let t = transmissions(ci, co, 1.3) * shape_at(&geo, 1.3);
+        let t = transmissions(ci, co, 1.3) * shape_at(&geo, 1.3, singular_strength(0.3));
         for c in 0..3 {
             let got = decode_log(whole[(5 * PHI_NODES + 3) * 3 + c]) * t;
             assert!((got / want[c] - 1.0).abs() < 1e-3, "{c}: {got} {}", want[c]);
@@ -2059,32 +2154,41 @@ mod tests {
     #[test]
     fn new_refuses_what_it_cannot_evaluate() {
         let mut table = std::vec![0u16; LEN];
-        assert!(Baked::new(&table, 20.0, [1.0; 3], 1.3).is_ok());
+        assert!(Baked::new(&table, 20.0, [1.0; 3], 0.0, 1.3).is_ok());
         assert_eq!(
-            Baked::new(&table[1..], 20.0, [1.0; 3], 1.3).unwrap_err(),
+            Baked::new(&table[1..], 20.0, [1.0; 3], 0.0, 1.3).unwrap_err(),
             BakedError::Length { got: LEN - 1 }
         );
         for r in [0.0, -2.0, f32::NAN, f32::INFINITY] {
             assert!(matches!(
-                Baked::new(&table, r, [1.0; 3], 1.3),
+                Baked::new(&table, r, [1.0; 3], 0.0, 1.3),
                 Err(BakedError::RMax(_))
             ));
         }
         for s in [0.0, -1.0, f32::NAN, f32::INFINITY] {
             assert!(matches!(
-                Baked::new(&table, 20.0, [1.0, s, 1.0], 1.3),
+                Baked::new(&table, 20.0, [1.0, s, 1.0], 0.0, 1.3),
                 Err(BakedError::SigmaT { channel: 1, .. })
             ));
         }
         for e in [0.0, -1.0, f32::NAN, f32::INFINITY] {
             assert!(matches!(
-                Baked::new(&table, 20.0, [1.0; 3], e),
+                Baked::new(&table, 20.0, [1.0; 3], 0.0, e),
                 Err(BakedError::Eta(_))
             ));
         }
+        for g in [-1.0001, 1.0001, f32::NAN, f32::INFINITY] {
+            assert!(matches!(
+                Baked::new(&table, 20.0, [1.0; 3], g, 1.3),
+                Err(BakedError::G(_))
+            ));
+        }
+        for g in [-1.0, 1.0] {
+            assert!(Baked::new(&table, 20.0, [1.0; 3], g, 1.3).is_ok());
+        }
         // Every code is a value: the largest too.
         table[12345] = u16::MAX;
-        assert!(Baked::new(&table, 20.0, [1.0; 3], 1.3).is_ok());
+        assert!(Baked::new(&table, 20.0, [1.0; 3], 0.0, 1.3).is_ok());
         // Every error says what is wrong.
         assert!(std::format!("{}", BakedError::Length { got: 3 }).contains("not 3"));
     }
@@ -2092,7 +2196,7 @@ mod tests {
     #[test]
     fn edges_give_zeros_or_finite_values() {
         let table = std::vec![encode_log(2.0); LEN];
-        let b = Baked::new(&table, 20.0, [1.0; 3], 1.3).unwrap();
+        let b = Baked::new(&table, 20.0, [1.0; 3], 0.0, 1.3).unwrap();
         let ok = Geometry {
             xi: Vec3::ZERO,
             wi: Vec3::new(0.3, 0.0, -0.95),
@@ -2320,9 +2424,10 @@ mod tests {
         b[0] = b'X';
         assert_eq!(read_file(&b), Err(BakedError::Magic));
         assert_eq!(read_file(&[0u8; 64]), Err(BakedError::Magic));
-        // Version 1's codes held the values without the shape (stop 33): refused, as is any
-        // other version.
-        for v in [1u32, 3, u32::MAX] {
+        // Version 1's codes held the values without the shape (stop 33), version 2's with a
+        // shape whose singular factor did not grow with g (stop 34): refused, as is any other
+        // version.
+        for v in [1u32, 2, 4, u32::MAX] {
             let mut b = good.clone();
             b[8..12].copy_from_slice(&v.to_le_bytes());
             assert_eq!(read_file(&b[..100]), Err(BakedError::Version(v)));

@@ -216,7 +216,8 @@
 //! baked::write_file(&values, &info, &mut file).expect("a whole table");
 //! // ... and load it later: validated completely, a typed error for anything else.
 //! let info = baked::read_codes(&file, &mut values).expect("a file of this kernel");
-//! let b = Baked::new(&values, info.r_max, info.material.sigma_t, info.material.eta)
+//! let m = &info.material;
+//! let b = Baked::new(&values, info.r_max, m.sigma_t, m.g, m.eta)
 //!     .expect("a file's material");
 //! let rgb = b.evaluate(&Geometry {
 //!     xi: Vec3::ZERO,

@@ -357,11 +357,12 @@ impl OwnedBaked {
         values: impl Into<Arc<[u16]>>,
         r_max: f32,
         sigma_t: [f32; 3],
+        g: f32,
         eta: f32,
     ) -> Result<Self, crate::baked::BakedError> {
         let values: Arc<[u16]> = values.into();
         let parked = {
-            let b = crate::baked::Baked::new(&values, r_max, sigma_t, eta)?;
+            let b = crate::baked::Baked::new(&values, r_max, sigma_t, g, eta)?;
             crate::baked::Baked::checked(&b, &[])
         };
         Ok(Self { values, parked })
@@ -376,7 +377,7 @@ impl OwnedBaked {
         let mut values = alloc::vec![0u16; crate::baked::LEN];
         let info = crate::baked::read_codes(bytes, &mut values)?;
         let m = &info.material;
-        Ok((Self::new(values, info.r_max, m.sigma_t, m.eta)?, info))
+        Ok((Self::new(values, info.r_max, m.sigma_t, m.g, m.eta)?, info))
     }
 
     /// The borrowing table, over the held values (a copy of a few constants; no check again).

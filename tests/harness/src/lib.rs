@@ -211,7 +211,7 @@ pub fn bssrdf(data: &[u8]) {
             .map(|i| ((i as u32).wrapping_mul(2_654_435_761) >> 16) as u16)
             .collect()
     });
-    if let Ok(baked) = translucent::baked::Baked::new(table, f(96), m.sigma_t, m.eta) {
+    if let Ok(baked) = translucent::baked::Baked::new(table, f(96), m.sigma_t, m.g, m.eta) {
         let v = baked.evaluate(&geo);
         assert!(
             v.iter().all(|x| x.is_finite() && *x >= 0.0),
@@ -252,8 +252,9 @@ pub fn bssrdf(data: &[u8]) {
             .expect("a valid file")
             .0
     });
-    let words = translucent::baked::Baked::new(table, 40.0, info.material.sigma_t, 1.3)
-        .expect("valid constants");
+    let words =
+        translucent::baked::Baked::new(table, 40.0, info.material.sigma_t, info.material.g, 1.3)
+            .expect("valid constants");
     let (a, b2) = (from_file.evaluate(&geo), words.evaluate(&geo));
     assert_eq!(a.map(f32::to_bits), b2.map(f32::to_bits), "{geo:?}");
     let mut out = [[f32::NAN; 3]; 5];
