@@ -66,10 +66,11 @@
 //! forward-scattering material's light also turns from one ray into the other in one nearly
 //! straight step, a second logarithm of strength `~1/(1 − g)` against the isotropic one
 //! (docs/baked.md, "Where the error lives"), so [`Baked::new`] takes `g` too (a file records
-//! it). Measured by `baker baked-accuracy` on 18 materials (docs/baked.md): the
-//! lookup's pointwise median errors up to 45 % lower than without it (double scattering alone:
-//! up to 67 %, a quarter higher for two back-scattering materials), its worst errors up to two
-//! thirds lower; its cost about a tenth of the lookup in batches (`baker bench-kernel`).
+//! it). Measured by `baker baked-accuracy` on 18 materials (docs/baked.md): the shape makes
+//! the lookup's pointwise median errors up to 45 % lower than without it (double scattering
+//! alone: up to 67 %, a quarter higher for two back-scattering materials), its worst errors up
+//! to two thirds lower; the strength's growth with `g` the forward materials' weighted errors
+//! 15–35 % lower again; its cost about a tenth of the lookup in batches (`baker bench-kernel`).
 //!
 //! A geometric interpolant lies below the arithmetic one between nodes, and the BSSRDF's lobes
 //! are peaked: point values at the nodes alone would lose 1–5 % of the energy of orders ≥ 2
@@ -122,7 +123,7 @@
 //! Accuracy is the grid's: `baker baked-accuracy` measures the lookup against the
 //! evaluation it was baked from, against the exact double scattering and its energy against
 //! the simulator's (docs/baked.md): for 18 materials the energy of orders ≥ 2 0.996–1.011 of
-//! the source, pointwise errors of 0.6–1.8 % in median and up to 7–40 % at worst within half a
+//! the source, pointwise errors of 0.6–1.9 % in median and up to 7–37 % at worst within half a
 //! mean free path of the entry point, most for strongly forward scattering.
 
 use crate::bssrdf::{Geometry, Options, Prepared, unit_or_zero};
