@@ -218,9 +218,10 @@ pub fn singular_strength(g: f32) -> f32 {
 /// `1 − μ` within `[1/SHAPE_CAP, 2]`, `K = 1 + (K₀ − 1) R²/(R² + d²)` with `K₀ = strength`
 /// ([`singular_strength`] of the material's `g`, in `[1, 10.5]`) and `R` = [`SHAPE_G_RANGE`]:
 /// the growth with `g` confined to the entry point's neighbourhood, where double scattering
-/// carries orders ≥ 2 (farther, multiple scattering, which has no singular factor, does). `n` is the unit normal, `wh` and `h` the incident and
-/// exit directions' components along the surface (unit directions: their lengths are the
-/// sines of `θi`, `θo`), `inv_eta` = 1/η, light crossing both ways (`|wh|, |h| ≤ η`).
+/// carries orders ≥ 2 (farther, multiple scattering, which has no singular factor, does). `n`
+/// is the unit normal, `wh` and `h` the incident and exit directions' components along the
+/// surface (unit directions: their lengths are the sines of `θi`, `θo`), `inv_eta` = 1/η,
+/// light crossing both ways (`|wh|, |h| ≤ η`).
 /// Finite and within `[1/4, SHAPE_CAP² (1 + K₀ ln(1 + 10⁶ SHAPE_L))]` for finite inputs.
 /// [`shape4`] is the same in four lanes.
 #[inline]
@@ -1745,6 +1746,27 @@ mod tests {
         let r2 = f64::from(SHAPE_G_RANGE).powi(2);
         let k = 1.0 + (k - 1.0) * r2 / (r2 + x * x);
         (f * (1.0 + k * core::f64::consts::LN_2 * l), m)
+    }
+
+    #[test]
+    fn the_singular_strength_at_its_edges() {
+        // 1 for isotropic and back-scattering materials and for NaN; growing with g; held
+        // from SHAPE_G_MAX on (g = 1 too: no division by zero).
+        for g in [-1.0, -0.3, 0.0, -0.0, f32::NAN, f32::NEG_INFINITY] {
+            assert_eq!(singular_strength(g), 1.0, "{g}");
+        }
+        let top = 1.0 + SHAPE_G_GROWTH * SHAPE_G_MAX / (1.0 - SHAPE_G_MAX);
+        for g in [SHAPE_G_MAX, 0.99, 1.0, f32::INFINITY] {
+            assert_eq!(singular_strength(g), top, "{g}");
+        }
+        assert!((top - 10.5).abs() < 1e-4, "{top}");
+        assert!((singular_strength(0.9) - 5.5).abs() < 1e-5);
+        let mut last = 1.0;
+        for k in 1..=95 {
+            let s = singular_strength(k as f32 / 100.0);
+            assert!(s > last && s.is_finite(), "{k}: {s}");
+            last = s;
+        }
     }
 
     #[test]

@@ -75,7 +75,8 @@ pub extern "C" fn _start() -> ! {
             first,
             &mut node,
         ));
-        if let Ok(b) = translucent::baked::Baked::new(black_box(&BAKED[..]), 20.0, m.sigma_t, m.g, m.eta)
+        if let Ok(b) =
+            translucent::baked::Baked::new(black_box(&BAKED[..]), 20.0, m.sigma_t, m.g, m.eta)
         {
             black_box(b.evaluate(&geo));
             // The batch (its four-lane set-up and the remainder).
