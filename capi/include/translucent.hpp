@@ -142,7 +142,7 @@ class ProbeSampler {
 class Baked {
  public:
   // Bakes `p` with `o` (nodes, cell centres and the fit: seconds on one thread, 19 MB of
-  // scratch while it runs) and evaluates it with the sigma_t and eta of
+  // scratch while it runs) and evaluates it with the sigma_t, g and eta of
   // `m` (the material `p` was prepared from, or the same with its three sigma_t multiplied by
   // one factor: the table holds the ratios of the channels' sigma_t).
   static Baked bake(const Prepared& p, const TlMaterial& m,
