@@ -181,6 +181,9 @@ struct RenderBeamArgs {
     /// Small and fast (48 pixels, 400 000 photons per channel).
     #[arg(long)]
     quick: bool,
+    /// Leave out the baked table's row (its bake takes seconds to a minute).
+    #[arg(long)]
+    no_baked: bool,
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
@@ -569,6 +572,12 @@ struct BakedAccuracyArgs {
     /// double-only bake against the exact double scattering (their geometry and share).
     #[arg(long, default_value_t = 0)]
     worst: usize,
+    /// Instead: per material, the lookup against its source across the singular line that a
+    /// camera along the normal sees (the exit points downstream of the entry point in the
+    /// plane of incidence, where the exit ray followed back meets the refracted beam), at
+    /// distances along it and offsets from it.
+    #[arg(long)]
+    line: bool,
 }
 
 /// The refracted rays' miss distance (mean free paths) below which `baked-accuracy` counts a
@@ -2001,6 +2010,9 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
     if let Some(s) = &a.sigma_t {
         return baked_accuracy_channels(&a, s);
     }
+    if a.line {
+        return baked_accuracy_line(&a);
+    }
     let list = energy_materials(&a.material)?;
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let full = translucent::Options::default();
@@ -2174,6 +2186,54 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         for (_, _, worst) in &located {
             print!("{worst}");
         }
+    }
+    Ok(())
+}
+
+/// `baked-accuracy --line`: each material baked and looked up against its source at exit
+/// points `(x, y)` beside the singular line `y = 0` that a camera along the normal sees
+/// (`--line`'s help).
+fn baked_accuracy_line(a: &BakedAccuracyArgs) -> Result<(), String> {
+    use translucent::baked::{Baked, default_r_max};
+    use translucent::{Geometry, Options, Vec3};
+    const ALONG: [f32; 6] = [0.1, 0.3, 0.6, 1.0, 2.0, 3.0];
+    const ACROSS: [f32; 7] = [0.005, 0.01, 0.02, 0.03, 0.06, 0.1, 0.2];
+    let threads = a.threads.unwrap_or_else(default_threads).max(1);
+    let full = Options::default();
+    println!(
+        "Baked tables across the singular line of a camera along the normal: baked / source          (orders ≥ 2) at the exit point (x, y) mean free paths from the entry point, x          downstream in the plane of incidence, y across it (on y = 0 the exit ray followed          back meets the refracted beam); the source's value in brackets.\n"
+    );
+    for [albedo, g, eta, theta] in energy_materials(&a.material)? {
+        let p = baker::compare::grey_unit(albedo, g, eta);
+        let r_max = default_r_max(&p);
+        let label = format!("baked-accuracy --line {albedo},{g},{eta},{theta}");
+        let (table, _) = timed_bake(&p, &full, r_max, threads, format!("{label}: bake"), a.quiet);
+        let b =
+            Baked::new(&table, r_max, [1.0; 3], g as f32, eta as f32).map_err(|e| e.to_string())?;
+        let t = (theta as f32).to_radians();
+        let wi = Vec3::new(t.sin(), 0.0, -t.cos());
+        println!("{albedo}, {g}, {eta}, θi {theta}°:\n");
+        let head: Vec<String> = ALONG.iter().map(|x| format!("x = {x}")).collect();
+        println!("| y | {} |", head.join(" | "));
+        println!("|---|{}", "---|".repeat(ALONG.len()));
+        for y in ACROSS {
+            let cells: Vec<String> = ALONG
+                .iter()
+                .map(|&x| {
+                    let geo = Geometry {
+                        xi: Vec3::ZERO,
+                        wi,
+                        xo: Vec3::new(x, y, 0.0),
+                        wo: Vec3::Z,
+                        n: Vec3::Z,
+                    };
+                    let source = p.evaluate(&geo, &full).orders_ge2()[0];
+                    format!("{:.3} ({source:.2e})", b.evaluate(&geo)[0] / source)
+                })
+                .collect();
+            println!("| {y} | {} |", cells.join(" | "));
+        }
+        println!();
     }
     Ok(())
 }
@@ -2524,6 +2584,7 @@ fn render_beam(a: RenderBeamArgs) -> Result<(), String> {
     o.supersample = a.supersample.unwrap_or(o.supersample);
     o.photons = a.photons.unwrap_or(o.photons);
     o.seed = a.seed.unwrap_or(o.seed);
+    o.baked = !a.no_baked;
     let command = as_invoked();
     let beam = render_beam(
         &o,

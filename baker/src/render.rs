@@ -10,6 +10,8 @@
 //!   is the spread of independent batches;
 //! - **kernel** (default options, and the paper's method `Options::paper()`): `evaluate` at
 //!   `supersample²` stratified points per pixel, averaged;
+//! - **baked table** ([`BeamOptions::baked`]): the material baked from the default options into
+//!   `translucent::baked` and looked up at the same points (orders ≥ 2 only);
 //! - **classical and better dipoles** (orders ≥ 2 only: they do not separate orders);
 //! - **single scattering**, shared by every model: exact, by quadrature along the refracted
 //!   beam (each depth's collision density and its next-event estimate, the reference's own
@@ -28,6 +30,7 @@ use glam::DVec3;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::time::Instant;
+use translucent::baked::Baked;
 use translucent::{
     Geometry, Material, Options, Prepared, Vec3, default_coefficients, default_density,
     default_profiles,
@@ -63,6 +66,9 @@ pub struct BeamOptions {
     pub threads: usize,
     /// Seed of the reference.
     pub seed: u64,
+    /// Also the material baked into a lookup table (`translucent::baked`, baked from the
+    /// default options before its images: seconds to a minute on 2 cores).
+    pub baked: bool,
 }
 
 impl BeamOptions {
@@ -84,6 +90,7 @@ impl BeamOptions {
             batches: 20,
             threads,
             seed: 7,
+            baked: true,
         }
     }
 
@@ -199,6 +206,8 @@ pub struct ModelImages {
     pub all: Image,
     /// Seconds to compute its images.
     pub seconds: f64,
+    /// Seconds to prepare the model before its images (the baked table's bake), if any.
+    pub prepare_seconds: Option<f64>,
 }
 
 /// Everything `render-beam` computes.
@@ -214,7 +223,8 @@ pub struct Beam {
     pub noise: [Image; 2],
     /// The standard error of the reference's single-scattering total per channel.
     pub single_stderr: [f64; 3],
-    /// Reference first, then the kernel (default), the kernel (paper's method), the dipoles.
+    /// Reference first, then the kernel (default), the baked table (if asked for), the kernel
+    /// (paper's method), the dipoles.
     pub models: Vec<ModelImages>,
 }
 
@@ -391,6 +401,45 @@ fn kernel(o: &BeamOptions, p: &Prepared<'_>, opts: &Options) -> [Image; 2] {
     })
 }
 
+/// The material baked from the default options into a `translucent::baked` table (its
+/// `default_r_max`, on `o.threads` threads) and looked up at the same points as the kernel:
+/// orders ≥ 2 only (the table does not separate double scattering).
+fn baked(
+    o: &BeamOptions,
+    p: &Prepared<'_>,
+    m: &Material,
+    single: &Image,
+) -> Result<ModelImages, String> {
+    let t = Instant::now();
+    let r_max = translucent::baked::default_r_max(p);
+    let table = crate::baked::bake(p, &Options::default(), r_max, o.threads, |_, _| {});
+    let b = Baked::new(&table, r_max, m.sigma_t, m.g, m.eta)
+        .map_err(|e| format!("render-beam: baked table: {e}"))?;
+    let prepare = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let (wi, wo) = (o.beam().as_vec3(), o.to_camera().as_vec3());
+    let [ge2, _] = per_pixel(o, &|x, y| {
+        let v = b
+            .evaluate(&Geometry {
+                xi: Vec3::ZERO,
+                wi,
+                xo: Vec3::new(x as f32, y as f32, 0.0),
+                wo,
+                n: Vec3::Z,
+            })
+            .map(f64::from);
+        [v, v]
+    });
+    Ok(ModelImages {
+        name: "kernel (baked table)".into(),
+        single_double: None,
+        all: add(single, &ge2),
+        ge2,
+        seconds: t.elapsed().as_secs_f64(),
+        prepare_seconds: Some(prepare),
+    })
+}
+
 /// Renders everything (module docs).
 pub fn render_beam(o: &BeamOptions, progress: &mut Progress) -> Result<Beam, String> {
     o.check()?;
@@ -405,6 +454,7 @@ pub fn render_beam(o: &BeamOptions, progress: &mut Progress) -> Result<Beam, Str
         all: add(&single, &ref_ge2),
         ge2: ref_ge2,
         seconds: reference_seconds,
+        prepare_seconds: None,
     }];
     let m = Material {
         sigma_t: o.sigma_t.map(|x| x as f32),
@@ -419,21 +469,33 @@ pub fn render_beam(o: &BeamOptions, progress: &mut Progress) -> Result<Beam, Str
         &default_profiles(),
     )
     .map_err(|e| format!("render-beam: {e}"))?;
-    for (name, opts) in [
-        ("kernel (default)", Options::default()),
-        ("kernel (paper's method)", Options::paper()),
-    ] {
+    let with_kernel = |name: &str, opts: &Options, progress: &mut Progress| {
         progress.message(&format!("render-beam: {name}"));
         let t = Instant::now();
-        let [d, ge2] = kernel(o, &p, &opts);
-        models.push(ModelImages {
+        let [d, ge2] = kernel(o, &p, opts);
+        ModelImages {
             name: name.into(),
             single_double: Some(add(&single, &d)),
             all: add(&single, &ge2),
             ge2,
             seconds: t.elapsed().as_secs_f64(),
-        });
+            prepare_seconds: None,
+        }
+    };
+    models.push(with_kernel(
+        "kernel (default)",
+        &Options::default(),
+        progress,
+    ));
+    if o.baked {
+        progress.message("render-beam: kernel (baked table): bake");
+        models.push(baked(o, &p, &m, &single)?);
     }
+    models.push(with_kernel(
+        "kernel (paper's method)",
+        &Options::paper(),
+        progress,
+    ));
     let beam = o.beam();
     let (cos_i, cos_o) = (-beam.z, o.to_camera().z);
     let media = [0, 1, 2].map(|c| Medium {
@@ -463,6 +525,7 @@ pub fn render_beam(o: &BeamOptions, progress: &mut Progress) -> Result<Beam, Str
             all: add(&single, &ge2),
             ge2,
             seconds: t.elapsed().as_secs_f64(),
+            prepare_seconds: None,
         });
     }
     Ok(Beam {
@@ -589,8 +652,8 @@ impl Beam {
         if p > 0.0 { 1.0 / p } else { 1.0 }
     }
 
-    /// The panels as one PNG: a row per model (reference, kernel, kernel in the paper's
-    /// method, classical dipole, better dipole), columns single + double, orders ≥ 2, all
+    /// The panels as one PNG: a row per model (reference, kernel, the baked table if rendered,
+    /// kernel in the paper's method, classical dipole, better dipole), columns single + double, orders ≥ 2, all
     /// orders (shared exposure, linear, sRGB), and the relative difference of all orders from
     /// the reference (blue −50 % … white 0 … red +50 %); a colour bar under the last column.
     /// A model without a single + double image leaves that panel dark grey.
@@ -704,7 +767,7 @@ impl Beam {
         md += &format!(
             "Check of the detector: the reference's own single-scattering image over the exact \
              one, summed over the image, per channel: {}.\n\n\
-             | model | single + double: error | orders ≥ 2: error | all orders: error | energy in the image, all orders / reference (R, G, B) | seconds |\n|---|---|---|---|---|---|\n",
+             | model | single + double: error | orders ≥ 2: error | all orders: error | orders ≥ 2: error against the kernel (default) | energy in the image, all orders / reference (R, G, B) | seconds |\n|---|---|---|---|---|---|---|\n",
             single_check.join(", ")
         );
         let noise = [
@@ -712,6 +775,7 @@ impl Beam {
             noise_error(&self.noise[1], &refm.all),
         ];
         let ref_total = total(&refm.all, pixel);
+        let default = self.models.iter().find(|m| m.name == "kernel (default)");
         for m in &self.models {
             let sd = match (&m.single_double, &refm.single_double) {
                 (Some(a), Some(b)) if !std::ptr::eq(m, refm) => {
@@ -730,19 +794,35 @@ impl Beam {
                     format!("{:.3}", energy_error(&m.all, &refm.all)),
                 )
             };
+            let vs_default = match default {
+                Some(d) if !std::ptr::eq(m, d) && !std::ptr::eq(m, refm) => {
+                    format!("{:.3}", energy_error(&m.ge2, &d.ge2))
+                }
+                _ => "–".into(),
+            };
+            let seconds = match m.prepare_seconds {
+                Some(p) => format!("{:.1} (bake {p:.1})", m.seconds),
+                None => format!("{:.1}", m.seconds),
+            };
             let t = total(&m.all, pixel);
             md += &format!(
-                "| {} | {sd} | {e2} | {ea} | {:.3}, {:.3}, {:.3} | {:.1} |\n",
+                "| {} | {sd} | {e2} | {ea} | {vs_default} | {:.3}, {:.3}, {:.3} | {seconds} |\n",
                 m.name,
                 t[0] / ref_total[0],
                 t[1] / ref_total[1],
                 t[2] / ref_total[2],
-                m.seconds
             );
         }
         md += "\nError: `Σ |model − reference| / Σ reference` over every pixel and channel; \
                the reference's row gives the same figure for its own noise (`Σ √(2/π) σ / Σ \
-               reference`), below which a model's error measures the reference, not the model.\n";
+               reference`), below which a model's error measures the reference, not the model; \
+               against the kernel (default) the same sum with its images in place of the \
+               reference's (no noise in either).\n";
+        if self.models.iter().any(|m| m.prepare_seconds.is_some()) {
+            md += "\nThe baked table (`translucent::baked`, baked from the default options at \
+                   its `default_r_max`) gives orders ≥ 2 only; its seconds are the lookups', \
+                   the bake's in brackets.\n";
+        }
         md
     }
 }

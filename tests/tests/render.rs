@@ -12,15 +12,31 @@ fn small() -> BeamOptions {
         supersample: 1,
         photons: 200_000,
         batches: 8,
+        baked: false,
         ..BeamOptions::figure7(2)
     }
 }
 
 #[test]
 fn a_small_render_has_every_image_and_a_png_and_summary_of_the_right_shape() {
-    let o = small();
+    // With the baked table's row (one bake of the material, a few seconds).
+    let o = BeamOptions {
+        baked: true,
+        ..small()
+    };
     let b = render_beam(&o, &mut Progress::hidden()).unwrap();
-    assert_eq!(b.models.len(), 5);
+    let names: Vec<&str> = b.models.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "reference (simulator)",
+            "kernel (default)",
+            "kernel (baked table)",
+            "kernel (paper's method)",
+            "classical dipole",
+            "better dipole"
+        ]
+    );
     for m in &b.models {
         assert_eq!(m.ge2.len(), 24 * 24);
         assert_eq!(m.all.len(), 24 * 24);
@@ -30,17 +46,32 @@ fn a_small_render_has_every_image_and_a_png_and_summary_of_the_right_shape() {
             m.name
         );
     }
-    assert!(b.models[3].single_double.is_none() && b.models[1].single_double.is_some());
+    // Double scattering apart: the kernel's modes, not the baked table or the dipoles.
+    let apart: Vec<bool> = b.models.iter().map(|m| m.single_double.is_some()).collect();
+    assert_eq!(apart, [true, true, false, true, false, false]);
+    // Only the baked table is prepared before its images.
+    let prepared: Vec<bool> = b
+        .models
+        .iter()
+        .map(|m| m.prepare_seconds.is_some())
+        .collect();
+    assert_eq!(prepared, [false, false, true, false, false, false]);
+    // The table, baked from the default evaluation, close to it in the image's orders ≥ 2
+    // (both noise-free): within 5 %, above the largest `∫|baked − default|` of docs/baked.md's
+    // 18 materials over the surface and the hemisphere (4.3 % of R≥2).
+    let dev = baker::render::energy_error(&b.models[2].ge2, &b.models[1].ge2);
+    assert!(dev < 0.05, "{dev}");
     let png = b.png().unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-    // IHDR: width and height, big-endian, at bytes 16..24: 4 panels and 5 rows of 24 px.
+    // IHDR: width and height, big-endian, at bytes 16..24: 4 panels and 6 rows of 24 px.
     let w = u32::from_be_bytes(png[16..20].try_into().unwrap());
     let h = u32::from_be_bytes(png[20..24].try_into().unwrap());
-    assert_eq!((w, h), (4 * 24 + 5 * 4, 5 * 24 + 6 * 4 + 12 + 4));
+    assert_eq!((w, h), (4 * 24 + 5 * 4, 6 * 24 + 7 * 4 + 12 + 4));
     let md = b.summary("test", "beam.png");
     for m in &b.models {
         assert!(md.contains(&format!("| {} |", m.name)), "{md}");
     }
+    assert!(md.contains("(bake "), "{md}");
 }
 
 #[test]
