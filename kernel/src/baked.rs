@@ -66,7 +66,11 @@
 //! forward-scattering material's light also turns from one ray into the other in one nearly
 //! straight step, a second logarithm of strength `~1/(1 − g)` against the isotropic one
 //! (docs/baked.md, "Where the error lives"), so [`Baked::new`] takes `g` too (a file records
-//! it). Measured by `baker baked-accuracy` on 18 materials (docs/baked.md): the shape makes
+//! it). Where the rays come closest deep below the surface the isotropic part fades with the
+//! light's extra path through that point (`(1 + x/8)^{−8}`, [`SHAPE_FADE_SPAN`]): there double
+//! scattering's singular part is weak against the rest of orders ≥ 2, and a full-strength
+//! factor left the lookup up to 2.5 times too bright beside the singular line (docs/baked.md,
+//! "The singular line"). Measured by `baker baked-accuracy` on 18 materials (docs/baked.md): the shape makes
 //! the lookup's pointwise median errors up to 45 % lower than without it (double scattering
 //! alone: up to 67 %, a quarter higher for two back-scattering materials), its worst errors up
 //! to two thirds lower; the strength's growth with `g` the forward materials' weighted errors
@@ -91,7 +95,7 @@
 //! | offset | size | field |
 //! |---|---|---|
 //! | 0 | 8 | magic `TRNBAKED` |
-//! | 8 | 4 | version (3; version 1, without the shape, and 2, whose shape did not grow with `g`, are refused) |
+//! | 8 | 4 | version (4; version 1, without the shape, 2, whose shape did not grow with `g`, and 3, whose singular factor did not fade below the surface, are refused) |
 //! | 12 | 4 | header length (96) |
 //! | 16 | 4 | codes' length in bytes (`2 LEN`) |
 //! | 20 | 2 + 2 | [`THETA_I_NODES`], [`THETA_O_NODES`] (`u16`) |
@@ -122,8 +126,8 @@
 //!
 //! Accuracy is the grid's: `baker baked-accuracy` measures the lookup against the
 //! evaluation it was baked from, against the exact double scattering and its energy against
-//! the simulator's (docs/baked.md): for 18 materials the energy of orders ≥ 2 0.996–1.011 of
-//! the source, pointwise errors of 0.6–1.9 % in median and up to 7–37 % at worst within half a
+//! the simulator's (docs/baked.md): for 18 materials the energy of orders ≥ 2 0.995–1.011 of
+//! the source, pointwise errors of 0.6–1.8 % in median and up to 6–29 % at worst within half a
 //! mean free path of the entry point, most for strongly forward scattering.
 
 use crate::bssrdf::{Geometry, Options, Prepared, unit_or_zero};
@@ -186,6 +190,13 @@ pub const SHAPE_RC: f32 = 0.25;
 pub const SHAPE_L: f32 = 0.03;
 /// The largest of each of the far factor's two terms `1/(1 − μ)` ([`shape`]).
 const SHAPE_CAP: f32 = 16.0;
+/// The span, times `1/sin γ` for rays at an angle `γ`, along which the refracted rays pass
+/// near each other and over which the shape's singular factor does not fade ([`shape`]),
+/// mean free paths of the densest channel.
+pub const SHAPE_FADE_SPAN: f32 = 0.6;
+/// The largest excess path that [`shape`]'s fade attenuates by, mean free paths (so that
+/// `u⁸` stays below 3·10⁸; the fade there is 5·10⁻⁹, nothing beside 1).
+const SHAPE_EXCESS_MAX: f32 = 80.0;
 /// How fast the singular factor's strength grows with `g` ([`singular_strength`]).
 pub const SHAPE_G_GROWTH: f32 = 0.5;
 /// The `g` beyond which the singular factor's strength grows no more ([`singular_strength`]):
@@ -215,14 +226,22 @@ pub fn singular_strength(g: f32) -> f32 {
 /// channel (`d = |w|`), `μa = a·w/(d + SHAPE_RC)` and `μb = −b·w/(d + SHAPE_RC)`,
 /// `(1 + K ln(1 + SHAPE_L/m)) / ((1 − μa)(1 − μb))` where `m` is the distance between the two
 /// half-lines (at least 10⁻⁶; the logarithm is [`octave_log2`]'s stand-in times `ln 2`), each
-/// `1 − μ` within `[1/SHAPE_CAP, 2]`, `K = 1 + (K₀ − 1) R²/(R² + d²)` with `K₀ = strength`
+/// `1 − μ` within `[1/SHAPE_CAP, 2]`, `K = F + (K₀ − 1) R²/(R² + d²)` with `K₀ = strength`
 /// ([`singular_strength`] of the material's `g`, in `[1, 10.5]`) and `R` = [`SHAPE_G_RANGE`]:
 /// the growth with `g` confined to the entry point's neighbourhood, where double scattering
-/// carries orders ≥ 2 (farther, multiple scattering, which has no singular factor, does). `n`
+/// carries orders ≥ 2 (farther, multiple scattering, which has no singular factor, does).
+/// `F = (1 + x/8)^{−8}` (`e^{−x}` near 0, with a slower tail, and no exponential to
+/// evaluate: `1/u⁸` folds into the shape's one division), `x = t + s − d − SHAPE_FADE_SPAN /
+/// sin γ` clamped to `[0, SHAPE_EXCESS_MAX]`, fades the
+/// isotropic part where the rays come closest below the surface (`t`, `s` the closest points'
+/// parameters along `a` and `b`, `γ` the rays' angle; `F` = 1 where an end of either half-line
+/// is closest or the rays are parallel): light through that point travels `x` farther than
+/// the offset, and its singular part is that much weaker against the rest of orders ≥ 2. `n`
 /// is the unit normal, `wh` and `h` the incident and exit directions' components along the
 /// surface (unit directions: their lengths are the sines of `θi`, `θo`), `inv_eta` = 1/η,
 /// light crossing both ways (`|wh|, |h| ≤ η`).
-/// Finite and within `[1/4, SHAPE_CAP² (1 + K₀ ln(1 + 10⁶ SHAPE_L))]` for finite inputs.
+/// Finite and within `[1/4, SHAPE_CAP² (1 + K₀ ln(1 + 10⁶ SHAPE_L))]` for finite inputs
+/// (`F ≤ 1`).
 /// [`shape4`] is the same in four lanes.
 #[inline]
 fn shape(n: Vec3, wh: Vec3, h: Vec3, w: Vec3, d: f32, inv_eta: f32, strength: f32) -> f32 {
@@ -248,13 +267,27 @@ fn shape(n: Vec3, wh: Vec3, h: Vec3, w: Vec3, d: f32, inv_eta: f32, strength: f3
     let inner = det > 1e-6 && p * ab - q >= 0.0 && p - q * ab >= 0.0;
     let m2 = if inner { ends.min(lines) } else { ends };
     let m2 = if m2 > 1e-12 { m2 } else { 1e-12 };
+    // Where the rays come closest below the surface (not at an end of either), the light
+    // through the closest points travels `t + s = (p − q)/(1 − a·b)` against the offset `d`;
+    // the singular factor fades by that excess's attenuation, less a span of
+    // `SHAPE_FADE_SPAN / sin γ` (the rays' angle `γ`, `sin² γ = det`) along which they pass
+    // near each other.
+    let excess = if inner && lines < ends {
+        (p - q) / (1.0 - ab) - d - SHAPE_FADE_SPAN / math::sqrt(det)
+    } else {
+        0.0
+    };
+    // F = 1/u⁸, u = 1 + x/8 (x the excess clamped to [0, SHAPE_EXCESS_MAX]).
+    let u = 1.0 + math::clamp(excess, 0.0, SHAPE_EXCESS_MAX) * 0.125;
+    let u2 = u * u;
+    let u8 = (u2 * u2) * (u2 * u2);
     let ln = core::f32::consts::LN_2 * octave_log2(1.0 + SHAPE_L / math::sqrt(m2));
-    // (1 + K ln)/(fa fb) with K = 1 + (K₀ − 1) R²/qd, qd = R² + d², over one division (the
-    // distance capped so that qd stays finite).
+    // (1 + K ln)/(fa fb) with K = F + (K₀ − 1) R²/qd, qd = R² + d², F = 1/u⁸, over one
+    // division (the distance capped so that qd stays finite).
     let r2 = SHAPE_G_RANGE * SHAPE_G_RANGE;
     let dc = d.min(1e6);
     let qd = r2 + dc * dc;
-    ((1.0 + ln) * qd + (strength - 1.0) * r2 * ln) / (qd * (fa * fb))
+    ((u8 + ln) * qd + (strength - 1.0) * r2 * (ln * u8)) / ((u8 * qd) * (fa * fb))
 }
 
 /// [`shape`] of four queries, a lane each: the same operations in the same order (so the same
@@ -295,13 +328,22 @@ fn shape4(
         & (p - q * ab).cmpge(Vec4::ZERO);
     let m2 = Vec4::select(inner, ends.min(lines), ends);
     let m2 = Vec4::select(m2.cmpgt(Vec4::splat(1e-12)), m2, Vec4::splat(1e-12));
+    let excess = Vec4::select(
+        inner & lines.cmplt(ends),
+        (p - q) / (Vec4::ONE - ab) - d - Vec4::splat(SHAPE_FADE_SPAN) / det.sqrt(),
+        Vec4::ZERO,
+    );
+    let u =
+        Vec4::ONE + excess.max(Vec4::ZERO).min(Vec4::splat(SHAPE_EXCESS_MAX)) * Vec4::splat(0.125);
+    let u2 = u * u;
+    let u8 = (u2 * u2) * (u2 * u2);
     let x = (Vec4::ONE + Vec4::splat(SHAPE_L) / m2.sqrt()).to_array();
     let l = Vec4::from_array(x.map(octave_log2));
     let ln = Vec4::splat(core::f32::consts::LN_2) * l;
     let r2 = SHAPE_G_RANGE * SHAPE_G_RANGE;
     let dc = d.min(Vec4::splat(1e6));
     let qd = Vec4::splat(r2) + dc * dc;
-    ((Vec4::ONE + ln) * qd + Vec4::splat((strength - 1.0) * r2) * ln) / (qd * (fa * fb))
+    ((u8 + ln) * qd + Vec4::splat((strength - 1.0) * r2) * (ln * u8)) / ((u8 * qd) * (fa * fb))
 }
 
 /// [`shape`] at a bake's geometry (normal `+z`, entry at the origin, mean free paths).
@@ -936,7 +978,7 @@ fn code_value(q: f32) -> f32 {
 /// The first eight bytes of a baked-table file ([`write_file`], [`read_file`]).
 pub const FILE_MAGIC: [u8; 8] = *b"TRNBAKED";
 /// The file version this kernel writes and reads.
-pub const FILE_VERSION: u32 = 3;
+pub const FILE_VERSION: u32 = 4;
 /// Bytes of a file's header, before its codes.
 pub const FILE_HEADER_LEN: usize = 96;
 /// Bytes of a whole baked-table file: the header and the [`LEN`] codes as little-endian `u16`.
@@ -1741,11 +1783,29 @@ mod tests {
                 lo = m1;
             }
         }
-        let m = dist(0.5 * (lo + hi));
+        let s = 0.5 * (lo + hi);
+        let m = dist(s);
+        // The fade: the path through the closest points beyond the offset and the span
+        // `SHAPE_FADE_SPAN / sin γ` (at an end of either half-line the path is at most the
+        // offset, parallel rays have an infinite span: no fade).
+        let t = (0..3)
+            .map(|k| (w[k] + s * b[k]) * a[k])
+            .sum::<f64>()
+            .max(0.0);
+        let cross = [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ];
+        let sin_g = cross.iter().map(|c| c * c).sum::<f64>().sqrt();
+        let excess = t + s - x - f64::from(SHAPE_FADE_SPAN) / sin_g;
+        let fade = (1.0 + excess.clamp(0.0, f64::from(SHAPE_EXCESS_MAX)) / 8.0).powi(-8);
         let l = f64::from(octave_log2(1.0 + SHAPE_L / m.max(1e-6) as f32));
         let r2 = f64::from(SHAPE_G_RANGE).powi(2);
         let k = 1.0 + (k - 1.0) * r2 / (r2 + x * x);
-        (f * (1.0 + k * core::f64::consts::LN_2 * l), m)
+        let singular =
+            1.0 + fade * core::f64::consts::LN_2 * l + (k - 1.0) * core::f64::consts::LN_2 * l;
+        (f * singular, m)
     }
 
     #[test]
@@ -1766,6 +1826,48 @@ mod tests {
             let s = singular_strength(k as f32 / 100.0);
             assert!(s > last && s.is_finite(), "{k}: {s}");
             last = s;
+        }
+    }
+
+    #[test]
+    fn the_singular_factor_fades_where_the_rays_meet_deep_below_the_surface() {
+        // A camera along the normal beside the singular line of a beam at 60°, η = 1.3: the
+        // exit ray followed back passes 0.005 mean free paths from the refracted beam at a
+        // depth growing with the distance x along the line; the shape against its f64
+        // reference (the closest points by search) and, since the fade is (1 + x/8)^{−8} with x the
+        // path beyond the offset and the span, the singular factor's share against the far
+        // factor alone.
+        let (eta, ti) = (1.3f32, 60f32.to_radians());
+        let st = ti.sin() / eta;
+        let span = f64::from(SHAPE_FADE_SPAN) / f64::from(st);
+        let wh = Vec3::new(ti.sin(), 0.0, 0.0);
+        for x in [0.05f32, 0.3, 1.0, 3.0, 10.0, 300.0] {
+            let w = Vec3::new(x, 0.005, 0.0);
+            let got = shape(Vec3::Z, wh, Vec3::ZERO, w, w.length(), 1.0 / eta, 1.0);
+            let ts = (0.005 / x).atan();
+            let (want, m) = shape_reference(ti, 0.0, ts, 0.0, w.length(), eta, 1.0);
+            assert!(
+                (f64::from(got) / want - 1.0).abs() < 1e-4,
+                "{x}: {got} {want}"
+            );
+            assert!((m - 0.005).abs() < 1e-6, "{x}: miss {m}");
+            // The far factor (the exit ray along the normal: only the beam's term) and the
+            // excess by hand: the rays come closest `x / tan θt` below the exit point,
+            // `x / sin θt` along the beam.
+            let d = f64::from(w.length());
+            let mu =
+                f64::from(ti.sin()) * f64::from(x) / (f64::from(eta) * (d + f64::from(SHAPE_RC)));
+            let fa = (1.0 - mu).clamp(1.0 / f64::from(SHAPE_CAP), 2.0);
+            let (st64, x64) = (f64::from(st), f64::from(x));
+            let ct = (1.0 - st64 * st64).sqrt();
+            let excess = (x64 * (1.0 + ct) / st64 - d - span).max(0.0);
+            let ln = core::f64::consts::LN_2 * f64::from(octave_log2(1.0 + SHAPE_L / 0.005));
+            let singular = f64::from(got) * fa - 1.0;
+            let expect = (1.0 + excess.min(f64::from(SHAPE_EXCESS_MAX)) / 8.0).powi(-8) * ln;
+            assert!(
+                (singular - expect).abs() <= 1e-3 * (expect + 1e-3),
+                "{x}: {singular} {expect}"
+            );
         }
     }
 
@@ -2448,9 +2550,9 @@ mod tests {
         assert_eq!(read_file(&b), Err(BakedError::Magic));
         assert_eq!(read_file(&[0u8; 64]), Err(BakedError::Magic));
         // Version 1's codes held the values without the shape (stop 33), version 2's with a
-        // shape whose singular factor did not grow with g (stop 34): refused, as is any other
-        // version.
-        for v in [1u32, 2, 4, u32::MAX] {
+        // shape whose singular factor did not grow with g (stop 34), version 3's with one that
+        // did not fade below the surface (stop 36): refused, as is any other version.
+        for v in [1u32, 2, 3, 5, u32::MAX] {
             let mut b = good.clone();
             b[8..12].copy_from_slice(&v.to_le_bytes());
             assert_eq!(read_file(&b[..100]), Err(BakedError::Version(v)));
