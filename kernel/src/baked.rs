@@ -70,11 +70,13 @@
 //! light's extra path through that point (`(1 + x/8)^{−8}`, [`SHAPE_FADE_SPAN`]): there double
 //! scattering's singular part is weak against the rest of orders ≥ 2, and a full-strength
 //! factor left the lookup up to 2.5 times too bright beside the singular line (docs/baked.md,
-//! "The singular line"). Measured by `baker baked-accuracy` on 18 materials (docs/baked.md): the shape makes
-//! the lookup's pointwise median errors up to 45 % lower than without it (double scattering
-//! alone: up to 67 %, a quarter higher for two back-scattering materials), its worst errors up
-//! to two thirds lower; the strength's growth with `g` the forward materials' weighted errors
-//! 15–35 % lower again; its cost about a tenth of the lookup in batches (`baker bench-kernel`).
+//! "The singular line"). Measured by `baker baked-accuracy` on 18 materials (docs/baked.md):
+//! the shape makes the lookup's pointwise median errors up to 45 % lower than without it
+//! (double scattering alone: up to 67 %, a quarter higher for two back-scattering materials),
+//! its worst errors up to two thirds lower; the strength's growth with `g` the forward
+//! materials' weighted errors 15–35 % lower again; the fade the worst errors of orders ≥ 2 of
+//! three materials halved (the double-only bake's worst cases at `η` ≥ 1.4 higher); its cost
+//! about a tenth of the lookup in batches (`baker bench-kernel`).
 //!
 //! A geometric interpolant lies below the arithmetic one between nodes, and the BSSRDF's lobes
 //! are peaked: point values at the nodes alone would lose 1–5 % of the energy of orders ≥ 2
@@ -232,11 +234,11 @@ pub fn singular_strength(g: f32) -> f32 {
 /// carries orders ≥ 2 (farther, multiple scattering, which has no singular factor, does).
 /// `F = (1 + x/8)^{−8}` (`e^{−x}` near 0, with a slower tail, and no exponential to
 /// evaluate: `1/u⁸` folds into the shape's one division), `x = t + s − d − SHAPE_FADE_SPAN /
-/// sin γ` clamped to `[0, SHAPE_EXCESS_MAX]`, fades the
-/// isotropic part where the rays come closest below the surface (`t`, `s` the closest points'
-/// parameters along `a` and `b`, `γ` the rays' angle; `F` = 1 where an end of either half-line
-/// is closest or the rays are parallel): light through that point travels `x` farther than
-/// the offset, and its singular part is that much weaker against the rest of orders ≥ 2. `n`
+/// sin γ` clamped to `[0, SHAPE_EXCESS_MAX]`, fades the isotropic part where the rays come
+/// closest below the surface (`t`, `s` the closest points' parameters along `a` and `b`, `γ`
+/// the rays' angle; `F` = 1 where an end of either half-line is closest or the rays are
+/// parallel): light through that point travels `x` farther than the offset, and its singular
+/// part is that much weaker against the rest of orders ≥ 2. `n`
 /// is the unit normal, `wh` and `h` the incident and exit directions' components along the
 /// surface (unit directions: their lengths are the sines of `θi`, `θo`), `inv_eta` = 1/η,
 /// light crossing both ways (`|wh|, |h| ≤ η`).
