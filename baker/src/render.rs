@@ -382,23 +382,25 @@ fn add(a: &Image, b: &Image) -> Image {
 
 /// The kernel with `opts`: `[double, orders ≥ 2]`.
 fn kernel(o: &BeamOptions, p: &Prepared<'_>, opts: &Options) -> [Image; 2] {
-    let wi = o.beam().as_vec3();
-    let wo = o.to_camera().as_vec3();
+    let at = geometry(o);
     per_pixel(o, &|x, y| {
-        let e = p.evaluate(
-            &Geometry {
-                xi: Vec3::ZERO,
-                wi,
-                xo: Vec3::new(x as f32, y as f32, 0.0),
-                wo,
-                n: Vec3::Z,
-            },
-            opts,
-        );
+        let e = p.evaluate(&at(x, y), opts);
         let d = e.double.map(f64::from);
         let t = e.orders_ge2().map(f64::from);
         [d, t]
     })
+}
+
+/// The kernel's geometry of the beam at the exit point `(x, y)` (scene units) on the surface.
+fn geometry(o: &BeamOptions) -> impl Fn(f64, f64) -> Geometry {
+    let (wi, wo) = (o.beam().as_vec3(), o.to_camera().as_vec3());
+    move |x, y| Geometry {
+        xi: Vec3::ZERO,
+        wi,
+        xo: Vec3::new(x as f32, y as f32, 0.0),
+        wo,
+        n: Vec3::Z,
+    }
 }
 
 /// The material baked from the default options into a `translucent::baked` table (its
@@ -417,17 +419,9 @@ fn baked(
         .map_err(|e| format!("render-beam: baked table: {e}"))?;
     let prepare = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let (wi, wo) = (o.beam().as_vec3(), o.to_camera().as_vec3());
+    let at = geometry(o);
     let [ge2, _] = per_pixel(o, &|x, y| {
-        let v = b
-            .evaluate(&Geometry {
-                xi: Vec3::ZERO,
-                wi,
-                xo: Vec3::new(x as f32, y as f32, 0.0),
-                wo,
-                n: Vec3::Z,
-            })
-            .map(f64::from);
+        let v = b.evaluate(&at(x, y)).map(f64::from);
         [v, v]
     });
     Ok(ModelImages {
@@ -653,9 +647,10 @@ impl Beam {
     }
 
     /// The panels as one PNG: a row per model (reference, kernel, the baked table if rendered,
-    /// kernel in the paper's method, classical dipole, better dipole), columns single + double, orders ≥ 2, all
-    /// orders (shared exposure, linear, sRGB), and the relative difference of all orders from
-    /// the reference (blue −50 % … white 0 … red +50 %); a colour bar under the last column.
+    /// kernel in the paper's method, classical dipole, better dipole), columns single +
+    /// double, orders ≥ 2, all orders (shared exposure, linear, sRGB), and the relative
+    /// difference of all orders from the reference (blue −50 % … white 0 … red +50 %); a
+    /// colour bar under the last column.
     /// A model without a single + double image leaves that panel dark grey.
     pub fn png(&self) -> Result<Vec<u8>, String> {
         let n = self.options.pixels;
