@@ -2201,7 +2201,10 @@ fn baked_accuracy_line(a: &BakedAccuracyArgs) -> Result<(), String> {
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let full = Options::default();
     println!(
-        "Baked tables across the singular line of a camera along the normal: baked / source          (orders ≥ 2) at the exit point (x, y) mean free paths from the entry point, x          downstream in the plane of incidence, y across it (on y = 0 the exit ray followed          back meets the refracted beam); the source's value in brackets.\n"
+        "Baked tables across the singular line of a camera along the normal: baked / source \
+         (orders ≥ 2) at the exit point (x, y) mean free paths from the entry point, x \
+         downstream in the plane of incidence, y across it (on y = 0 the exit ray followed \
+         back meets the refracted beam); the source's value in brackets.\n"
     );
     for [albedo, g, eta, theta] in energy_materials(&a.material)? {
         let p = baker::compare::grey_unit(albedo, g, eta);
