@@ -4,42 +4,42 @@
 use crate::double_accuracy::{Case, kernel_geometry};
 use crate::energy::{self, Resolution};
 use crate::radial;
-use translucent::baked::{
-    self, ANGLE_CELLS, ANGLE_NODES, Baked, CENTRE_NODE_LEN, FIT_SCRATCH_LEN, NODE_LEN,
-};
+use translucent::baked::{self, Baked, Grid};
 use translucent::{Geometry, Options, Prepared, Vec3};
 
 /// Angle nodes per job of [`bake`].
 const NODES_PER_JOB: usize = 8;
 
-/// The whole table of `p` with `opts` on `threads` threads: the nodes
+/// The whole table of `p` with `opts` on `grid` on `threads` threads: the nodes
 /// (`translucent::baked::bake`) and the cells' centres (`baked::bake_centres`) in jobs of
 /// [`NODES_PER_JOB`] angle nodes or cells, then `baked::fit`; `progress(done, total)` after
 /// each job. The same values for any thread count.
 pub fn bake(
     p: &Prepared<'_>,
     opts: &Options,
+    grid: Grid,
     r_max: f32,
     threads: usize,
     progress: impl FnMut(usize, usize),
 ) -> Vec<u16> {
-    let node_jobs = ANGLE_NODES.div_ceil(NODES_PER_JOB);
-    let centre_jobs = ANGLE_CELLS.div_ceil(NODES_PER_JOB);
+    let (angle_nodes, angle_cells) = (grid.angle_nodes(), grid.angle_cells());
+    let node_jobs = angle_nodes.div_ceil(NODES_PER_JOB);
+    let centre_jobs = angle_cells.div_ceil(NODES_PER_JOB);
     let parts = crate::parallel::map(
         node_jobs + centre_jobs,
         threads,
         |j| {
             if j < node_jobs {
                 let first = j * NODES_PER_JOB;
-                let nodes = NODES_PER_JOB.min(ANGLE_NODES - first);
-                let mut out = vec![0u16; nodes * NODE_LEN];
-                baked::bake(p, opts, r_max, first, &mut out);
+                let nodes = NODES_PER_JOB.min(angle_nodes - first);
+                let mut out = vec![0u16; nodes * grid.node_len()];
+                baked::bake(p, opts, grid, r_max, first, &mut out);
                 out
             } else {
                 let first = (j - node_jobs) * NODES_PER_JOB;
-                let cells = NODES_PER_JOB.min(ANGLE_CELLS - first);
-                let mut out = vec![0u16; cells * CENTRE_NODE_LEN];
-                baked::bake_centres(p, opts, r_max, first, &mut out);
+                let cells = NODES_PER_JOB.min(angle_cells - first);
+                let mut out = vec![0u16; cells * grid.centre_node_len()];
+                baked::bake_centres(p, opts, grid, r_max, first, &mut out);
                 out
             }
         },
@@ -48,7 +48,7 @@ pub fn bake(
     let (nodes, centres) = parts.split_at(node_jobs);
     let mut all: Vec<u16> = nodes.concat();
     let centres: Vec<u16> = centres.concat();
-    let mut scratch = vec![0.0f32; FIT_SCRATCH_LEN];
+    let mut scratch = vec![0.0f32; grid.fit_scratch_len()];
     baked::fit(&mut all, &centres, &mut scratch).expect("a whole table and its centres");
     all
 }

@@ -17,6 +17,7 @@
 use crate::dipole::{BetterDipole, ClassicalDipole, Medium};
 use std::hint::black_box;
 use std::time::Instant;
+use translucent::baked::Grid;
 use translucent::{
     DoubleModel, Evaluation, Geometry, Material, Options, Prepared, Scene, Vec3,
     default_coefficients, default_density, default_profiles,
@@ -60,9 +61,10 @@ pub enum Model {
     /// The kernel at 8 samples with a profile table given at run time (`--profiles`: an older
     /// or another bake, timed in the same run as the default).
     OtherProfiles,
-    /// The material baked (`translucent::baked`, default options): one table lookup.
-    Baked,
-    /// The same table written as a file and looked up in its bytes in place
+    /// The material baked on this grid (`translucent::baked`, default options): one table
+    /// lookup.
+    Baked(Grid),
+    /// The first grid's table written as a file and looked up in its bytes in place
     /// (`Baked::from_file`: little-endian codes, no alignment).
     BakedFile,
     /// The classical dipole in `f32` with the kernel's `f32` Fresnel: the reference.
@@ -86,7 +88,11 @@ impl Model {
             Model::Scene => "kernel, 8 samples, from the scene blob one.blob".into(),
             Model::Owned => "kernel, 8 samples, the same blob held owned (OwnedPrepared)".into(),
             Model::OtherProfiles => "kernel, 8 samples, the --profiles table".into(),
-            Model::Baked => "kernel, baked table (translucent::baked, from 8 samples)".into(),
+            Model::Baked(g) => format!(
+                "kernel, baked table (translucent::baked, {} grid, {} KiB, from 8 samples)",
+                g.name(),
+                g.len() * 2 / 1024
+            ),
             Model::BakedFile => {
                 "kernel, the same baked table in a file's bytes (Baked::from_file)".into()
             }
@@ -231,15 +237,22 @@ fn dipole_fns<'a>(f: impl Fn(usize, f32, f32, f32) -> f32 + Copy + 'a) -> (PerCa
 }
 
 /// Times `samples` sample counts of the kernel and the other models over `rounds` rounds (and
-/// the kernel with `other_profiles`, a profile table's bytes, if given); `progress(done,
-/// rounds)` after each round.
+/// the kernel with `other_profiles`, a profile table's bytes, if given; the material baked on
+/// each of `grids`, the first also from a file's bytes); `progress(done, rounds)` after each
+/// round.
 pub fn run(
     samples: &[u32],
     rounds: usize,
     other_profiles: Option<&[u8]>,
+    grids: &[Grid],
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Bench, String> {
     let rounds = rounds.max(1);
+    let grids = if grids.is_empty() {
+        &[Grid::Compact][..]
+    } else {
+        grids
+    };
     let density = default_density();
     let coeffs = default_coefficients();
     let p = Prepared::new(&MATERIAL, &density, &coeffs, &default_profiles());
@@ -274,24 +287,34 @@ pub fn run(
         ..Default::default()
     };
     let r_max = translucent::baked::default_r_max(&p);
-    let table = crate::baked::bake(
-        &p,
-        &eight,
-        r_max,
-        crate::parallel::default_threads(),
-        |_, _| {},
-    );
-    let baked =
-        translucent::baked::Baked::new(&table, r_max, MATERIAL.sigma_t, MATERIAL.g, MATERIAL.eta)
-            .map_err(|e| format!("baked table: {e}"))?;
-    let baked = &baked;
+    let tables: Vec<Vec<u16>> = grids
+        .iter()
+        .map(|&grid| {
+            crate::baked::bake(
+                &p,
+                &eight,
+                grid,
+                r_max,
+                crate::parallel::default_threads(),
+                |_, _| {},
+            )
+        })
+        .collect();
+    let baked = tables
+        .iter()
+        .map(|t| {
+            translucent::baked::Baked::new(t, r_max, MATERIAL.sigma_t, MATERIAL.g, MATERIAL.eta)
+                .map_err(|e| format!("baked table: {e}"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let info = translucent::baked::FileInfo {
+        grid: grids[0],
         material: MATERIAL,
         r_max,
         samples: 8,
     };
-    let mut file = vec![0u8; translucent::baked::FILE_LEN];
-    translucent::baked::write_file(&table, &info, &mut file)
+    let mut file = vec![0u8; info.grid.file_len()];
+    translucent::baked::write_file(&tables[0], &info, &mut file)
         .map_err(|e| format!("baked file: {e}"))?;
     let (from_file, _) =
         translucent::baked::Baked::from_file(&file).map_err(|e| format!("baked file: {e}"))?;
@@ -345,8 +368,11 @@ pub fn run(
         let (a, b) = kernel_fns(po, eight);
         models.push((Model::OtherProfiles, a, b));
     }
-    let (a, b) = baked_fns(baked);
-    models.push((Model::Baked, a, b));
+    for b in &baked {
+        let grid = b.grid();
+        let (a, b) = baked_fns(b);
+        models.push((Model::Baked(grid), a, b));
+    }
     let (a, b) = baked_fns(from_file);
     models.push((Model::BakedFile, a, b));
     let (cd32, bd32, cd, bd) = (&cd32, &bd32, &cd, &bd);
@@ -470,13 +496,17 @@ pub fn table(b: &Bench) -> String {
             }
         );
     }
-    if let Some(bk) = b.get(Model::Baked) {
+    for bk in b.rows.iter().filter(|r| matches!(r.model, Model::Baked(_))) {
+        let Model::Baked(grid) = bk.model else {
+            continue;
+        };
         let _ = writeln!(
             md,
-            "\nThe same material baked (`translucent::baked`, one lookup in a {} KiB table baked \
-             from the default 8 samples; its accuracy is `baker baked-accuracy`'s, not the \
-             default's): {:.1}× the f32 classical dipole — {}.",
-            translucent::baked::LEN * 2 / 1024,
+            "\nThe same material baked on the {} grid (`translucent::baked`, one lookup in a {} \
+             KiB table baked from the default 8 samples; its accuracy is `baker \
+             baked-accuracy`'s, not the default's): {:.1}× the f32 classical dipole — {}.",
+            grid.name(),
+            grid.len() * 2 / 1024,
             bk.ratio,
             if bk.ratio <= GOAL_RATIO {
                 "within the goal's time"
@@ -529,7 +559,7 @@ mod tests {
     /// One round times every model, the reference's ratio is 1, and the table names the goal.
     #[test]
     fn one_round_times_every_model() {
-        let b = run(&[1, 8], 1, None, |_, _| {}).expect("no table given");
+        let b = run(&[1, 8], 1, None, &[Grid::Compact], |_, _| {}).expect("no table given");
         // Two sample counts, double only, paper, table model, scene, owned, baked (from a buffer
         // and from a file's bytes), four dipoles.
         assert_eq!(b.rows.len(), 2 + 7 + 4);
@@ -538,7 +568,7 @@ mod tests {
         }
         assert_eq!(b.get(Model::Classical32).map(|r| r.ratio), Some(1.0));
         assert!(b.get(Model::Scene).is_some() && b.get(Model::Table).is_some());
-        assert!(b.get(Model::Owned).is_some() && b.get(Model::Baked).is_some());
+        assert!(b.get(Model::Owned).is_some() && b.get(Model::Baked(Grid::Compact)).is_some());
         assert!(b.get(Model::BakedFile).is_some());
         assert!(table(&b).contains("Goal: the default quality (8 samples)"));
         assert!(table(&b).contains("The same material baked"));

@@ -204,6 +204,10 @@ struct BenchKernelArgs {
     /// one from git), side by side with the default
     #[arg(long)]
     profiles: Option<PathBuf>,
+    /// The grids to bake the material on and time (compact, fine; the first also from a
+    /// file's bytes); fine adds about a minute of baking
+    #[arg(long, value_delimiter = ',', default_value = "compact", value_parser = parse_grid)]
+    grid: Vec<translucent::baked::Grid>,
     /// No progress lines on stderr
     #[arg(long)]
     quiet: bool,
@@ -578,6 +582,10 @@ struct BakedAccuracyArgs {
     /// distances along it and offsets from it.
     #[arg(long)]
     line: bool,
+    /// The baked table's grid: compact (2025 KiB, the default) or fine (14 610 KiB, about
+    /// seven times the bake time; `translucent::baked::Grid`).
+    #[arg(long, default_value = "compact", value_parser = parse_grid)]
+    grid: translucent::baked::Grid,
 }
 
 /// The refracted rays' miss distance (mean free paths) below which `baked-accuracy` counts a
@@ -604,6 +612,10 @@ struct BakeMaterialArgs {
     /// The file to write (conventionally *.baked).
     #[arg(long)]
     out: PathBuf,
+    /// The baked table's grid: compact (2025 KiB, the default) or fine (14 610 KiB, about
+    /// seven times the bake time; `translucent::baked::Grid`).
+    #[arg(long, default_value = "compact", value_parser = parse_grid)]
+    grid: translucent::baked::Grid,
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
@@ -908,9 +920,13 @@ fn bench_kernel(a: BenchKernelArgs) -> Result<(), String> {
         Some(path) => Some(std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?),
         None => None,
     };
-    let b = baker::bench::run(&a.samples, a.rounds, other.as_deref(), |done, n| {
-        progress(done as u64, n as u64, start.elapsed().as_secs_f64())
-    })?;
+    let b = baker::bench::run(
+        &a.samples,
+        a.rounds,
+        other.as_deref(),
+        &a.grid,
+        |done, n| progress(done as u64, n as u64, start.elapsed().as_secs_f64()),
+    )?;
     println!("{}", baker::bench::table(&b));
     Ok(())
 }
@@ -1900,11 +1916,24 @@ fn double_energy(a: DoubleEnergyArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// The whole baked table of `p` with `opts` on `threads` threads, with a progress line
-/// (`label`), and the seconds it took.
+/// A baked table's grid by its name (`translucent::baked::Grid::name`).
+fn parse_grid(s: &str) -> Result<translucent::baked::Grid, String> {
+    use translucent::baked::Grid;
+    Grid::ALL
+        .into_iter()
+        .find(|g| g.name() == s)
+        .ok_or_else(|| {
+            let names: Vec<&str> = Grid::ALL.iter().map(|g| g.name()).collect();
+            format!("no grid {s:?}: one of {}", names.join(", "))
+        })
+}
+
+/// The whole baked table of `p` with `opts` on `grid` on `threads` threads, with a progress
+/// line (`label`), and the seconds it took.
 fn timed_bake(
     p: &translucent::Prepared<'_>,
     opts: &translucent::Options,
+    grid: translucent::baked::Grid,
     r_max: f32,
     threads: usize,
     label: String,
@@ -1912,7 +1941,7 @@ fn timed_bake(
 ) -> (Vec<u16>, f64) {
     let start = std::time::Instant::now();
     let mut report = progress_printer(label, "jobs", quiet);
-    let table = baker::baked::bake(p, opts, r_max, threads, |d, n| {
+    let table = baker::baked::bake(p, opts, grid, r_max, threads, |d, n| {
         report(d as u64, n as u64, 0.0)
     });
     (table, start.elapsed().as_secs_f64())
@@ -1959,13 +1988,14 @@ fn bake_material(a: BakeMaterialArgs) -> Result<(), String> {
     let r_max = baked::default_r_max(&p);
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let label = format!("bake-material {}", a.out.display());
-    let (codes, seconds) = timed_bake(&p, &opts, r_max, threads, label, a.quiet);
+    let (codes, seconds) = timed_bake(&p, &opts, a.grid, r_max, threads, label, a.quiet);
     let info = FileInfo {
+        grid: a.grid,
         material: m,
         r_max,
         samples: a.samples,
     };
-    let mut bytes = vec![0u8; baked::FILE_LEN];
+    let mut bytes = vec![0u8; a.grid.file_len()];
     baked::write_file(&codes, &info, &mut bytes).map_err(|e| e.to_string())?;
     sim::file::write_atomic(&a.out, &bytes).map_err(|e| format!("{}: {e}", a.out.display()))?;
     let back = std::fs::read(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
@@ -2022,14 +2052,15 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
     };
     let geometries = da::cases(a.cases, a.seed);
     println!(
-        "Baked tables (`translucent::baked`, {} 16-bit log codes, {} KiB, fitted to the cells' centres) against their sources: \
+        "Baked tables (`translucent::baked`, {} grid, {} 16-bit log codes, {} KiB, fitted to the cells' centres) against their sources: \
          pointwise at {} seeded geometries per material (`double-accuracy`'s distribution, seed \
          {}; median / worst |baked/source − 1| where the source is ≥ 1e−3 of its largest, and \
          Σ|baked − source| / Σ source), the double-only bake against the exact double \
          scattering (`baker::exact`, Tolerance::FINE) beside the default evaluation's, and \
          orders ≥ 2 integrated over the surface and the hemisphere (as `baker energy`).\n",
-        translucent::baked::LEN,
-        translucent::baked::LEN * 2 / 1024,
+        a.grid.name(),
+        a.grid.len(),
+        a.grid.len() * 2 / 1024,
         a.cases,
         a.seed
     );
@@ -2043,11 +2074,19 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         let p = baker::compare::grey_unit(albedo, g, eta);
         let r_max = default_r_max(&p);
         let label = format!("baked-accuracy {albedo},{g},{eta},{theta}");
-        let (table, bake_seconds) =
-            timed_bake(&p, &full, r_max, threads, format!("{label}: bake"), a.quiet);
+        let (table, bake_seconds) = timed_bake(
+            &p,
+            &full,
+            a.grid,
+            r_max,
+            threads,
+            format!("{label}: bake"),
+            a.quiet,
+        );
         let (table2, _) = timed_bake(
             &p,
             &double_only,
+            a.grid,
             r_max,
             threads,
             format!("{label}: double-only bake"),
@@ -2210,7 +2249,15 @@ fn baked_accuracy_line(a: &BakedAccuracyArgs) -> Result<(), String> {
         let p = baker::compare::grey_unit(albedo, g, eta);
         let r_max = default_r_max(&p);
         let label = format!("baked-accuracy --line {albedo},{g},{eta},{theta}");
-        let (table, _) = timed_bake(&p, &full, r_max, threads, format!("{label}: bake"), a.quiet);
+        let (table, _) = timed_bake(
+            &p,
+            &full,
+            a.grid,
+            r_max,
+            threads,
+            format!("{label}: bake"),
+            a.quiet,
+        );
         let b =
             Baked::new(&table, r_max, [1.0; 3], g as f32, eta as f32).map_err(|e| e.to_string())?;
         let t = (theta as f32).to_radians();
@@ -2289,8 +2336,15 @@ fn baked_accuracy_channels(a: &BakedAccuracyArgs, sigma: &str) -> Result<(), Str
         );
         let r_max = default_r_max(&p);
         let label = format!("baked-accuracy {albedo},{g},{eta}, σt {sigma}");
-        let (table, bake_seconds) =
-            timed_bake(&p, &full, r_max, threads, format!("{label}: bake"), a.quiet);
+        let (table, bake_seconds) = timed_bake(
+            &p,
+            &full,
+            a.grid,
+            r_max,
+            threads,
+            format!("{label}: bake"),
+            a.quiet,
+        );
         let b = Baked::new(&table, r_max, sigma_t, m.g, m.eta).map_err(|e| e.to_string())?;
         let cases = bk::with_material(&geometries, albedo, g, eta);
         let pairs: Vec<([f32; 3], [f32; 3])> = cases

@@ -414,7 +414,14 @@ fn baked(
 ) -> Result<ModelImages, String> {
     let t = Instant::now();
     let r_max = translucent::baked::default_r_max(p);
-    let table = crate::baked::bake(p, &Options::default(), r_max, o.threads, |_, _| {});
+    let table = crate::baked::bake(
+        p,
+        &Options::default(),
+        translucent::baked::Grid::default(),
+        r_max,
+        o.threads,
+        |_, _| {},
+    );
     let b = Baked::new(&table, r_max, m.sigma_t, m.g, m.eta)
         .map_err(|e| format!("render-beam: baked table: {e}"))?;
     let prepare = t.elapsed().as_secs_f64();

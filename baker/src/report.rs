@@ -625,7 +625,13 @@ pub fn run(
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let start = Instant::now();
     let rows = errors(o, progress)?;
-    let timing = crate::bench::run(&o.samples, TIMING_ROUNDS, None, |_, _| {})?;
+    let timing = crate::bench::run(
+        &o.samples,
+        TIMING_ROUNDS,
+        None,
+        &[translucent::baked::Grid::Compact],
+        |_, _| {},
+    )?;
     let mut md = String::new();
     let _ = writeln!(
         md,

@@ -259,15 +259,15 @@ enum TlStatus tl_prepared_double_evaluations(const struct TlPrepared *prepared,
                                              uint32_t *out);
 
 // The number of codes (`uint16_t`, the values' base-2 logarithms in fixed point) of a baked
-// table (the kernel's `baked::LEN`).
+// table of the default grid (the kernel's `baked::Grid::Compact.len()`).
 size_t tl_baked_len(void);
 
-// The values of one angle node of a baked table (`baked::NODE_LEN`): what
+// The values of one angle node of a baked table (`baked::Grid::node_len`): what
 // [`tl_baked_bake`] fills per node.
 size_t tl_baked_node_len(void);
 
-// The angle nodes of a baked table (`baked::ANGLE_NODES`): `tl_baked_len()` is this times
-// `tl_baked_node_len()`.
+// The angle nodes of a baked table (`baked::Grid::angle_nodes`): `tl_baked_len()` is this
+// times `tl_baked_node_len()`.
 size_t tl_baked_angle_nodes(void);
 
 // The kernel's `baked::default_r_max` for `prepared` (mean free paths of its densest channel,
@@ -296,18 +296,19 @@ enum TlStatus tl_baked_bake(const struct TlPrepared *prepared,
                             size_t len,
                             size_t *filled);
 
-// The number of codes of a baked table's cell centres (`baked::CENTRE_LEN`): what
+// The number of codes of a baked table's cell centres (`baked::Grid::centre_len`): what
 // [`tl_baked_bake_centres`] fills for the whole table and [`tl_baked_fit`] reads.
 size_t tl_baked_centre_len(void);
 
-// The codes of one angle cell's centres (`baked::CENTRE_NODE_LEN`).
+// The codes of one angle cell's centres (`baked::Grid::centre_node_len`).
 size_t tl_baked_centre_node_len(void);
 
-// The angle cells of a baked table (`baked::ANGLE_CELLS`): `tl_baked_centre_len()` is this
-// times `tl_baked_centre_node_len()`.
+// The angle cells of a baked table (`baked::Grid::angle_cells`): `tl_baked_centre_len()` is
+// this times `tl_baked_centre_node_len()`.
 size_t tl_baked_angle_cells(void);
 
-// The `float`s of scratch [`tl_baked_fit`] needs (`baked::FIT_SCRATCH_LEN`, about 19 MB).
+// The `float`s of scratch [`tl_baked_fit`] needs (`baked::Grid::fit_scratch_len`, about
+// 19 MB).
 size_t tl_baked_fit_scratch_len(void);
 
 // Bakes the cell centres of angle cells `first, first + 1, …` of `prepared` with `options`
@@ -342,7 +343,7 @@ enum TlStatus tl_baked_fit(uint16_t *values,
                            size_t scratch_len);
 
 // A baked material from `len` values (a complete bake fitted by [`tl_baked_fit`],
-// `tl_baked_len()` of them, copied), the bake's `r_max` and the `σt` per channel (per scene
+// `tl_baked_len()` of them, or a table of the kernel's fine grid, copied), the bake's `r_max` and the `σt` per channel (per scene
 // unit), `g` and `η` it is evaluated with, taken from `material` (its albedo is the bake's
 // and is not read; its `g` and `η` the bake's; its `σt` the bake's, or those times one
 // factor: the table holds their ratios). Writes a new `TlBaked*` to `out` (free it with
@@ -358,16 +359,18 @@ enum TlStatus tl_baked_new(const uint16_t *values,
                            const struct TlMaterial *material,
                            struct TlBaked **out);
 
-// The bytes of a baked-table file (the kernel's `baked::FILE_LEN`): what
-// [`tl_baked_write_file`] writes and [`tl_baked_from_file`] reads.
+// The bytes of a baked-table file of the default grid (the kernel's
+// `baked::Grid::Compact.file_len()`): what [`tl_baked_write_file`] writes for a table of
+// `tl_baked_len()` codes.
 size_t tl_baked_file_len(void);
 
-// Writes a baked table (`len` codes, `tl_baked_len()` of them, fitted), the bake's `r_max`,
-// the `material` it was baked from (all its fields are recorded) and the bake's `samples` as
-// one file of `tl_baked_file_len()` bytes into `out` (`out_len` bytes; the kernel's
-// `baked::write_file`, layout in its docs). `TL_STATUS_BAD_BAKED` for values of another length
-// or a material or `r_max` that a file cannot hold, `TL_STATUS_BAD_BAKED_FILE` for an `out_len`
-// that is not `tl_baked_file_len()`. Allocates nothing.
+// Writes a baked table (`len` codes, `tl_baked_len()` of them, fitted; or a whole table of
+// the kernel's fine grid, its file then `baked::Grid::Fine.file_len()` bytes), the bake's
+// `r_max`, the `material` it was baked from (all its fields are recorded) and the bake's
+// `samples` as one file into `out` (`out_len` bytes; the kernel's `baked::write_file`, layout
+// in its docs). `TL_STATUS_BAD_BAKED` for values of another length or a material or `r_max`
+// that a file cannot hold, `TL_STATUS_BAD_BAKED_FILE` for an `out_len` that is not the file's
+// length (`tl_baked_file_len()` for the default grid). Allocates nothing.
 //
 // # Safety
 // `values` is null or valid for `len` reads; `material` is null or points to a `TlMaterial`;

@@ -544,25 +544,30 @@ pub unsafe extern "C" fn tl_prepared_double_evaluations(
     TlStatus::Ok
 }
 
+/// The grid the C interface bakes on: the kernel's default, `baked::Grid::Compact` (a table
+/// of the fine grid, baked in Rust, loads through [`tl_baked_new`] and [`tl_baked_from_file`],
+/// which take the grid from the length or the file).
+const C_GRID: translucent::baked::Grid = translucent::baked::Grid::Compact;
+
 /// The number of codes (`uint16_t`, the values' base-2 logarithms in fixed point) of a baked
-/// table (the kernel's `baked::LEN`).
+/// table of the default grid (the kernel's `baked::Grid::Compact.len()`).
 #[unsafe(no_mangle)]
 pub extern "C" fn tl_baked_len() -> usize {
-    translucent::baked::LEN
+    C_GRID.len()
 }
 
-/// The values of one angle node of a baked table (`baked::NODE_LEN`): what
+/// The values of one angle node of a baked table (`baked::Grid::node_len`): what
 /// [`tl_baked_bake`] fills per node.
 #[unsafe(no_mangle)]
 pub extern "C" fn tl_baked_node_len() -> usize {
-    translucent::baked::NODE_LEN
+    C_GRID.node_len()
 }
 
-/// The angle nodes of a baked table (`baked::ANGLE_NODES`): `tl_baked_len()` is this times
-/// `tl_baked_node_len()`.
+/// The angle nodes of a baked table (`baked::Grid::angle_nodes`): `tl_baked_len()` is this
+/// times `tl_baked_node_len()`.
 #[unsafe(no_mangle)]
 pub extern "C" fn tl_baked_angle_nodes() -> usize {
-    translucent::baked::ANGLE_NODES
+    C_GRID.angle_nodes()
 }
 
 /// The kernel's `baked::default_r_max` for `prepared` (mean free paths of its densest channel,
@@ -619,10 +624,16 @@ pub unsafe extern "C" fn tl_baked_bake(
     }
 }
 
-/// A kernel function that bakes whole pieces from `first` into `out` (`baked::bake`,
-/// `baked::bake_centres`).
-type BakeFn =
-    fn(&translucent::Prepared<'_>, &translucent::Options, f32, usize, &mut [u16]) -> usize;
+/// A kernel function that bakes whole pieces of a grid from `first` into `out`
+/// (`baked::bake`, `baked::bake_centres`).
+type BakeFn = fn(
+    &translucent::Prepared<'_>,
+    &translucent::Options,
+    translucent::baked::Grid,
+    f32,
+    usize,
+    &mut [u16],
+) -> usize;
 
 /// [`tl_baked_bake`] and [`tl_baked_bake_centres`] with the kernel's `bake`.
 ///
@@ -650,34 +661,35 @@ unsafe fn bake_with(
     }
     // SAFETY: the caller guarantees `values` is valid for `len` writes.
     let out = unsafe { std::slice::from_raw_parts_mut(values, len) };
-    *filled = bake(&p.prepared.get(), &to_options(o), r_max, first, out);
+    *filled = bake(&p.prepared.get(), &to_options(o), C_GRID, r_max, first, out);
     TlStatus::Ok
 }
 
-/// The number of codes of a baked table's cell centres (`baked::CENTRE_LEN`): what
+/// The number of codes of a baked table's cell centres (`baked::Grid::centre_len`): what
 /// [`tl_baked_bake_centres`] fills for the whole table and [`tl_baked_fit`] reads.
 #[unsafe(no_mangle)]
 pub extern "C" fn tl_baked_centre_len() -> usize {
-    translucent::baked::CENTRE_LEN
+    C_GRID.centre_len()
 }
 
-/// The codes of one angle cell's centres (`baked::CENTRE_NODE_LEN`).
+/// The codes of one angle cell's centres (`baked::Grid::centre_node_len`).
 #[unsafe(no_mangle)]
 pub extern "C" fn tl_baked_centre_node_len() -> usize {
-    translucent::baked::CENTRE_NODE_LEN
+    C_GRID.centre_node_len()
 }
 
-/// The angle cells of a baked table (`baked::ANGLE_CELLS`): `tl_baked_centre_len()` is this
-/// times `tl_baked_centre_node_len()`.
+/// The angle cells of a baked table (`baked::Grid::angle_cells`): `tl_baked_centre_len()` is
+/// this times `tl_baked_centre_node_len()`.
 #[unsafe(no_mangle)]
 pub extern "C" fn tl_baked_angle_cells() -> usize {
-    translucent::baked::ANGLE_CELLS
+    C_GRID.angle_cells()
 }
 
-/// The `float`s of scratch [`tl_baked_fit`] needs (`baked::FIT_SCRATCH_LEN`, about 19 MB).
+/// The `float`s of scratch [`tl_baked_fit`] needs (`baked::Grid::fit_scratch_len`, about
+/// 19 MB).
 #[unsafe(no_mangle)]
 pub extern "C" fn tl_baked_fit_scratch_len() -> usize {
-    translucent::baked::FIT_SCRATCH_LEN
+    C_GRID.fit_scratch_len()
 }
 
 /// Bakes the cell centres of angle cells `first, first + 1, …` of `prepared` with `options`
@@ -748,7 +760,7 @@ pub unsafe extern "C" fn tl_baked_fit(
 }
 
 /// A baked material from `len` values (a complete bake fitted by [`tl_baked_fit`],
-/// `tl_baked_len()` of them, copied), the bake's `r_max` and the `σt` per channel (per scene
+/// `tl_baked_len()` of them, or a table of the kernel's fine grid, copied), the bake's `r_max` and the `σt` per channel (per scene
 /// unit), `g` and `η` it is evaluated with, taken from `material` (its albedo is the bake's
 /// and is not read; its `g` and `η` the bake's; its `σt` the bake's, or those times one
 /// factor: the table holds their ratios). Writes a new `TlBaked*` to `out` (free it with
@@ -785,19 +797,21 @@ pub unsafe extern "C" fn tl_baked_new(
     }
 }
 
-/// The bytes of a baked-table file (the kernel's `baked::FILE_LEN`): what
-/// [`tl_baked_write_file`] writes and [`tl_baked_from_file`] reads.
+/// The bytes of a baked-table file of the default grid (the kernel's
+/// `baked::Grid::Compact.file_len()`): what [`tl_baked_write_file`] writes for a table of
+/// `tl_baked_len()` codes.
 #[unsafe(no_mangle)]
 pub extern "C" fn tl_baked_file_len() -> usize {
-    translucent::baked::FILE_LEN
+    C_GRID.file_len()
 }
 
-/// Writes a baked table (`len` codes, `tl_baked_len()` of them, fitted), the bake's `r_max`,
-/// the `material` it was baked from (all its fields are recorded) and the bake's `samples` as
-/// one file of `tl_baked_file_len()` bytes into `out` (`out_len` bytes; the kernel's
-/// `baked::write_file`, layout in its docs). `TL_STATUS_BAD_BAKED` for values of another length
-/// or a material or `r_max` that a file cannot hold, `TL_STATUS_BAD_BAKED_FILE` for an `out_len`
-/// that is not `tl_baked_file_len()`. Allocates nothing.
+/// Writes a baked table (`len` codes, `tl_baked_len()` of them, fitted; or a whole table of
+/// the kernel's fine grid, its file then `baked::Grid::Fine.file_len()` bytes), the bake's
+/// `r_max`, the `material` it was baked from (all its fields are recorded) and the bake's
+/// `samples` as one file into `out` (`out_len` bytes; the kernel's `baked::write_file`, layout
+/// in its docs). `TL_STATUS_BAD_BAKED` for values of another length or a material or `r_max`
+/// that a file cannot hold, `TL_STATUS_BAD_BAKED_FILE` for an `out_len` that is not the file's
+/// length (`tl_baked_file_len()` for the default grid). Allocates nothing.
 ///
 /// # Safety
 /// `values` is null or valid for `len` reads; `material` is null or points to a `TlMaterial`;
@@ -826,7 +840,11 @@ pub unsafe extern "C" fn tl_baked_write_file(
             std::slice::from_raw_parts_mut(out, out_len),
         )
     };
+    let Some(grid) = translucent::baked::Grid::of_len(len) else {
+        return TlStatus::BadBaked;
+    };
     let info = translucent::baked::FileInfo {
+        grid,
         material: to_material(m),
         r_max,
         samples,

@@ -459,7 +459,7 @@ fn the_probe_sampler_is_the_kernels_and_outlives_its_material() {
 /// accepted as the kernel's `Baked::new` does, and evaluation is the kernel's bit for bit.
 #[test]
 fn baked_tables_are_the_kernels() {
-    use translucent::baked::{self, Baked};
+    use translucent::baked::{self, Baked, Grid};
     let m = fig1();
     unsafe {
         let mut p = null_mut();
@@ -482,8 +482,18 @@ fn baked_tables_are_the_kernels() {
             &mut filled,
         );
         assert_eq!((status, filled), (TlStatus::Ok, 1));
-        let mut want = vec![0u16; baked::NODE_LEN];
-        baked::bake(&kernel_fig1(), &Options::default(), r_max, 59, &mut want);
+        // The C interface bakes on the default grid.
+        let grid = Grid::default();
+        assert_eq!(tl_baked_len(), grid.len());
+        let mut want = vec![0u16; grid.node_len()];
+        baked::bake(
+            &kernel_fig1(),
+            &Options::default(),
+            grid,
+            r_max,
+            59,
+            &mut want,
+        );
         assert_eq!(node, want);
         let status = tl_baked_bake(p, &opts, r_max, 0, std::ptr::null_mut(), 4, &mut filled);
         assert_eq!(status, TlStatus::NullPointer);
@@ -503,12 +513,19 @@ fn baked_tables_are_the_kernels() {
             &mut filled,
         );
         assert_eq!((status, filled), (TlStatus::Ok, 1));
-        let mut want = vec![0u16; baked::CENTRE_NODE_LEN];
-        baked::bake_centres(&kernel_fig1(), &Options::default(), r_max, 200, &mut want);
+        let mut want = vec![0u16; grid.centre_node_len()];
+        baked::bake_centres(
+            &kernel_fig1(),
+            &Options::default(),
+            grid,
+            r_max,
+            200,
+            &mut want,
+        );
         assert_eq!(cell, want);
         // A table: that node in place, the rest a constant.
-        let mut values = vec![baked::encode_log(0.5); baked::LEN];
-        values[59 * baked::NODE_LEN..60 * baked::NODE_LEN].copy_from_slice(&node);
+        let mut values = vec![baked::encode_log(0.5); grid.len()];
+        values[59 * grid.node_len()..60 * grid.node_len()].copy_from_slice(&node);
         let mut b = null_mut();
         assert_eq!(
             tl_baked_new(values.as_ptr(), values.len() - 1, r_max, &m, &mut b),
@@ -545,8 +562,9 @@ fn baked_tables_are_the_kernels() {
         tl_baked_free(b);
         tl_baked_free(null_mut());
         // The fit through C and through the kernel (centres a constant but for that cell).
-        let mut centres = vec![baked::encode_log(0.6); baked::CENTRE_LEN];
-        centres[200 * baked::CENTRE_NODE_LEN..201 * baked::CENTRE_NODE_LEN].copy_from_slice(&cell);
+        let mut centres = vec![baked::encode_log(0.6); grid.centre_len()];
+        let at = 200 * grid.centre_node_len();
+        centres[at..at + grid.centre_node_len()].copy_from_slice(&cell);
         let mut scratch = vec![0.0f32; tl_baked_fit_scratch_len()];
         let mut fitted = values.clone();
         let status = tl_baked_fit(
@@ -625,6 +643,50 @@ fn baked_tables_are_the_kernels() {
             TlStatus::BadBakedFile
         );
         assert_eq!(write(fitted.len() - 1, &mut file, n), TlStatus::BadBaked);
+        // A table of the fine grid (baked in Rust) loads from its codes and from its file,
+        // which C writes at its own length; the lookup is the kernel's.
+        let fine: Vec<u16> = (0..Grid::Fine.len())
+            .map(|k| baked::encode_log(0.5 + (k % 101) as f32 / 100.0))
+            .collect();
+        let mut b = null_mut();
+        assert_eq!(
+            tl_baked_new(fine.as_ptr(), fine.len(), r_max, &m, &mut b),
+            TlStatus::Ok
+        );
+        tl_baked_free(b);
+        let mut file = vec![0u8; Grid::Fine.file_len()];
+        let status = tl_baked_write_file(
+            fine.as_ptr(),
+            fine.len(),
+            r_max,
+            &m,
+            8,
+            file.as_mut_ptr(),
+            tl_baked_file_len(),
+        );
+        assert_eq!(status, TlStatus::BadBakedFile);
+        let status = tl_baked_write_file(
+            fine.as_ptr(),
+            fine.len(),
+            r_max,
+            &m,
+            8,
+            file.as_mut_ptr(),
+            file.len(),
+        );
+        assert_eq!(status, TlStatus::Ok);
+        assert_eq!(baked::read_file(&file).map(|i| i.grid), Ok(Grid::Fine));
+        let status = tl_baked_from_file(file.as_ptr(), file.len(), null_mut(), null_mut(), &mut b);
+        assert_eq!(status, TlStatus::Ok);
+        let kernel = Baked::new(&fine, r_max, m.sigma_t, m.g, m.eta).unwrap();
+        for i in 0..16 {
+            let (g, g_) = geometry(i);
+            let mut out = [f32::NAN; 3];
+            assert_eq!(tl_baked_evaluate(b, &g, out.as_mut_ptr()), TlStatus::Ok);
+            let k = kernel.evaluate(&g_);
+            assert_eq!(out.map(f32::to_bits), k.map(f32::to_bits), "geometry {i}");
+        }
+        tl_baked_free(b);
         tl_prepared_free(p);
     }
 }

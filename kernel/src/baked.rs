@@ -6,32 +6,37 @@
 //! evaluation. A renderer that shades one material many times can instead bake it once: the
 //! evaluation's orders ≥ 2 (double + multiple, whatever [`Options`] the bake is given) divided
 //! by the two Fresnel transmissions, at every node of a fixed five-dimensional grid over the
-//! geometry, in mean free paths of the material's densest channel, as [`LEN`] 16-bit codes of
-//! their base-2 logarithms in a caller's buffer ([`bake`]), then fitted to the same evaluation
+//! geometry, in mean free paths of the material's densest channel, as 16-bit codes of their
+//! base-2 logarithms in a caller's buffer ([`bake`]; [`Grid::len`] of them), then fitted to the same evaluation
 //! at the centres of the grid's cells ([`bake_centres`], [`fit`]). [`Baked::evaluate`] then
 //! interpolates the logarithms multilinearly and puts the Fresnel transmissions of the query
 //! back: within twice the cost of an `f32` dipole (`baker bench-kernel`, docs/speed.md), about
 //! a hundred times less than the evaluation it was baked from.
 //!
 //! ## The grid
-//! Five axes. The buffer holds, for each *angle node* `(θi, θo, θs)` ([`ANGLE_NODES`] of
-//! them, `θs` fastest), [`NODE_LEN`] values: per distance node a row of [`ROW_LEN`], the exit
-//! azimuths and the first of them once more, three channels each (fastest), so that the two
-//! azimuths of a cell are six neighbouring values and the channels share every read.
-//! - `θi`, the incidence angle (outside): [`THETA_I_NODES`] nodes uniform in `√(1 − cos θi)`,
-//!   from normal to grazing (the grazing node is baked at `cos θ = 10⁻³`);
-//! - `θo`, the exit angle (outside): [`THETA_O_NODES`] nodes, the same axis;
+//! Five axes, their node counts the bake's [`Grid`] ([`Grid::nodes`]): [`Grid::Compact`], the
+//! default, 8 × 8 × 9 × 24 × 24 (2025 KiB of codes), or [`Grid::Fine`], 1.5 times as many
+//! along each, 12 × 12 × 13 × 36 × 36 (14 610 KiB): about seven times the memory and the bake
+//! time for median pointwise errors about half as large (the worst not always lower), each
+//! lookup slower in its larger table (docs/baked.md, "Grids"). The buffer holds, for each *angle node* `(θi, θo, θs)`
+//! ([`Grid::angle_nodes`], `θs` fastest), [`Grid::node_len`] values: per distance node a row
+//! of [`Grid::row_len`], the exit azimuths and the first of them once more, three channels
+//! each (fastest), so that the two azimuths of a cell are six neighbouring values and the
+//! channels share every read.
+//! - `θi`, the incidence angle (outside): nodes uniform in `√(1 − cos θi)`, from normal to
+//!   grazing (the grazing node is baked at `cos θ = 10⁻³`);
+//! - `θo`, the exit angle (outside): the same axis;
 //! - `θs ∈ [0, π]`, the angle on the surface between the offset `xo − xi` and the incident
-//!   light's horizontal direction: [`SIDE_NODES`] nodes uniform in `sin(θs/2)` (the BSSRDF is
-//!   even in `θs`, mirror symmetry about the plane of incidence);
+//!   light's horizontal direction: nodes uniform in `sin(θs/2)` (the BSSRDF is even in `θs`,
+//!   mirror symmetry about the plane of incidence);
 //! - `r`, the distance on the surface in mean free paths of the densest channel (`σt r` for
-//!   the largest `σt`; all channels on one axis): [`R_NODES`] nodes from 0 to the bake's
+//!   the largest `σt`; all channels on one axis): nodes from 0 to the bake's
 //!   `r_max`, uniform in `log₂(1 + r/R0)` ([`R0`] such mean free paths) — or rather in a
 //!   stand-in for it that costs a few bit operations and multiply-adds (its exponent plus a
 //!   quadratic in its mantissa, within 0.008 of it, exactly invertible);
 //! - `φo ∈ [−π, π)`, the azimuth of the exit direction from the incident light's horizontal
-//!   direction, on the side of the offset (mirrored with it): [`PHI_NODES`] nodes at the
-//!   centres of equal cells, periodic, so that no node lies in the plane of incidence, where
+//!   direction, on the side of the offset (mirrored with it): nodes at the centres of equal
+//!   cells, periodic, so that no node lies in the plane of incidence, where
 //!   double scattering is singular for `θs` = 0 or π.
 //!
 //! The nodes at `θs` = 0 and π hold the average over their `(θs, φo)` cell (3 × 4
@@ -86,12 +91,13 @@
 //! there, the centres weighted [`FIT_WEIGHT`] against the nodes.
 //!
 //! ## Files
-//! A baked table and what it was baked from travel as one file of [`FILE_LEN`] bytes
+//! A baked table and what it was baked from travel as one file of [`Grid::file_len`] bytes
 //! ([`write_file`]; `baker bake-material` writes one), which [`read_file`] validates
 //! completely, [`Baked::from_file`] validates and looks up in place (no copy: a file embedded
 //! with `include_bytes!` serves as it is) and [`read_codes`] unpacks into a caller's buffer of
-//! [`LEN`] codes (an `OwnedBaked::from_file` does both, feature `alloc`). A table from a
-//! kernel with another grid or encoding is refused ([`BakedError::Grid`]), never misread.
+//! [`Grid::len`] codes (an `OwnedBaked::from_file` does both, feature `alloc`). The header
+//! names the grid; a table of a grid or encoding this kernel does not have is refused
+//! ([`BakedError::Grid`]), never misread.
 //! Little-endian, no alignment needed:
 //!
 //! | offset | size | field |
@@ -99,10 +105,10 @@
 //! | 0 | 8 | magic `TRNBAKED` |
 //! | 8 | 4 | version (4; version 1, without the shape, 2, whose shape did not grow with `g`, and 3, whose singular factor did not fade below the surface, are refused) |
 //! | 12 | 4 | header length (96) |
-//! | 16 | 4 | codes' length in bytes (`2 LEN`) |
-//! | 20 | 2 + 2 | [`THETA_I_NODES`], [`THETA_O_NODES`] (`u16`) |
+//! | 16 | 4 | codes' length in bytes (2 [`Grid::len`]) |
+//! | 20 | 2 + 2 | the grid's `θi` and `θo` nodes ([`Grid::nodes`], `u16`) |
 //! | 24 | 8 | FNV-1a 64 of the whole file with these 8 bytes read as zero |
-//! | 32 | 2 × 4 | [`SIDE_NODES`], [`R_NODES`], [`PHI_NODES`], [`LOG_STEPS`] (`u16`) |
+//! | 32 | 2 × 4 | its `θs`, distance and azimuth nodes, [`LOG_STEPS`] (`u16`) |
 //! | 40 | 4 | [`LOG_FLOOR`] (`i32`) |
 //! | 44 | 4 | [`R0`] (`f32`) |
 //! | 48 | 4 | `r_max` (`f32`, mean free paths of the densest channel, finite, > 0) |
@@ -112,7 +118,7 @@
 //! | 80 | 4 | `η` (`f32`, finite, > 0) |
 //! | 84 | 4 | the bake's [`Options::samples`] (`u32`) |
 //! | 88 | 8 | reserved, zero |
-//! | 96 | `2 LEN` | the codes ([`encode_log`]), `u16` each, in the buffer's order |
+//! | 96 | 2 [`Grid::len`] | the codes ([`encode_log`]), `u16` each, in the buffer's order |
 //!
 //! ## Domain and edges
 //! Beyond `r_max` the value is 0: [`default_r_max`] puts it where a diffusion profile of the
@@ -137,47 +143,188 @@ use crate::fresnel::{clamp_eta, fresnel_dielectric};
 use crate::math;
 use glam::{BVec4A, Vec3, Vec4};
 
-/// Nodes along the incidence angle.
-pub const THETA_I_NODES: usize = 8;
-/// Nodes along the exit angle.
-pub const THETA_O_NODES: usize = 8;
-/// Nodes along the offset's angle `θs` with the plane of incidence, `[0, π]`.
-pub const SIDE_NODES: usize = 9;
-/// Nodes along the exit azimuth, periodic over `[−π, π)`.
-pub const PHI_NODES: usize = 24;
-/// Nodes along the distance.
-pub const R_NODES: usize = 24;
+/// A baked table's grid: how many nodes lie along each of its five axes (module docs, "The
+/// grid"). Chosen per bake: the finer grid costs about seven times the memory and the bake
+/// time for median pointwise errors about half as large, and each lookup in its larger table
+/// costs more (docs/baked.md, "Grids"). Every buffer's length follows from the grid ([`Grid::len`]
+/// and the rest), and a table's length names its grid ([`Grid::of_len`]), so [`Baked::new`]
+/// and [`fit`] take it from their buffers; a file records it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Grid {
+    /// 8 `θi` × 8 `θo` × 9 `θs` × 24 distances × 24 exit azimuths: 2025 KiB of codes.
+    #[default]
+    Compact,
+    /// 12 `θi` × 12 `θo` × 13 `θs` × 36 distances × 36 exit azimuths: 14 610 KiB of codes.
+    Fine,
+}
+
+impl Grid {
+    /// Every grid, the default first.
+    pub const ALL: [Grid; 2] = [Grid::Compact, Grid::Fine];
+
+    /// Its name: `"compact"`, `"fine"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Grid::Compact => "compact",
+            Grid::Fine => "fine",
+        }
+    }
+
+    /// Nodes along the incidence angle, the exit angle, the offset's angle `θs` with the plane
+    /// of incidence (`[0, π]`), the distance and the exit azimuth (periodic over `[−π, π)`).
+    pub const fn nodes(self) -> [usize; 5] {
+        match self {
+            Grid::Compact => [8, 8, 9, 24, 24],
+            Grid::Fine => [12, 12, 13, 36, 36],
+        }
+    }
+
+    /// The angle nodes `(θi, θo, θs)`.
+    pub const fn angle_nodes(self) -> usize {
+        let [i, o, s, _, _] = self.nodes();
+        i * o * s
+    }
+
+    /// Values per distance node at one angle node: the exit azimuths and the first of them
+    /// again (so that the two azimuths of every cell lie side by side), three channels each
+    /// (fastest).
+    pub const fn row_len(self) -> usize {
+        3 * (self.nodes()[4] + 1)
+    }
+
+    /// Values at one angle node, a row of [`Grid::row_len`] per distance node: what [`bake`]
+    /// fills per node.
+    pub const fn node_len(self) -> usize {
+        self.nodes()[3] * self.row_len()
+    }
+
+    /// The codes of a baked table ([`encode_log`]).
+    // A grid is never empty: an `is_empty` would always say false.
+    #[allow(clippy::len_without_is_empty)]
+    pub const fn len(self) -> usize {
+        self.angle_nodes() * self.node_len()
+    }
+
+    /// The angle cells (between neighbouring angle nodes).
+    pub const fn angle_cells(self) -> usize {
+        let [i, o, s, _, _] = self.nodes();
+        (i - 1) * (o - 1) * (s - 1)
+    }
+
+    /// Codes per angle cell of [`bake_centres`]: distance cells × azimuth cells × three
+    /// channels.
+    pub const fn centre_node_len(self) -> usize {
+        let [_, _, _, r, phi] = self.nodes();
+        (r - 1) * phi * 3
+    }
+
+    /// Codes of the whole table's cell centres ([`bake_centres`]): one per cell and channel.
+    pub const fn centre_len(self) -> usize {
+        self.angle_cells() * self.centre_node_len()
+    }
+
+    /// `f32` values of [`fit`]'s scratch: four tables and one value per cell and channel
+    /// (19 MB for [`Grid::Compact`], 137 MB for [`Grid::Fine`]).
+    pub const fn fit_scratch_len(self) -> usize {
+        4 * self.len() + self.centre_len()
+    }
+
+    /// Bytes of a whole baked-table file: the header and the [`Grid::len`] codes as
+    /// little-endian `u16`.
+    pub const fn file_len(self) -> usize {
+        FILE_HEADER_LEN + 2 * self.len()
+    }
+
+    /// The grid of a table of `len` codes, if one has that length.
+    pub const fn of_len(len: usize) -> Option<Grid> {
+        if len == Grid::Compact.len() {
+            Some(Grid::Compact)
+        } else if len == Grid::Fine.len() {
+            Some(Grid::Fine)
+        } else {
+            None
+        }
+    }
+}
+
+/// A grid's node counts, lengths and offsets as constants, so that the bake, the fit and the
+/// lookup are compiled once per grid with constant strides (`with_layout!`).
+trait Layout {
+    const GRID: Grid;
+    const THETA_I_NODES: usize = Self::GRID.nodes()[0];
+    const THETA_O_NODES: usize = Self::GRID.nodes()[1];
+    const SIDE_NODES: usize = Self::GRID.nodes()[2];
+    const R_NODES: usize = Self::GRID.nodes()[3];
+    const PHI_NODES: usize = Self::GRID.nodes()[4];
+    const ANGLE_NODES: usize = Self::GRID.angle_nodes();
+    const ROW_LEN: usize = Self::GRID.row_len();
+    const NODE_LEN: usize = Self::GRID.node_len();
+    const LEN: usize = Self::GRID.len();
+    const ANGLE_CELLS: usize = Self::GRID.angle_cells();
+    const CENTRE_NODE_LEN: usize = Self::GRID.centre_node_len();
+    /// Buffer offsets between neighbouring angle nodes along `θs`, `θo` and `θi`.
+    const STEP_S: usize = Self::NODE_LEN;
+    const STEP_O: usize = Self::SIDE_NODES * Self::NODE_LEN;
+    const STEP_I: usize = Self::THETA_O_NODES * Self::SIDE_NODES * Self::NODE_LEN;
+    /// The eight angle corners' offsets from the first, in the order of their weights.
+    const CORNER_OFFSETS: [usize; 8] = [
+        0,
+        Self::STEP_S,
+        Self::STEP_O,
+        Self::STEP_O + Self::STEP_S,
+        Self::STEP_I,
+        Self::STEP_I + Self::STEP_S,
+        Self::STEP_I + Self::STEP_O,
+        Self::STEP_I + Self::STEP_O + Self::STEP_S,
+    ];
+    /// The values one query can read: from its first angle corner to the end of its last.
+    const BLOCK: usize = Self::STEP_I + Self::STEP_O + Self::STEP_S + Self::NODE_LEN;
+    /// The offsets of a cell's 32 corners from its lower one: the eight angle corners, each
+    /// with the two azimuths of the two distance rows.
+    const CELL_CORNERS: [usize; 32] = {
+        let mut out = [0; 32];
+        let mut k = 0;
+        while k < 32 {
+            let d = [0, 3, Self::ROW_LEN, Self::ROW_LEN + 3];
+            out[k] = Self::CORNER_OFFSETS[k / 4] + d[k % 4];
+            k += 1;
+        }
+        out
+    };
+}
+
+/// [`Grid::Compact`]'s [`Layout`].
+struct CompactLayout;
+impl Layout for CompactLayout {
+    const GRID: Grid = Grid::Compact;
+}
+
+/// [`Grid::Fine`]'s [`Layout`].
+struct FineLayout;
+impl Layout for FineLayout {
+    const GRID: Grid = Grid::Fine;
+}
+
+/// `$body` with the type `$l` the [`Layout`] of `$grid`: one branch, each grid its own code.
+macro_rules! with_layout {
+    ($grid:expr, $l:ident => $body:expr) => {
+        match $grid {
+            Grid::Compact => {
+                type $l = CompactLayout;
+                $body
+            }
+            Grid::Fine => {
+                type $l = FineLayout;
+                $body
+            }
+        }
+    };
+}
+
 /// The distance axis's scale in mean free paths (of the densest channel): uniform in (a cheap
 /// stand-in for) `log₂(1 + r/R0)`.
 pub const R0: f32 = 0.05;
-/// The angle nodes `(θi, θo, θs)`.
-pub const ANGLE_NODES: usize = THETA_I_NODES * THETA_O_NODES * SIDE_NODES;
-/// Values per distance node at one angle node: the [`PHI_NODES`] exit azimuths and the first
-/// of them again (so that the two azimuths of every cell lie side by side), three channels
-/// each (fastest).
-pub const ROW_LEN: usize = 3 * (PHI_NODES + 1);
-/// Values at one angle node: [`R_NODES`] rows of [`ROW_LEN`].
-pub const NODE_LEN: usize = R_NODES * ROW_LEN;
-/// The codes of a baked table ([`encode_log`]).
-pub const LEN: usize = ANGLE_NODES * NODE_LEN;
 
-/// Buffer offsets between neighbouring angle nodes along `θs`, `θo` and `θi`.
-const STEP_S: usize = NODE_LEN;
-const STEP_O: usize = SIDE_NODES * NODE_LEN;
-const STEP_I: usize = THETA_O_NODES * SIDE_NODES * NODE_LEN;
-/// The eight angle corners' offsets from the first, in the order of their weights.
-const CORNER_OFFSETS: [usize; 8] = [
-    0,
-    STEP_S,
-    STEP_O,
-    STEP_O + STEP_S,
-    STEP_I,
-    STEP_I + STEP_S,
-    STEP_I + STEP_O,
-    STEP_I + STEP_O + STEP_S,
-];
-/// The values one query can read: from its first angle corner to the end of its last.
-const BLOCK: usize = STEP_I + STEP_O + STEP_S + NODE_LEN;
 /// The values one cell of `(r, φo)` reads per distance row: two azimuths, three channels.
 const PAIR: usize = 6;
 
@@ -366,20 +513,25 @@ fn shape_at(geo: &Geometry, eta: f32, strength: f32) -> f32 {
 /// Why a baked table was refused ([`Baked::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum BakedError {
-    /// The buffer does not hold [`LEN`] values.
+    /// The buffer does not hold a grid's [`Grid::len`] values.
     Length {
         /// Values given.
         got: usize,
     },
-    /// The cell centres given to [`fit`] are not [`CENTRE_LEN`] values.
+    /// The cell centres given to [`fit`] are not the table's grid's [`Grid::centre_len`]
+    /// values.
     Centres {
         /// Values given.
         got: usize,
+        /// Values the table's grid has.
+        want: usize,
     },
-    /// [`fit`]'s scratch holds fewer than [`FIT_SCRATCH_LEN`] values.
+    /// [`fit`]'s scratch holds fewer than the table's grid's [`Grid::fit_scratch_len`] values.
     Scratch {
         /// Values given.
         got: usize,
+        /// Values the table's grid needs.
+        want: usize,
     },
     /// `r_max` is not finite and positive.
     RMax(f32),
@@ -394,7 +546,7 @@ pub enum BakedError {
     Eta(f32),
     /// `g` is not within `[−1, 1]` (NaN included).
     G(f32),
-    /// A file ([`read_file`], [`write_file`]) is not [`FILE_LEN`] bytes.
+    /// A file ([`read_file`], [`write_file`]) is not its grid's [`Grid::file_len`] bytes.
     FileLength {
         /// Bytes given.
         got: usize,
@@ -422,15 +574,17 @@ pub enum BakedError {
 impl core::fmt::Display for BakedError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            Self::Length { got } => write!(f, "a baked table holds {LEN} values, not {got}"),
-            Self::Centres { got } => {
-                write!(f, "a baked table has {CENTRE_LEN} cell centres, not {got}")
+            Self::Length { got } => write!(
+                f,
+                "a baked table holds {} (compact grid) or {} (fine grid) values, not {got}",
+                Grid::Compact.len(),
+                Grid::Fine.len()
+            ),
+            Self::Centres { got, want } => {
+                write!(f, "the table's grid has {want} cell centres, not {got}")
             }
-            Self::Scratch { got } => {
-                write!(
-                    f,
-                    "the fit needs {FIT_SCRATCH_LEN} scratch values, not {got}"
-                )
+            Self::Scratch { got, want } => {
+                write!(f, "the fit needs {want} scratch values, not {got}")
             }
             Self::RMax(r) => write!(f, "r_max is {r}: it must be finite and positive"),
             Self::SigmaT { channel, value } => write!(
@@ -439,9 +593,12 @@ impl core::fmt::Display for BakedError {
             ),
             Self::Eta(e) => write!(f, "eta is {e}: it must be finite and positive"),
             Self::G(g) => write!(f, "g is {g}: it must be within [-1, 1]"),
-            Self::FileLength { got } => {
-                write!(f, "a baked-table file is {FILE_LEN} bytes, not {got}")
-            }
+            Self::FileLength { got } => write!(
+                f,
+                "a baked-table file is {} (compact grid) or {} (fine grid) bytes, not {got}",
+                Grid::Compact.file_len(),
+                Grid::Fine.file_len()
+            ),
             Self::Magic => write!(f, "not a baked-table file (no TRNBAKED magic)"),
             Self::Version(v) => write!(
                 f,
@@ -497,27 +654,47 @@ fn octave_exp2(u: f32) -> f32 {
 #[derive(Clone, Copy, Debug)]
 struct RAxis {
     scale: f32,
-    nodes: [f32; R_NODES],
-    inv: [f32; R_NODES],
+    /// Nodes in use (the grid's), at most [`MAX_R_NODES`].
+    n: usize,
+    nodes: [f32; MAX_R_NODES],
+    inv: [f32; MAX_R_NODES],
 }
 
+/// The most distance nodes of any grid.
+const MAX_R_NODES: usize = {
+    let (a, b) = (Grid::Compact.nodes()[3], Grid::Fine.nodes()[3]);
+    if a > b { a } else { b }
+};
+
 impl RAxis {
-    fn new(r_max: f32) -> Self {
-        let scale = (R_NODES - 1) as f32 / octave_log2(1.0 + r_max / R0);
-        let nodes: [f32; R_NODES] =
-            core::array::from_fn(|k| R0 * (octave_exp2(k as f32 / scale) - 1.0));
+    /// The axis of `n` nodes (`2 ≤ n ≤ MAX_R_NODES`, a grid's) out to `r_max`.
+    fn new(r_max: f32, n: usize) -> Self {
+        let n = n.clamp(2, MAX_R_NODES);
+        let scale = (n - 1) as f32 / octave_log2(1.0 + r_max / R0);
+        let nodes: [f32; MAX_R_NODES] = core::array::from_fn(|k| {
+            if k < n {
+                R0 * (octave_exp2(k as f32 / scale) - 1.0)
+            } else {
+                f32::NAN
+            }
+        });
         let inv = core::array::from_fn(|k| match (nodes.get(k), nodes.get(k + 1)) {
             (Some(&lo), Some(&hi)) if hi > lo => 1.0 / (hi - lo),
             _ => 0.0,
         });
-        Self { scale, nodes, inv }
+        Self {
+            scale,
+            n,
+            nodes,
+            inv,
+        }
     }
 
     /// The cell of distance `d` (axis coordinate `tr`) and the fraction within it linear in
     /// the distance.
     #[inline]
     fn split(&self, tr: f32, d: f32) -> (usize, f32) {
-        let (i, _) = locate(tr, R_NODES);
+        let (i, _) = locate(tr, self.n);
         let (lo, inv) = match (self.nodes.get(i), self.inv.get(i)) {
             (Some(&lo), Some(&inv)) => (lo, inv),
             _ => (0.0, 0.0),
@@ -546,15 +723,15 @@ fn angle_node_cos(k: usize, n: usize) -> f32 {
 
 /// `(cos θi, cos θo)` of angle node `a`, its `θs` and the range `[θs₀, θs₁]` of its `θs` cell
 /// (radians, half-way to the neighbouring nodes on the `sin(θs/2)` axis, within `[0, π]`).
-fn angle_node(a: usize) -> (f32, f32, f32, f32, f32) {
-    let is = a % SIDE_NODES;
-    let io = (a / SIDE_NODES) % THETA_O_NODES;
-    let ii = a / (SIDE_NODES * THETA_O_NODES);
-    let step = 1.0 / (SIDE_NODES - 1) as f32;
+fn angle_node<L: Layout>(a: usize) -> (f32, f32, f32, f32, f32) {
+    let is = a % L::SIDE_NODES;
+    let io = (a / L::SIDE_NODES) % L::THETA_O_NODES;
+    let ii = a / (L::SIDE_NODES * L::THETA_O_NODES);
+    let step = 1.0 / (L::SIDE_NODES - 1) as f32;
     let edge = |h: f32| 2.0 * math::asin(math::clamp(h, 0.0, 1.0));
     (
-        angle_node_cos(ii, THETA_I_NODES),
-        angle_node_cos(io, THETA_O_NODES),
+        angle_node_cos(ii, L::THETA_I_NODES),
+        angle_node_cos(io, L::THETA_O_NODES),
         edge(is as f32 * step),
         edge((is as f32 - 0.5) * step),
         edge((is as f32 + 0.5) * step),
@@ -562,14 +739,14 @@ fn angle_node(a: usize) -> (f32, f32, f32, f32, f32) {
 }
 
 /// Whether angle node `a` lies at `θs` = 0 or π.
-fn is_end(a: usize) -> bool {
-    let is = a % SIDE_NODES;
-    is == 0 || is == SIDE_NODES - 1
+fn is_end<L: Layout>(a: usize) -> bool {
+    let is = a % L::SIDE_NODES;
+    is == 0 || is == L::SIDE_NODES - 1
 }
 
 /// The exit azimuth of node `k`: the centre of cell `k` of `[−π, π)`.
-fn phi_node(k: usize) -> f32 {
-    -core::f32::consts::PI + core::f32::consts::TAU * (k as f32 + 0.5) / PHI_NODES as f32
+fn phi_node<L: Layout>(k: usize) -> f32 {
+    -core::f32::consts::PI + core::f32::consts::TAU * (k as f32 + 0.5) / L::PHI_NODES as f32
 }
 
 /// Gauss–Legendre nodes and weights on `[−1, 1]`: three points (the `θs` cells) and four (the
@@ -621,43 +798,70 @@ pub fn default_r_max(p: &Prepared<'_>) -> f32 {
 /// What [`bake`] and [`bake_centres`] evaluate with: `p` at unit extinction of its densest
 /// channel, its `η`, the shape's [`singular_strength`] for its `g` and the distance axis;
 /// `None` for an `r_max` not finite and positive.
-fn bake_setup<'a>(p: &Prepared<'a>, r_max: f32) -> Option<(Prepared<'a>, f32, f32, RAxis)> {
+fn bake_setup<'a>(
+    p: &Prepared<'a>,
+    grid: Grid,
+    r_max: f32,
+) -> Option<(Prepared<'a>, f32, f32, RAxis)> {
     if !(r_max.is_finite() && r_max > 0.0) {
         return None;
     }
     let (_, eta, g, _) = p.constants();
     let strength = singular_strength(g);
-    Some((p.densest_unit(), eta, strength, RAxis::new(r_max)))
+    Some((
+        p.densest_unit(),
+        eta,
+        strength,
+        RAxis::new(r_max, grid.nodes()[3]),
+    ))
 }
 
-/// Bakes angle nodes `first, first + 1, …` of `p` with `opts` into `out`, [`NODE_LEN`] values
-/// per node (as many whole nodes as `out` holds, up to the last of [`ANGLE_NODES`]); returns
-/// how many nodes it filled. A whole table is `bake(p, opts, r_max, 0, &mut [0; LEN])`; in
-/// pieces, the same values (a renderer's threads each take a range). `r_max` is in mean free
-/// paths of `p`'s densest channel ([`default_r_max`]). Each node costs
-/// `R_NODES × PHI_NODES` evaluations of `p` (with its extinction divided by the largest; the
+/// Bakes angle nodes `first, first + 1, …` of `p` with `opts` on `grid` into `out`,
+/// [`Grid::node_len`] values per node (as many whole nodes as `out` holds, up to the last of
+/// [`Grid::angle_nodes`]); returns how many nodes it filled. A whole table is
+/// `bake(p, opts, grid, r_max, 0, &mut [0; grid.len()])`; in pieces, the same values (a
+/// renderer's threads each take a range). `r_max` is in mean free paths of `p`'s densest
+/// channel ([`default_r_max`]). Each node costs distances × azimuths evaluations of `p` (with its extinction divided by the largest; the
 /// channels share one double-scattering integral where their `σt` are equal, else each has
 /// its own), those at `θs` = 0 and π 24 times as many (module docs). The codes are the nodes'
 /// values ([`encode_log`]); a table to look up is these fitted to the cells' centres
 /// ([`bake_centres`], [`fit`]). `r_max` not finite and positive fills nothing. Never panics.
-pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mut [u16]) -> usize {
-    let Some((unit, eta, strength, axis)) = bake_setup(p, r_max) else {
+pub fn bake(
+    p: &Prepared<'_>,
+    opts: &Options,
+    grid: Grid,
+    r_max: f32,
+    first: usize,
+    out: &mut [u16],
+) -> usize {
+    with_layout!(grid, L => bake_nodes::<L>(p, opts, r_max, first, out))
+}
+
+/// [`bake`] on the grid of `L`.
+fn bake_nodes<L: Layout>(
+    p: &Prepared<'_>,
+    opts: &Options,
+    r_max: f32,
+    first: usize,
+    out: &mut [u16],
+) -> usize {
+    let Some((unit, eta, strength, axis)) = bake_setup(p, L::GRID, r_max) else {
         return 0;
     };
     let mut filled = 0;
-    for (k, node) in out.chunks_exact_mut(NODE_LEN).enumerate() {
+    for (k, node) in out.chunks_exact_mut(L::NODE_LEN).enumerate() {
         let a = first.saturating_add(k);
-        if a >= ANGLE_NODES {
+        if a >= L::ANGLE_NODES {
             break;
         }
-        let (ci, co, theta_node, s0, s1) = angle_node(a);
+        let (ci, co, theta_node, s0, s1) = angle_node::<L>(a);
         let t = transmissions(ci, co, eta);
-        let half_phi = core::f32::consts::PI / PHI_NODES as f32;
-        for ir in 0..R_NODES {
+        let half_phi = core::f32::consts::PI / L::PHI_NODES as f32;
+        for ir in 0..L::R_NODES {
             let r = axis.node(ir);
-            for ip in 0..PHI_NODES {
-                let phi = phi_node(ip);
-                let sum = if is_end(a) {
+            for ip in 0..L::PHI_NODES {
+                let phi = phi_node::<L>(ip);
+                let sum = if is_end::<L>(a) {
                     // The average over the node's (θs, φo) cell (3 × 4 Gauss–Legendre points),
                     // the cell extended to its mirror image (−θs with φo, which is θs with −φo)
                     // so that the node keeps the symmetry of the plane of incidence.
@@ -684,9 +888,9 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
                 for (c, s) in sum.iter().enumerate() {
                     let v = encode_log(if t > 0.0 { s / t } else { 0.0 });
                     // The first azimuth also at the end of its row.
-                    let again = if ip == 0 { Some(PHI_NODES) } else { None };
+                    let again = if ip == 0 { Some(L::PHI_NODES) } else { None };
                     for k in core::iter::once(ip).chain(again) {
-                        if let Some(o) = node.get_mut(ir * ROW_LEN + 3 * k + c) {
+                        if let Some(o) = node.get_mut(ir * L::ROW_LEN + 3 * k + c) {
                             *o = v;
                         }
                     }
@@ -698,15 +902,9 @@ pub fn bake(p: &Prepared<'_>, opts: &Options, r_max: f32, first: usize, out: &mu
     filled
 }
 
-/// Values per angle cell in [`bake_centres`]'s output: distance cells × azimuth cells × three
-/// channels.
-pub const CENTRE_NODE_LEN: usize = (R_NODES - 1) * PHI_NODES * 3;
-/// Angle cells.
-pub const ANGLE_CELLS: usize = (THETA_I_NODES - 1) * (THETA_O_NODES - 1) * (SIDE_NODES - 1);
-
 /// Bakes the values at the centres of the cells of angle cells `first, first + 1, …` (angle
 /// cell `(θi, θo, θs)` from node `(i, o, s)` to `(i + 1, o + 1, s + 1)`, `θs` fastest) as
-/// [`bake`] does its nodes: [`CENTRE_NODE_LEN`] codes per angle cell, the distance cell `k`
+/// [`bake`] does its nodes: [`Grid::centre_node_len`] codes per angle cell, the distance cell `k`
 /// (from node `k` to `k + 1`) slower than the azimuth cell `k` (from node `k` to `k + 1`, the
 /// last to the first), three channels interleaved, as many whole angle cells as `out` holds;
 /// returns how many it filled. The centre is where the lookup's fractions are all ½: half-way
@@ -715,34 +913,46 @@ pub const ANGLE_CELLS: usize = (THETA_I_NODES - 1) * (THETA_O_NODES - 1) * (SIDE
 pub fn bake_centres(
     p: &Prepared<'_>,
     opts: &Options,
+    grid: Grid,
     r_max: f32,
     first: usize,
     out: &mut [u16],
 ) -> usize {
-    let Some((unit, eta, strength, axis)) = bake_setup(p, r_max) else {
+    with_layout!(grid, L => bake_cell_centres::<L>(p, opts, r_max, first, out))
+}
+
+/// [`bake_centres`] on the grid of `L`.
+fn bake_cell_centres<L: Layout>(
+    p: &Prepared<'_>,
+    opts: &Options,
+    r_max: f32,
+    first: usize,
+    out: &mut [u16],
+) -> usize {
+    let Some((unit, eta, strength, axis)) = bake_setup(p, L::GRID, r_max) else {
         return 0;
     };
     let mut filled = 0;
     let half = |k: usize, n: usize| (k as f32 + 0.5) / (n - 1) as f32;
-    for (k, cell) in out.chunks_exact_mut(CENTRE_NODE_LEN).enumerate() {
+    for (k, cell) in out.chunks_exact_mut(L::CENTRE_NODE_LEN).enumerate() {
         let a = first.saturating_add(k);
-        if a >= ANGLE_CELLS {
+        if a >= L::ANGLE_CELLS {
             break;
         }
-        let (ii, io, is) = angle_cell(a);
-        let (ti, to) = (half(ii, THETA_I_NODES), half(io, THETA_O_NODES));
+        let (ii, io, is) = angle_cell::<L>(a);
+        let (ti, to) = (half(ii, L::THETA_I_NODES), half(io, L::THETA_O_NODES));
         let (ci, co) = (1.0 - ti * ti, 1.0 - to * to);
-        let theta_s = 2.0 * math::asin(math::clamp(half(is, SIDE_NODES), 0.0, 1.0));
+        let theta_s = 2.0 * math::asin(math::clamp(half(is, L::SIDE_NODES), 0.0, 1.0));
         let t = transmissions(ci, co, eta);
-        for ir in 0..R_NODES - 1 {
+        for ir in 0..L::R_NODES - 1 {
             let r = 0.5 * (axis.node(ir) + axis.node(ir + 1));
-            for ip in 0..PHI_NODES {
-                let phi = phi_node(ip) + core::f32::consts::PI / PHI_NODES as f32;
+            for ip in 0..L::PHI_NODES {
+                let phi = phi_node::<L>(ip) + core::f32::consts::PI / L::PHI_NODES as f32;
                 let geo = geometry(ci, co, r, theta_s, phi);
                 let a = shape_at(&geo, eta, strength);
                 let e = unit.evaluate(&geo, opts).orders_ge2().map(|v| v / a);
                 for (c, s) in e.iter().enumerate() {
-                    if let Some(o) = cell.get_mut((ir * PHI_NODES + ip) * 3 + c) {
+                    if let Some(o) = cell.get_mut((ir * L::PHI_NODES + ip) * 3 + c) {
                         *o = encode_log(if t > 0.0 { s / t } else { 0.0 });
                     }
                 }
@@ -753,59 +963,42 @@ pub fn bake_centres(
     filled
 }
 
-/// Codes of [`bake_centres`]'s output for the whole table: one per cell and channel.
-pub const CENTRE_LEN: usize = ANGLE_CELLS * CENTRE_NODE_LEN;
-/// `f32` values of [`fit`]'s scratch: four tables and one value per cell and channel.
-pub const FIT_SCRATCH_LEN: usize = 4 * LEN + CENTRE_LEN;
 /// The weight of the cell centres against the nodes in [`fit`]'s least squares.
 pub const FIT_WEIGHT: f32 = 2.0;
 /// Conjugate-gradient iterations of [`fit`].
 pub const FIT_ITERATIONS: usize = 24;
 
 /// The `(θi, θo, θs)` node indices of angle cell `a`'s lower corner.
-fn angle_cell(a: usize) -> (usize, usize, usize) {
-    let is = a % (SIDE_NODES - 1);
-    let io = (a / (SIDE_NODES - 1)) % (THETA_O_NODES - 1);
-    let ii = a / ((SIDE_NODES - 1) * (THETA_O_NODES - 1));
+fn angle_cell<L: Layout>(a: usize) -> (usize, usize, usize) {
+    let is = a % (L::SIDE_NODES - 1);
+    let io = (a / (L::SIDE_NODES - 1)) % (L::THETA_O_NODES - 1);
+    let ii = a / ((L::SIDE_NODES - 1) * (L::THETA_O_NODES - 1));
     (ii, io, is)
 }
 
 /// The first value of value `k` of angle cell `a` ([`bake_centres`]'s order) in a table: its
 /// lower corner, to which [`CELL_CORNERS`] add the 32 corners.
-fn cell_first(a: usize, k: usize) -> usize {
-    let (ii, io, is) = angle_cell(a);
-    let (c, ip, ir) = (k % 3, (k / 3) % PHI_NODES, k / (3 * PHI_NODES));
-    ((ii * THETA_O_NODES + io) * SIDE_NODES + is) * NODE_LEN + ir * ROW_LEN + 3 * ip + c
+fn cell_first<L: Layout>(a: usize, k: usize) -> usize {
+    let (ii, io, is) = angle_cell::<L>(a);
+    let (c, ip, ir) = (k % 3, (k / 3) % L::PHI_NODES, k / (3 * L::PHI_NODES));
+    ((ii * L::THETA_O_NODES + io) * L::SIDE_NODES + is) * L::NODE_LEN + ir * L::ROW_LEN + 3 * ip + c
 }
 
-/// The offsets of a cell's 32 corners from its lower one: the eight angle corners, each with
-/// the two azimuths of the two distance rows.
-const CELL_CORNERS: [usize; 32] = {
-    let mut out = [0; 32];
-    let mut k = 0;
-    while k < 32 {
-        let d = [0, 3, ROW_LEN, ROW_LEN + 3];
-        out[k] = CORNER_OFFSETS[k / 4] + d[k % 4];
-        k += 1;
-    }
-    out
-};
-
 /// Every row's repeated azimuth set to its first (before the cells are read).
-fn repeat_first_azimuth(x: &mut [f32]) {
-    for row in x.chunks_exact_mut(ROW_LEN) {
-        let (head, tail) = row.split_at_mut(3 * PHI_NODES);
+fn repeat_first_azimuth<L: Layout>(x: &mut [f32]) {
+    for row in x.chunks_exact_mut(L::ROW_LEN) {
+        let (head, tail) = row.split_at_mut(3 * L::PHI_NODES);
         tail.copy_from_slice(head.get(..3).unwrap_or(&[0.0; 3]));
     }
 }
 
 /// The sums of every cell's 32 corners, per channel, over 32: the log interpolant at the cells'
 /// centres, `out` in [`bake_centres`]'s order. `x` has its repeated azimuths set.
-fn cell_means(x: &[f32], out: &mut [f32]) {
-    for (a, cells) in out.chunks_exact_mut(CENTRE_NODE_LEN).enumerate() {
+fn cell_means<L: Layout>(x: &[f32], out: &mut [f32]) {
+    for (a, cells) in out.chunks_exact_mut(L::CENTRE_NODE_LEN).enumerate() {
         for (k, v) in cells.iter_mut().enumerate() {
-            let first = cell_first(a, k);
-            let sum: f32 = CELL_CORNERS
+            let first = cell_first::<L>(a, k);
+            let sum: f32 = L::CELL_CORNERS
                 .iter()
                 .map(|&off| x.get(first + off).copied().unwrap_or(0.0))
                 .sum();
@@ -816,20 +1009,20 @@ fn cell_means(x: &[f32], out: &mut [f32]) {
 
 /// The transpose of [`cell_means`]: each cell's value over 32 added to its corners, the
 /// repeated azimuths folded into their first.
-fn spread(cells: &[f32], out: &mut [f32]) {
+fn spread<L: Layout>(cells: &[f32], out: &mut [f32]) {
     out.iter_mut().for_each(|v| *v = 0.0);
-    for (a, cells) in cells.chunks_exact(CENTRE_NODE_LEN).enumerate() {
+    for (a, cells) in cells.chunks_exact(L::CENTRE_NODE_LEN).enumerate() {
         for (k, v) in cells.iter().enumerate() {
-            let first = cell_first(a, k);
-            for off in CELL_CORNERS {
+            let first = cell_first::<L>(a, k);
+            for off in L::CELL_CORNERS {
                 if let Some(o) = out.get_mut(first + off) {
                     *o += v * (1.0 / 32.0);
                 }
             }
         }
     }
-    for row in out.chunks_exact_mut(ROW_LEN) {
-        let (head, tail) = row.split_at_mut(3 * PHI_NODES);
+    for row in out.chunks_exact_mut(L::ROW_LEN) {
+        let (head, tail) = row.split_at_mut(3 * L::PHI_NODES);
         for (h, t) in head.iter_mut().zip(tail.iter_mut()) {
             *h += *t;
             *t = 0.0;
@@ -850,32 +1043,45 @@ fn dot(a: &[f32], b: &[f32]) -> f64 {
 /// (`ℓ̄` the mean of a cell's 32 corners, the log interpolant at its centre; `w` =
 /// [`FIT_WEIGHT`]), by [`FIT_ITERATIONS`] conjugate-gradient steps, rounded back to codes.
 /// The lookup between nodes then follows the source at the centres too, not only at the
-/// nodes (module docs). `scratch` holds at least [`FIT_SCRATCH_LEN`] values (its contents are
-/// overwritten). Refuses buffers of other lengths; never panics.
+/// nodes (module docs). The grid is the one whose [`Grid::len`] `values` has, `centres` its
+/// [`Grid::centre_len`] codes; `scratch` holds at least its [`Grid::fit_scratch_len`] values
+/// (its contents are overwritten). Refuses buffers of other lengths; never panics.
 pub fn fit(values: &mut [u16], centres: &[u16], scratch: &mut [f32]) -> Result<(), BakedError> {
-    if values.len() != LEN {
+    let Some(grid) = Grid::of_len(values.len()) else {
         return Err(BakedError::Length { got: values.len() });
-    }
-    if centres.len() != CENTRE_LEN {
-        return Err(BakedError::Centres { got: centres.len() });
-    }
-    let Some(scratch) = scratch.get_mut(..FIT_SCRATCH_LEN) else {
-        return Err(BakedError::Scratch { got: scratch.len() });
     };
-    let (x, rest) = scratch.split_at_mut(LEN);
-    let (r, rest) = rest.split_at_mut(LEN);
-    let (p, rest) = rest.split_at_mut(LEN);
-    let (hp, cells) = rest.split_at_mut(LEN);
+    if centres.len() != grid.centre_len() {
+        return Err(BakedError::Centres {
+            got: centres.len(),
+            want: grid.centre_len(),
+        });
+    }
+    let Some(scratch) = scratch.get_mut(..grid.fit_scratch_len()) else {
+        return Err(BakedError::Scratch {
+            got: scratch.len(),
+            want: grid.fit_scratch_len(),
+        });
+    };
+    with_layout!(grid, L => fit_in::<L>(values, centres, scratch));
+    Ok(())
+}
+
+/// [`fit`] on the grid of `L`, the lengths checked.
+fn fit_in<L: Layout>(values: &mut [u16], centres: &[u16], scratch: &mut [f32]) {
+    let (x, rest) = scratch.split_at_mut(L::LEN);
+    let (r, rest) = rest.split_at_mut(L::LEN);
+    let (p, rest) = rest.split_at_mut(L::LEN);
+    let (hp, cells) = rest.split_at_mut(L::LEN);
     let w = FIT_WEIGHT;
     for (x, &q) in x.iter_mut().zip(values.iter()) {
         *x = f32::from(q);
     }
     // r = b − H x₀ with x₀ the nodes: w Aᵀ(centres − A x₀).
-    cell_means(x, cells);
+    cell_means::<L>(x, cells);
     for (m, &q) in cells.iter_mut().zip(centres) {
         *m = f32::from(q) - *m;
     }
-    spread(cells, r);
+    spread::<L>(cells, r);
     r.iter_mut().for_each(|v| *v *= w);
     p.copy_from_slice(r);
     let mut rr = dot(r, r);
@@ -884,12 +1090,19 @@ pub fn fit(values: &mut [u16], centres: &[u16], scratch: &mut [f32]) -> Result<(
             break;
         }
         // H p = p + w AᵀA p.
-        repeat_first_azimuth(p);
-        cell_means(p, cells);
-        spread(cells, hp);
-        for (row_h, row_p) in hp.chunks_exact_mut(ROW_LEN).zip(p.chunks_exact(ROW_LEN)) {
+        repeat_first_azimuth::<L>(p);
+        cell_means::<L>(p, cells);
+        spread::<L>(cells, hp);
+        for (row_h, row_p) in hp
+            .chunks_exact_mut(L::ROW_LEN)
+            .zip(p.chunks_exact(L::ROW_LEN))
+        {
             for (k, (h, &v)) in row_h.iter_mut().zip(row_p).enumerate() {
-                *h = if k < 3 * PHI_NODES { v + w * *h } else { 0.0 };
+                *h = if k < 3 * L::PHI_NODES {
+                    v + w * *h
+                } else {
+                    0.0
+                };
             }
         }
         let php = dot(p, hp);
@@ -908,7 +1121,7 @@ pub fn fit(values: &mut [u16], centres: &[u16], scratch: &mut [f32]) -> Result<(
             *p = r + beta * *p;
         }
     }
-    repeat_first_azimuth(x);
+    repeat_first_azimuth::<L>(x);
     for (q, &v) in values.iter_mut().zip(x.iter()) {
         *q = if v >= 65535.0 {
             65535
@@ -918,7 +1131,6 @@ pub fn fit(values: &mut [u16], centres: &[u16], scratch: &mut [f32]) -> Result<(
             0
         };
     }
-    Ok(())
 }
 
 /// A baked material ([`bake`]): its table borrowed, the extinction and `η` it is evaluated
@@ -926,6 +1138,7 @@ pub fn fit(values: &mut [u16], centres: &[u16], scratch: &mut [f32]) -> Result<(
 #[derive(Clone, Copy, Debug)]
 pub struct Baked<'a> {
     values: Codes<'a>,
+    grid: Grid,
     sigma_t: [f32; 3],
     sigma_ref: f32,
     eta: f32,
@@ -983,8 +1196,6 @@ pub const FILE_MAGIC: [u8; 8] = *b"TRNBAKED";
 pub const FILE_VERSION: u32 = 4;
 /// Bytes of a file's header, before its codes.
 pub const FILE_HEADER_LEN: usize = 96;
-/// Bytes of a whole baked-table file: the header and the [`LEN`] codes as little-endian `u16`.
-pub const FILE_LEN: usize = FILE_HEADER_LEN + 2 * LEN;
 /// Where the file's checksum sits (as in the kernel's table format: FNV-1a 64 of the whole
 /// file with these eight bytes read as zero).
 const FILE_CHECKSUM_AT: usize = 24;
@@ -1000,12 +1211,14 @@ const FILE_G_AT: usize = 76;
 const FILE_ETA_AT: usize = 80;
 const FILE_SAMPLES_AT: usize = 84;
 
-/// What a baked-table file records besides its codes: the material and bake options it was
-/// baked from, and its `r_max`. [`Baked::new`] takes `r_max`, `material.sigma_t` and
+/// What a baked-table file records besides its codes: its grid, the material and bake options
+/// it was baked from, and its `r_max`. [`Baked::new`] takes `r_max`, `material.sigma_t` and
 /// `material.eta` (or `σt` times one factor, a density scale); `albedo`, `g` and `samples`
 /// say what the table is.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FileInfo {
+    /// The table's grid (its codes are [`Grid::len`] of it).
+    pub grid: Grid,
     /// The material baked (its `σt` per scene unit, as given to the bake's [`Prepared`]).
     pub material: crate::bssrdf::Material,
     /// The bake's `r_max`, in mean free paths of the densest channel.
@@ -1031,23 +1244,29 @@ fn info_floats(info: &FileInfo) -> [(usize, f32); 10] {
     ]
 }
 
-/// The grid and encoding fields: `(offset, u16 value)`.
-const FILE_GRID: [(usize, u16); 6] = [
-    (20, THETA_I_NODES as u16),
-    (22, THETA_O_NODES as u16),
-    (32, SIDE_NODES as u16),
-    (34, R_NODES as u16),
-    (36, PHI_NODES as u16),
-    (38, LOG_STEPS as u16),
-];
+/// The grid and encoding fields of a file of `grid`: `(offset, u16 value)`.
+const fn file_grid(grid: Grid) -> [(usize, u16); 6] {
+    let [i, o, s, r, phi] = grid.nodes();
+    [
+        (20, i as u16),
+        (22, o as u16),
+        (32, s as u16),
+        (34, r as u16),
+        (36, phi as u16),
+        (38, LOG_STEPS as u16),
+    ]
+}
 
-/// The `u32` fields fixed by the format: `(offset, value)` (the log floor as two's complement).
-const FILE_FIXED: [(usize, u32); 4] = [
-    (8, FILE_VERSION),
-    (12, FILE_HEADER_LEN as u32),
-    (16, (2 * LEN) as u32),
-    (40, LOG_FLOOR as i32 as u32),
-];
+/// The `u32` fields fixed by the format for `grid`: `(offset, value)` (the log floor as two's
+/// complement).
+const fn file_fixed(grid: Grid) -> [(usize, u32); 4] {
+    [
+        (8, FILE_VERSION),
+        (12, FILE_HEADER_LEN as u32),
+        (16, (2 * grid.len()) as u32),
+        (40, LOG_FLOOR as i32 as u32),
+    ]
+}
 
 /// What [`Baked::new`] checks besides the length: `r_max`, every `σt` and `η` finite and
 /// positive, `g` within `[−1, 1]`.
@@ -1095,24 +1314,26 @@ fn put(out: &mut [u8], at: usize, bytes: &[u8]) {
     }
 }
 
-/// Writes a baked table and what it was baked from as one file of [`FILE_LEN`] bytes into
-/// `out` (little-endian; the layout in the module docs, "Files"), checksum included. Refuses
-/// values that are not [`LEN`] codes, an `out` that is not [`FILE_LEN`] bytes and an `info`
-/// that [`read_file`] would refuse. Never panics, never allocates.
+/// Writes a baked table and what it was baked from as one file of its grid's
+/// [`Grid::file_len`] bytes into `out` (little-endian; the layout in the module docs, "Files"),
+/// checksum included. Refuses values that are not `info.grid`'s [`Grid::len`] codes, an `out`
+/// that is not its [`Grid::file_len`] bytes and an `info` that [`read_file`] would refuse.
+/// Never panics, never allocates.
 pub fn write_file(values: &[u16], info: &FileInfo, out: &mut [u8]) -> Result<(), BakedError> {
-    if values.len() != LEN {
+    let grid = info.grid;
+    if values.len() != grid.len() {
         return Err(BakedError::Length { got: values.len() });
     }
-    if out.len() != FILE_LEN {
+    if out.len() != grid.file_len() {
         return Err(BakedError::FileLength { got: out.len() });
     }
     check_info(info)?;
     out.fill(0);
     put(out, 0, &FILE_MAGIC);
-    for (at, v) in FILE_FIXED {
+    for (at, v) in file_fixed(grid) {
         put(out, at, &v.to_le_bytes());
     }
-    for (at, v) in FILE_GRID {
+    for (at, v) in file_grid(grid) {
         put(out, at, &v.to_le_bytes());
     }
     for (at, v) in info_floats(info) {
@@ -1129,9 +1350,9 @@ pub fn write_file(values: &[u16], info: &FileInfo, out: &mut [u8]) -> Result<(),
     Ok(())
 }
 
-/// Validates a baked-table file completely — magic, version, length, grid and encoding (this
-/// kernel's: a table baked by a version with another grid is refused, not misread), reserved
-/// bytes, checksum, material and `r_max` — and returns what it records. The codes themselves
+/// Validates a baked-table file completely — magic, version, grid and encoding (one of this
+/// kernel's [`Grid`]s: a table baked by a version with another grid is refused, not misread),
+/// length, reserved bytes, checksum, material and `r_max` — and returns what it records. The codes themselves
 /// need no check (every code is a value). Never panics, never allocates.
 pub fn read_file(bytes: &[u8]) -> Result<FileInfo, BakedError> {
     if bytes.get(..8) != Some(&FILE_MAGIC[..]) {
@@ -1149,15 +1370,23 @@ pub fn read_file(bytes: &[u8]) -> Result<FileInfo, BakedError> {
     if version != FILE_VERSION {
         return Err(BakedError::Version(version));
     }
-    if bytes.len() != FILE_LEN {
+    if bytes.len() < FILE_HEADER_LEN {
         return Err(BakedError::FileLength { got: bytes.len() });
     }
-    let fixed = FILE_FIXED.iter().all(|&(at, v)| u32_at(at) == v);
-    let grid = FILE_GRID
-        .iter()
-        .all(|&(at, v)| u16::from_le_bytes(bytes_at(bytes, at)) == v);
+    let grid = Grid::ALL.into_iter().find(|&g| {
+        file_grid(g)
+            .iter()
+            .all(|&(at, v)| u16::from_le_bytes(bytes_at(bytes, at)) == v)
+    });
+    let Some(grid) = grid else {
+        return Err(BakedError::Grid);
+    };
+    if bytes.len() != grid.file_len() {
+        return Err(BakedError::FileLength { got: bytes.len() });
+    }
+    let fixed = file_fixed(grid).iter().all(|&(at, v)| u32_at(at) == v);
     let f32_at = |at| f32::from_le_bytes(bytes_at(bytes, at));
-    if !(fixed && grid && f32_at(FILE_R0_AT) == R0) {
+    if !(fixed && f32_at(FILE_R0_AT) == R0) {
         return Err(BakedError::Grid);
     }
     if bytes_at::<8>(bytes, FILE_RESERVED_AT) != [0; 8] {
@@ -1169,6 +1398,7 @@ pub fn read_file(bytes: &[u8]) -> Result<FileInfo, BakedError> {
         return Err(BakedError::Checksum { stored, computed });
     }
     let info = FileInfo {
+        grid,
         material: crate::bssrdf::Material {
             sigma_t: core::array::from_fn(|c| f32_at(FILE_SIGMA_T_AT + 4 * c)),
             albedo: core::array::from_fn(|c| f32_at(FILE_ALBEDO_AT + 4 * c)),
@@ -1182,12 +1412,13 @@ pub fn read_file(bytes: &[u8]) -> Result<FileInfo, BakedError> {
     Ok(info)
 }
 
-/// [`read_file`], then the file's codes into `out` ([`LEN`] of them): what [`Baked::new`]
+/// [`read_file`], then the file's codes into `out` (its grid's [`Grid::len`] of them: a
+/// caller who does not know the grid reads it first with [`read_file`]): what [`Baked::new`]
 /// looks up, with the returned [`FileInfo`]'s `r_max`, `σt` and `η`. Refuses an `out` of
 /// another length. Never panics, never allocates.
 pub fn read_codes(bytes: &[u8], out: &mut [u16]) -> Result<FileInfo, BakedError> {
     let info = read_file(bytes)?;
-    if out.len() != LEN {
+    if out.len() != info.grid.len() {
         return Err(BakedError::Length { got: out.len() });
     }
     if let Some(codes) = bytes.get(FILE_HEADER_LEN..) {
@@ -1200,14 +1431,14 @@ pub fn read_codes(bytes: &[u8], out: &mut [u16]) -> Result<FileInfo, BakedError>
 
 /// The interpolated value of `cell` in a buffer of codes ([`Baked::new`]).
 #[inline(always)]
-fn read_words(v: &[u16], cell: &Cell) -> [f32; 3] {
+fn read_words<L: Layout>(v: &[u16], cell: &Cell) -> [f32; 3] {
     // Every read lies within the block (the cells' construction; checked once, so that the
     // reads need no check of their own).
-    if cell.row + ROW_LEN + PAIR > NODE_LEN {
+    if cell.row + L::ROW_LEN + PAIR > L::NODE_LEN {
         return [0.0; 3];
     }
-    match v.get(cell.base..).and_then(|v| v.first_chunk::<BLOCK>()) {
-        Some(block) => Baked::interpolate(cell, |at| match block.get(at..at + PAIR) {
+    match v.get(cell.base..cell.base + L::BLOCK) {
+        Some(block) => Baked::interpolate::<L>(cell, |at| match block.get(at..at + PAIR) {
             Some(&[a, b, c, d, e, f]) => [a, b, c, d, e, f],
             _ => [0; PAIR],
         }),
@@ -1218,15 +1449,13 @@ fn read_words(v: &[u16], cell: &Cell) -> [f32; 3] {
 /// The interpolated value of `cell` in a file's codes, little-endian bytes
 /// ([`Baked::from_file`]).
 #[inline(always)]
-fn read_bytes(v: &[u8], cell: &Cell) -> [f32; 3] {
-    if cell.row + ROW_LEN + PAIR > NODE_LEN {
+fn read_bytes<L: Layout>(v: &[u8], cell: &Cell) -> [f32; 3] {
+    if cell.row + L::ROW_LEN + PAIR > L::NODE_LEN {
         return [0.0; 3];
     }
-    let block = v
-        .get(2 * cell.base..)
-        .and_then(|v| v.first_chunk::<{ 2 * BLOCK }>());
+    let block = v.get(2 * cell.base..2 * (cell.base + L::BLOCK));
     match block {
-        Some(block) => Baked::interpolate(cell, |at| match block.get(2 * at..2 * at + 12) {
+        Some(block) => Baked::interpolate::<L>(cell, |at| match block.get(2 * at..2 * at + 12) {
             Some(&[a0, a1, b0, b1, c0, c1, d0, d1, e0, e1, f0, f1]) => [
                 u16::from_le_bytes([a0, a1]),
                 u16::from_le_bytes([b0, b1]),
@@ -1289,15 +1518,16 @@ impl<'a> Baked<'a> {
         g: f32,
         eta: f32,
     ) -> Result<Self, BakedError> {
-        if values.len() != LEN {
+        let Some(grid) = Grid::of_len(values.len()) else {
             return Err(BakedError::Length { got: values.len() });
-        }
-        Self::over(Codes::Words(values), r_max, sigma_t, g, eta)
+        };
+        Self::over(Codes::Words(values), grid, r_max, sigma_t, g, eta)
     }
 
     /// The table over `values` (of the right length), its constants checked.
     fn over(
         values: Codes<'a>,
+        grid: Grid,
         r_max: f32,
         sigma_t: [f32; 3],
         g: f32,
@@ -1306,12 +1536,13 @@ impl<'a> Baked<'a> {
         check_constants(r_max, sigma_t, g, eta)?;
         Ok(Self {
             values,
+            grid,
             sigma_t,
             sigma_ref: sigma_t.iter().fold(0.0, |a, &s| a.max(s)),
             eta: clamp_eta(eta),
             strength: singular_strength(g),
             r_max,
-            axis: RAxis::new(r_max),
+            axis: RAxis::new(r_max, grid.nodes()[3]),
         })
     }
 
@@ -1334,12 +1565,18 @@ impl<'a> Baked<'a> {
         let info = read_file(bytes)?;
         let codes = Codes::Bytes(bytes.get(FILE_HEADER_LEN..).unwrap_or(&[]));
         let m = &info.material;
-        Ok((Self::over(codes, info.r_max, m.sigma_t, m.g, m.eta)?, info))
+        let baked = Self::over(codes, info.grid, info.r_max, m.sigma_t, m.g, m.eta)?;
+        Ok((baked, info))
     }
 
     /// The extinction per channel and `η` the table is evaluated with.
     pub fn medium(&self) -> ([f32; 3], f32) {
         (self.sigma_t, self.eta)
+    }
+
+    /// The table's grid.
+    pub fn grid(&self) -> Grid {
+        self.grid
     }
 
     /// The distance beyond which values are 0, mean free paths.
@@ -1353,16 +1590,20 @@ impl<'a> Baked<'a> {
     /// input. Never panics.
     pub fn evaluate(&self, geo: &Geometry) -> [f32; 3] {
         // One branch per call on where the codes are; each path its own code.
-        match self.values {
-            Codes::Words(v) => self.evaluate_with(geo, |c| read_words(v, c)),
-            Codes::Bytes(v) => self.evaluate_with(geo, |c| read_bytes(v, c)),
-        }
+        with_layout!(self.grid, L => match self.values {
+            Codes::Words(v) => self.evaluate_with::<L>(geo, |c| read_words::<L>(v, c)),
+            Codes::Bytes(v) => self.evaluate_with::<L>(geo, |c| read_bytes::<L>(v, c)),
+        })
     }
 
     /// [`Baked::evaluate`] with the codes read by `read`.
     #[inline(always)]
-    fn evaluate_with(&self, geo: &Geometry, read: impl Fn(&Cell) -> [f32; 3]) -> [f32; 3] {
-        match self.cell(geo) {
+    fn evaluate_with<L: Layout>(
+        &self,
+        geo: &Geometry,
+        read: impl Fn(&Cell) -> [f32; 3],
+    ) -> [f32; 3] {
+        match self.cell::<L>(geo) {
             Some(c) => read(&c),
             None => [0.0; 3],
         }
@@ -1370,7 +1611,7 @@ impl<'a> Baked<'a> {
 
     /// The table cell of one query and its weights; `None` where the value is 0.
     #[inline]
-    fn cell(&self, geo: &Geometry) -> Option<Cell> {
+    fn cell<L: Layout>(&self, geo: &Geometry) -> Option<Cell> {
         if !(geo.xi.is_finite() && geo.xo.is_finite()) {
             return None;
         }
@@ -1413,7 +1654,7 @@ impl<'a> Baked<'a> {
         // The distance in mean free paths of the densest channel; beyond r_max (or NaN): 0.
         let d = r * self.sigma_ref;
         let tr = self.axis.at(d);
-        if tr.is_nan() || tr > (R_NODES - 1) as f32 {
+        if tr.is_nan() || tr > (L::R_NODES - 1) as f32 {
             return None;
         }
         let a = shape(
@@ -1425,7 +1666,7 @@ impl<'a> Baked<'a> {
             1.0 / self.eta,
             self.strength,
         );
-        Some(Cell::new(
+        Some(Cell::new::<L>(
             [
                 math::sqrt_clamped(1.0 - cos_i),
                 math::sqrt_clamped(1.0 - cos_o),
@@ -1442,7 +1683,7 @@ impl<'a> Baked<'a> {
     /// incident direction off the normal, within `r_max`: the same operations in the same
     /// order, so the same values); `None` for a query off it, which [`Baked::cell`] takes.
     #[inline]
-    fn cells4(&self, geos: &[Geometry; 4]) -> [Option<Cell>; 4] {
+    fn cells4<L: Layout>(&self, geos: &[Geometry; 4]) -> [Option<Cell>; 4] {
         let lanes = |f: &dyn Fn(&Geometry) -> Vec3| {
             let v = geos.each_ref().map(f);
             Lanes3 {
@@ -1489,8 +1730,8 @@ impl<'a> Baked<'a> {
             let [d, px, py, a, b, c, scale] = lane;
             let tr = self.axis.at(d);
             // Not NaN, within r_max, and an exit direction off the normal (atan2's (0, 0)).
-            if ok >> k & 1 == 1 && tr <= (R_NODES - 1) as f32 && (px != 0.0 || py != 0.0) {
-                *cell = Some(Cell::new(
+            if ok >> k & 1 == 1 && tr <= (L::R_NODES - 1) as f32 && (px != 0.0 || py != 0.0) {
+                *cell = Some(Cell::new::<L>(
                     [a, b, c],
                     math::atan2_fast(py, px),
                     self.axis.split(tr, d),
@@ -1527,7 +1768,7 @@ impl<'a> Baked<'a> {
     /// first angle corner's are `codes(at)`: eight angle corners × two distance rows × two
     /// azimuths, three channels.
     #[inline(always)]
-    fn interpolate(cell: &Cell, codes: impl Fn(usize) -> [u16; PAIR]) -> [f32; 3] {
+    fn interpolate<L: Layout>(cell: &Cell, codes: impl Fn(usize) -> [u16; PAIR]) -> [f32; 3] {
         let row = cell.row;
         // Two azimuths × three channels as two lane sets: (R₀, G₀, B₀, R₁) and (G₁, B₁, 0, 0).
         let pair = |at: usize| {
@@ -1539,9 +1780,9 @@ impl<'a> Baked<'a> {
         };
         // The corners weighted and summed, lane by lane.
         let (mut lo0, mut hi0, mut lo1, mut hi1) = (Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ZERO);
-        for (&off, &w) in CORNER_OFFSETS.iter().zip(&cell.weights) {
+        for (&off, &w) in L::CORNER_OFFSETS.iter().zip(&cell.weights) {
             let (l0, h0) = pair(off + row);
-            let (l1, h1) = pair(off + row + ROW_LEN);
+            let (l1, h1) = pair(off + row + L::ROW_LEN);
             lo0 += w * l0;
             hi0 += w * h0;
             lo1 += w * l1;
@@ -1567,15 +1808,15 @@ impl<'a> Baked<'a> {
     /// panics.
     pub fn evaluate_many(&self, geos: &[Geometry], out: &mut [[f32; 3]]) -> usize {
         // One branch per batch on where the codes are; each path its own loop.
-        match self.values {
-            Codes::Words(v) => self.evaluate_many_with(geos, out, |c| read_words(v, c)),
-            Codes::Bytes(v) => self.evaluate_many_with(geos, out, |c| read_bytes(v, c)),
-        }
+        with_layout!(self.grid, L => match self.values {
+            Codes::Words(v) => self.evaluate_many_with::<L>(geos, out, |c| read_words::<L>(v, c)),
+            Codes::Bytes(v) => self.evaluate_many_with::<L>(geos, out, |c| read_bytes::<L>(v, c)),
+        })
     }
 
     /// [`Baked::evaluate_many`] with the codes read by `read`.
     #[inline(always)]
-    fn evaluate_many_with(
+    fn evaluate_many_with<L: Layout>(
         &self,
         geos: &[Geometry],
         out: &mut [[f32; 3]],
@@ -1592,16 +1833,16 @@ impl<'a> Baked<'a> {
             ) else {
                 continue;
             };
-            for ((cell, g), o) in self.cells4(g4).iter().zip(g4).zip(o4) {
+            for ((cell, g), o) in self.cells4::<L>(g4).iter().zip(g4).zip(o4) {
                 *o = match cell {
                     Some(c) => read(c),
-                    None => self.evaluate_with(g, read),
+                    None => self.evaluate_with::<L>(g, read),
                 };
             }
         }
         // The queries after the last group of four.
         for (g, o) in geos.iter().zip(out.iter_mut()).skip(n - n % 4) {
-            *o = self.evaluate_with(g, read);
+            *o = self.evaluate_with::<L>(g, read);
         }
         n
     }
@@ -1679,22 +1920,27 @@ impl Cell {
     /// From the three angle axes' coordinates in `[0, 1]` (`√(1 − cos θi)`, `√(1 − cos θo)`,
     /// `sin(θs/2)`), the exit azimuth, the distance axis's coordinate and the value's factor.
     #[inline]
-    fn new(angles: [f32; 3], phi: f32, (ir, fr): (usize, f32), scale: f32) -> Self {
-        let (ii, fi) = locate(angles[0] * (THETA_I_NODES - 1) as f32, THETA_I_NODES);
-        let (io, fo) = locate(angles[1] * (THETA_O_NODES - 1) as f32, THETA_O_NODES);
-        let (is, fs) = locate(angles[2] * (SIDE_NODES - 1) as f32, SIDE_NODES);
+    fn new<L: Layout>(angles: [f32; 3], phi: f32, (ir, fr): (usize, f32), scale: f32) -> Self {
+        let (ii, fi) = locate(angles[0] * (L::THETA_I_NODES - 1) as f32, L::THETA_I_NODES);
+        let (io, fo) = locate(angles[1] * (L::THETA_O_NODES - 1) as f32, L::THETA_O_NODES);
+        let (is, fs) = locate(angles[2] * (L::SIDE_NODES - 1) as f32, L::SIDE_NODES);
         // The azimuth's cell (nodes at the cells' centres, periodic).
-        let tp = (phi + core::f32::consts::PI) * (PHI_NODES as f32 / core::f32::consts::TAU) - 0.5;
-        let tp = if tp >= 0.0 { tp } else { tp + PHI_NODES as f32 };
+        let tp =
+            (phi + core::f32::consts::PI) * (L::PHI_NODES as f32 / core::f32::consts::TAU) - 0.5;
+        let tp = if tp >= 0.0 {
+            tp
+        } else {
+            tp + L::PHI_NODES as f32
+        };
         let tp = if tp > 0.0 { tp } else { 0.0 };
-        let ip = (tp as usize).min(PHI_NODES - 1);
+        let ip = (tp as usize).min(L::PHI_NODES - 1);
         let fp = (tp - ip as f32).clamp(0.0, 1.0);
         let (wi0, wi1) = (1.0 - fi, fi);
         let (wo0, wo1) = (1.0 - fo, fo);
         let (ws0, ws1) = (1.0 - fs, fs);
         Self {
-            base: ((ii * THETA_O_NODES + io) * SIDE_NODES + is) * NODE_LEN,
-            row: ir * ROW_LEN + 3 * ip,
+            base: ((ii * L::THETA_O_NODES + io) * L::SIDE_NODES + is) * L::NODE_LEN,
+            row: ir * L::ROW_LEN + 3 * ip,
             weights: [
                 wi0 * wo0 * ws0,
                 wi0 * wo0 * ws1,
@@ -1717,6 +1963,24 @@ mod tests {
     use super::*;
     use crate::{Material, default_coefficients, default_density, default_profiles};
 
+    /// Most tests run on the default grid; its counts and lengths under their old names.
+    const G: Grid = Grid::Compact;
+    type L = CompactLayout;
+    const THETA_I_NODES: usize = G.nodes()[0];
+    const THETA_O_NODES: usize = G.nodes()[1];
+    const SIDE_NODES: usize = G.nodes()[2];
+    const R_NODES: usize = G.nodes()[3];
+    const PHI_NODES: usize = G.nodes()[4];
+    const ANGLE_NODES: usize = G.angle_nodes();
+    const ROW_LEN: usize = G.row_len();
+    const NODE_LEN: usize = G.node_len();
+    const LEN: usize = G.len();
+    const ANGLE_CELLS: usize = G.angle_cells();
+    const CENTRE_NODE_LEN: usize = G.centre_node_len();
+    const CENTRE_LEN: usize = G.centre_len();
+    const FIT_SCRATCH_LEN: usize = G.fit_scratch_len();
+    const FILE_LEN: usize = G.file_len();
+
     fn prepared(albedo: f32, g: f32, eta: f32) -> Prepared<'static> {
         prepared_with([1.0; 3], albedo, g, eta)
     }
@@ -1735,16 +1999,23 @@ mod tests {
         )
     }
 
-    /// A table of `LEN` values with the angle nodes `nodes` baked (the rest zeros).
-    fn partly_baked(p: &Prepared<'_>, r_max: f32, nodes: &[usize]) -> std::vec::Vec<u16> {
-        let mut v = std::vec![0u16; LEN];
+    /// A table of `grid` with the angle nodes `nodes` baked (the rest zeros).
+    fn partly_baked(
+        p: &Prepared<'_>,
+        grid: Grid,
+        r_max: f32,
+        nodes: &[usize],
+    ) -> std::vec::Vec<u16> {
+        let (len, node_len) = (grid.len(), grid.node_len());
+        let mut v = std::vec![0u16; len];
         for &a in nodes {
             let n = bake(
                 p,
                 &Options::default(),
+                grid,
                 r_max,
                 a,
-                &mut v[a * NODE_LEN..][..NODE_LEN],
+                &mut v[a * node_len..][..node_len],
             );
             assert_eq!(n, 1);
         }
@@ -1944,27 +2215,34 @@ mod tests {
     fn bake_in_pieces_is_one_bake() {
         let p = prepared(0.9, 0.3, 1.3);
         let mut whole = std::vec![0u16; 3 * NODE_LEN];
-        assert_eq!(bake(&p, &Options::default(), 30.0, 57, &mut whole), 3);
+        assert_eq!(bake(&p, &Options::default(), G, 30.0, 57, &mut whole), 3);
         let mut parts = std::vec![0u16; 3 * NODE_LEN];
         let (a, b) = parts.split_at_mut(NODE_LEN);
-        assert_eq!(bake(&p, &Options::default(), 30.0, 57, a), 1);
-        assert_eq!(bake(&p, &Options::default(), 30.0, 58, b), 2);
+        assert_eq!(bake(&p, &Options::default(), G, 30.0, 57, a), 1);
+        assert_eq!(bake(&p, &Options::default(), G, 30.0, 58, b), 2);
         assert_eq!(whole, parts);
         assert!(whole.iter().any(|&b| b != 0));
         // Nothing past the last node, nothing for a bad r_max, whole nodes only.
         assert_eq!(
-            bake(&p, &Options::default(), 30.0, ANGLE_NODES, &mut whole),
+            bake(&p, &Options::default(), G, 30.0, ANGLE_NODES, &mut whole),
             0
         );
         assert_eq!(
-            bake(&p, &Options::default(), 30.0, usize::MAX, &mut whole),
+            bake(&p, &Options::default(), G, 30.0, usize::MAX, &mut whole),
             0
         );
         for r in [0.0, -1.0, f32::NAN, f32::INFINITY] {
-            assert_eq!(bake(&p, &Options::default(), r, 0, &mut whole), 0);
+            assert_eq!(bake(&p, &Options::default(), G, r, 0, &mut whole), 0);
         }
         assert_eq!(
-            bake(&p, &Options::default(), 30.0, 0, &mut whole[..NODE_LEN - 1]),
+            bake(
+                &p,
+                &Options::default(),
+                G,
+                30.0,
+                0,
+                &mut whole[..NODE_LEN - 1]
+            ),
             0
         );
     }
@@ -1982,25 +2260,30 @@ mod tests {
             (1.0, [1.0; 3], 2.5, 0.9),
             (1.3, [0.4, 1.0, 2.5], 1.0, -0.3),
         ];
-        for (eta, baked_sigma, scale, g) in cases {
+        for ((eta, baked_sigma, scale, g), grid) in
+            cases.into_iter().zip(Grid::ALL.into_iter().cycle())
+        {
             let p = prepared_with(baked_sigma, 0.95, g, eta);
             let r_max = default_r_max(&p);
+            let [_, theta_o_nodes, side_nodes, r_nodes, phi_nodes] = grid.nodes();
             // θi node 1, θs node 1 (interior), θo nodes 0 and 1.
             let nodes = [
-                THETA_O_NODES * SIDE_NODES + 1,
-                (THETA_O_NODES + 1) * SIDE_NODES + 1,
+                theta_o_nodes * side_nodes + 1,
+                (theta_o_nodes + 1) * side_nodes + 1,
             ];
-            let table = partly_baked(&p, r_max, &nodes);
+            let table = partly_baked(&p, grid, r_max, &nodes);
             let sigma = baked_sigma.map(|s| s * scale);
             let top = sigma.iter().fold(0.0f32, |a, &s| a.max(s));
             let b = Baked::new(&table, r_max, sigma, g, eta).unwrap();
-            let axis = RAxis::new(r_max);
+            assert_eq!(b.grid(), grid);
+            let axis = RAxis::new(r_max, r_nodes);
             let source = prepared_with(sigma, 0.95, g, eta);
             for &a in &nodes {
-                let (ci, co, theta_s, _, _) = angle_node(a);
-                for ir in [3, 10, 20] {
-                    for ip in [0, 7, PHI_NODES - 1] {
-                        let geo = geometry(ci, co, axis.node(ir) / top, theta_s, phi_node(ip));
+                let (ci, co, theta_s, _, _) = with_layout!(grid, M => angle_node::<M>(a));
+                for ir in [3, 10, r_nodes - 4] {
+                    for ip in [0, 7, phi_nodes - 1] {
+                        let phi = with_layout!(grid, M => phi_node::<M>(ip));
+                        let geo = geometry(ci, co, axis.node(ir) / top, theta_s, phi);
                         let want = source.evaluate(&geo, &Options::default()).orders_ge2();
                         let got = b.evaluate(&geo);
                         // Values below the codes' floor (2⁻⁴⁸ in V) are the floor.
@@ -2010,7 +2293,7 @@ mod tests {
                             let err = (got[c] - want[c]).abs();
                             assert!(
                                 err <= 1e-3 * want[c] + floor,
-                                "node {a} r {ir} φ {ip} channel {c}: {got:?} {want:?}"
+                                "{grid:?} node {a} r {ir} φ {ip} channel {c}: {got:?} {want:?}"
                             );
                         }
                     }
@@ -2021,7 +2304,13 @@ mod tests {
 
     #[test]
     fn a_constant_table_gives_its_closed_form_everywhere() {
-        let table = std::vec![encode_log(1.0); LEN];
+        for grid in Grid::ALL {
+            constant_table_gives_its_closed_form_everywhere(grid);
+        }
+    }
+
+    fn constant_table_gives_its_closed_form_everywhere(grid: Grid) {
+        let table = std::vec![encode_log(1.0); grid.len()];
         let (sigma, eta, g) = ([0.5f32, 1.0, 2.0], 1.4f32, 0.8f32);
         let b = Baked::new(&table, 50.0, sigma, g, eta).unwrap();
         let mut state = 7u32;
@@ -2051,7 +2340,7 @@ mod tests {
                 let want = if x <= 50.0 { 4.0 * t * a as f32 } else { 0.0 };
                 assert!(
                     (got[c] - want).abs() <= tol * want + 1e-30,
-                    "{got:?} against {want} (r {r}, channel {c})"
+                    "{grid:?}: {got:?} against {want} (r {r}, channel {c})"
                 );
             }
         }
@@ -2062,9 +2351,15 @@ mod tests {
     /// queries (a remainder after the groups of four too).
     #[test]
     fn the_batch_is_the_single_query_bit_for_bit() {
+        for grid in Grid::ALL {
+            batch_is_the_single_query_bit_for_bit(grid);
+        }
+    }
+
+    fn batch_is_the_single_query_bit_for_bit(grid: Grid) {
         let p = prepared_with([0.5, 1.0, 2.0], 0.95, 0.3, 1.3);
         // A few baked nodes among values that vary with the index, so that every cell differs.
-        let mut table = partly_baked(&p, 40.0, &[0, 100, 300]);
+        let mut table = partly_baked(&p, grid, 40.0, &[0, 100, 300]);
         for (k, v) in table.iter_mut().enumerate() {
             if *v == 0 {
                 *v = encode_log(1.0 + (k % 977) as f32 / 97.0);
@@ -2116,7 +2411,7 @@ mod tests {
                     assert_eq!(
                         o.map(f32::to_bits),
                         want.map(f32::to_bits),
-                        "η {eta}: {g:?}"
+                        "{grid:?} η {eta}: {g:?}"
                     );
                 }
             }
@@ -2127,6 +2422,7 @@ mod tests {
             // The same table looked up in a file's bytes, in place and at an odd address:
             // the same bits, one query and a batch.
             let info = FileInfo {
+                grid,
                 material: Material {
                     sigma_t: [0.5, 1.0, 2.0],
                     albedo: [0.95, 0.76, 0.475],
@@ -2136,19 +2432,23 @@ mod tests {
                 r_max: 40.0,
                 samples: 8,
             };
-            let mut file = std::vec![0u8; FILE_LEN + 1];
+            let mut file = std::vec![0u8; grid.file_len() + 1];
             write_file(&table, &info, &mut file[1..]).unwrap();
             let (from_file, read) = Baked::from_file(&file[1..]).unwrap();
             assert_eq!(read, info);
             let mut again = std::vec![[f32::NAN; 3]; geos.len()];
             assert_eq!(from_file.evaluate_many(&geos, &mut again), geos.len());
             for ((g, o), a) in geos.iter().zip(&out).zip(&again) {
-                assert_eq!(a.map(f32::to_bits), o.map(f32::to_bits), "η {eta}: {g:?}");
+                assert_eq!(
+                    a.map(f32::to_bits),
+                    o.map(f32::to_bits),
+                    "{grid:?} η {eta}: {g:?}"
+                );
                 let one = from_file.evaluate(g).map(f32::to_bits);
-                assert_eq!(one, o.map(f32::to_bits), "η {eta}: {g:?}");
+                assert_eq!(one, o.map(f32::to_bits), "{grid:?} η {eta}: {g:?}");
             }
             let nonzero = out.iter().filter(|o| o[0] > 0.0).count();
-            assert!(nonzero > geos.len() / 5, "η {eta}: {nonzero}");
+            assert!(nonzero > geos.len() / 5, "{grid:?} η {eta}: {nonzero}");
         }
     }
 
@@ -2179,15 +2479,15 @@ mod tests {
         let p = prepared(0.9, 0.3, 1.3);
         let opts = Options::default();
         let mut whole = std::vec![0u16; 2 * CENTRE_NODE_LEN];
-        assert_eq!(bake_centres(&p, &opts, 30.0, 100, &mut whole), 2);
+        assert_eq!(bake_centres(&p, &opts, G, 30.0, 100, &mut whole), 2);
         let mut parts = std::vec![0u16; 2 * CENTRE_NODE_LEN];
         let (a, b) = parts.split_at_mut(CENTRE_NODE_LEN);
-        assert_eq!(bake_centres(&p, &opts, 30.0, 100, a), 1);
-        assert_eq!(bake_centres(&p, &opts, 30.0, 101, b), 1);
+        assert_eq!(bake_centres(&p, &opts, G, 30.0, 100, a), 1);
+        assert_eq!(bake_centres(&p, &opts, G, 30.0, 101, b), 1);
         assert_eq!(whole, parts);
-        assert_eq!(bake_centres(&p, &opts, 30.0, ANGLE_CELLS, &mut whole), 0);
+        assert_eq!(bake_centres(&p, &opts, G, 30.0, ANGLE_CELLS, &mut whole), 0);
         for r in [0.0, -1.0, f32::NAN, f32::INFINITY] {
-            assert_eq!(bake_centres(&p, &opts, r, 0, &mut whole), 0);
+            assert_eq!(bake_centres(&p, &opts, G, r, 0, &mut whole), 0);
         }
         // Angle cell 100, distance cell 5, azimuth cell 3: the evaluation half-way along every
         // axis's coordinate.
@@ -2199,9 +2499,9 @@ mod tests {
             half(is, SIDE_NODES),
         );
         let (ci, co) = (1.0 - ti * ti, 1.0 - to * to);
-        let axis = RAxis::new(30.0);
+        let axis = RAxis::new(30.0, R_NODES);
         let r = 0.5 * (axis.node(5) + axis.node(6));
-        let phi = 0.5 * (phi_node(3) + phi_node(4));
+        let phi = 0.5 * (phi_node::<L>(3) + phi_node::<L>(4));
         let geo = geometry(ci, co, r, 2.0 * ts.asin(), phi);
         let want = p.evaluate(&geo, &opts).orders_ge2();
         let t = transmissions(ci, co, 1.3) * shape_at(&geo, 1.3, singular_strength(0.3));
@@ -2223,13 +2523,15 @@ mod tests {
         assert_eq!(
             fit(&mut table, &centres[1..], &mut scratch),
             Err(BakedError::Centres {
-                got: CENTRE_LEN - 1
+                got: CENTRE_LEN - 1,
+                want: CENTRE_LEN
             })
         );
         assert_eq!(
             fit(&mut table, &centres, &mut scratch[1..]),
             Err(BakedError::Scratch {
-                got: FIT_SCRATCH_LEN - 1
+                got: FIT_SCRATCH_LEN - 1,
+                want: FIT_SCRATCH_LEN
             })
         );
         // Codes varying along every axis, the repeated azimuth the first.
@@ -2240,9 +2542,9 @@ mod tests {
         }
         // Centres that are the cells' own means: the nodes are the least-squares solution.
         let mut x: std::vec::Vec<f32> = table.iter().map(|&q| f32::from(q)).collect();
-        repeat_first_azimuth(&mut x);
+        repeat_first_azimuth::<L>(&mut x);
         let mut means = std::vec![0.0f32; CENTRE_LEN];
-        cell_means(&x, &mut means);
+        cell_means::<L>(&x, &mut means);
         let exact: std::vec::Vec<u16> = means.iter().map(|&m| (m + 0.5) as u16).collect();
         let mut fitted = table.clone();
         fit(&mut fitted, &exact, &mut scratch).unwrap();
@@ -2258,7 +2560,7 @@ mod tests {
         let mut fitted = table.clone();
         fit(&mut fitted, &high, &mut scratch).unwrap();
         let mut y: std::vec::Vec<f32> = fitted.iter().map(|&q| f32::from(q)).collect();
-        repeat_first_azimuth(&mut y);
+        repeat_first_azimuth::<L>(&mut y);
         assert_eq!(
             y,
             fitted
@@ -2267,7 +2569,7 @@ mod tests {
                 .collect::<std::vec::Vec<_>>()
         );
         let mut after = std::vec![0.0f32; CENTRE_LEN];
-        cell_means(&y, &mut after);
+        cell_means::<L>(&y, &mut after);
         let rise: f32 =
             after.iter().zip(&means).map(|(a, b)| a - b).sum::<f32>() / CENTRE_LEN as f32;
         assert!(rise > 400.0 && rise < 1024.0, "{rise}");
@@ -2431,7 +2733,7 @@ mod tests {
         }
         assert_eq!(octave_log2(1.0), 0.0);
         assert!(octave_log2(f32::INFINITY) >= 128.0 && octave_log2(f32::NAN) >= 128.0);
-        let axis = RAxis::new(300.0);
+        let axis = RAxis::new(300.0, R_NODES);
         assert!(axis.at(0.0) == 0.0 && (axis.at(300.0) - (R_NODES - 1) as f32).abs() < 1e-4);
         for k in 0..R_NODES {
             assert!((axis.at(axis.node(k)) - k as f32).abs() < 1e-4, "node {k}");
@@ -2457,6 +2759,7 @@ mod tests {
 
     fn file_info() -> FileInfo {
         FileInfo {
+            grid: G,
             material: Material {
                 sigma_t: [0.5, 0.8, 3.6],
                 albedo: [0.99, 0.9, 0.7],
@@ -2477,7 +2780,7 @@ mod tests {
 
     /// A valid file of `codes` and `info`.
     fn file_of(codes: &[u16], info: &FileInfo) -> std::vec::Vec<u8> {
-        let mut bytes = std::vec![0u8; FILE_LEN];
+        let mut bytes = std::vec![0u8; info.grid.file_len()];
         write_file(codes, info, &mut bytes).unwrap();
         bytes
     }
@@ -2509,6 +2812,76 @@ mod tests {
         edge.material.albedo = [0.0, 1.0, 1.0];
         edge.material.g = -1.0;
         assert_eq!(read_file(&file_of(&codes, &edge)), Ok(edge));
+    }
+
+    /// Every grid's lengths follow from its nodes, a length names its grid, and the lookup
+    /// and the files take the grid from their lengths and headers.
+    #[test]
+    fn every_grid_has_its_lengths_and_a_length_names_its_grid() {
+        assert_eq!(Grid::default(), Grid::ALL[0]);
+        assert_eq!(Grid::ALL.map(Grid::name), ["compact", "fine"]);
+        // The sizes the docs give: 2025 KiB and 14 610 KiB of codes.
+        assert_eq!(Grid::Compact.len() * 2 / 1024, 2025);
+        assert_eq!(Grid::Fine.len() * 2 / 1024, 14_610);
+        assert_eq!(Grid::of_len(0), None);
+        for grid in Grid::ALL {
+            let [i, o, s, r, phi] = grid.nodes();
+            assert!(r <= MAX_R_NODES);
+            assert_eq!(grid.len(), i * o * s * r * 3 * (phi + 1));
+            assert_eq!(grid.len(), grid.angle_nodes() * grid.node_len());
+            assert_eq!(grid.node_len(), r * grid.row_len());
+            assert_eq!(
+                grid.centre_len(),
+                (i - 1) * (o - 1) * (s - 1) * (r - 1) * phi * 3
+            );
+            assert_eq!(grid.fit_scratch_len(), 4 * grid.len() + grid.centre_len());
+            assert_eq!(grid.file_len(), FILE_HEADER_LEN + 2 * grid.len());
+            assert_eq!(Grid::of_len(grid.len()), Some(grid));
+            assert_eq!(Grid::of_len(grid.len() - 1), None);
+            let table = std::vec![encode_log(1.0); grid.len()];
+            let b = Baked::new(&table, 30.0, [1.0; 3], 0.0, 1.3).unwrap();
+            assert_eq!(b.grid(), grid);
+            assert_eq!(
+                Baked::new(&table[1..], 30.0, [1.0; 3], 0.0, 1.3).unwrap_err(),
+                BakedError::Length {
+                    got: grid.len() - 1
+                }
+            );
+            // A file of the grid: its codes back, and its length is the grid's.
+            let info = FileInfo {
+                grid,
+                ..file_info()
+            };
+            let codes: std::vec::Vec<u16> = (0..grid.len()).map(|k| (k % 65_521) as u16).collect();
+            let bytes = file_of(&codes, &info);
+            assert_eq!(bytes.len(), grid.file_len());
+            let mut back = std::vec![0u16; grid.len()];
+            assert_eq!(read_codes(&bytes, &mut back), Ok(info));
+            assert_eq!(back, codes);
+            let (b, read) = Baked::from_file(&bytes).unwrap();
+            assert_eq!((b.grid(), read), (grid, info));
+            // The other grid's codes, buffer or file length: refused with what it got.
+            for other in Grid::ALL.into_iter().filter(|&g| g != grid) {
+                let mut out = std::vec![0u8; grid.file_len()];
+                let mut wrong = std::vec![0u16; other.len()];
+                assert_eq!(
+                    write_file(&wrong, &info, &mut out),
+                    Err(BakedError::Length { got: other.len() })
+                );
+                assert_eq!(
+                    read_codes(&bytes, &mut wrong),
+                    Err(BakedError::Length { got: other.len() })
+                );
+                let mut cut = bytes.clone();
+                cut.resize(other.file_len(), 0);
+                assert_eq!(
+                    read_file(&cut),
+                    Err(BakedError::FileLength {
+                        got: other.file_len()
+                    })
+                );
+            }
+        }
     }
 
     #[cfg(feature = "alloc")]

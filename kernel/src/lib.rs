@@ -180,7 +180,7 @@
 //!
 //! ## Baked materials
 //! Where one material is shaded many times, bake it once into a [`baked`] table (2.0 MB of
-//! 16-bit log codes, from [`Prepared::evaluate`] with the options you choose, fitted to the
+//! 16-bit log codes on the default [`baked::Grid`], 15 MB on the fine one, from [`Prepared::evaluate`] with the options you choose, fitted to the
 //! centres of its cells) and look it up: a multilinear lookup of the logarithm in a
 //! five-dimensional grid over the geometry, 1.5–2× an `f32` dipole's cost instead of 150×
 //! (`baker bench-kernel`; [`baked::Baked::evaluate_many`] is the faster), at the grid's
@@ -191,8 +191,8 @@
 //! density of the material. A table travels as a file of its codes and what it was baked from
 //! ([`baked::write_file`]; `baker bake-material` writes one), looked up in its bytes in place
 //! ([`baked::Baked::from_file`], e.g. over `include_bytes!`) or copied out
-//! ([`baked::read_codes`]), refused with a typed error when it is damaged or was baked by a
-//! kernel with another grid.
+//! ([`baked::read_codes`]), refused with a typed error when it is damaged or its grid is not
+//! one of this kernel's.
 //!
 //! ```no_run
 //! use translucent::baked::{self, Baked};
@@ -203,19 +203,21 @@
 //! let p = Prepared::new(&m, &default_density(), &default_coefficients(), &default_profiles());
 //! let r_max = baked::default_r_max(&p);
 //! let opts = Options::default();
-//! let mut values = vec![0u16; baked::LEN]; // or static buffers: the kernel never allocates
-//! let mut centres = vec![0u16; baked::CENTRE_LEN];
-//! let mut scratch = vec![0.0f32; baked::FIT_SCRATCH_LEN];
+//! let grid = baked::Grid::default(); // or Grid::Fine: finer, larger, slower to bake
+//! let mut values = vec![0u16; grid.len()]; // or static buffers: the kernel never allocates
+//! let mut centres = vec![0u16; grid.centre_len()];
+//! let mut scratch = vec![0.0f32; grid.fit_scratch_len()];
 //! // Seconds on one core; split the angle nodes over threads with `first` and sub-slices.
-//! baked::bake(&p, &opts, r_max, 0, &mut values);
-//! baked::bake_centres(&p, &opts, r_max, 0, &mut centres);
+//! baked::bake(&p, &opts, grid, r_max, 0, &mut values);
+//! baked::bake_centres(&p, &opts, grid, r_max, 0, &mut centres);
 //! baked::fit(&mut values, &centres, &mut scratch).expect("whole buffers");
 //! // Store it with what it was baked from (`baker bake-material` writes the same file) ...
-//! let info = baked::FileInfo { material: m, r_max, samples: opts.samples };
-//! let mut file = vec![0u8; baked::FILE_LEN];
+//! let info = baked::FileInfo { grid, material: m, r_max, samples: opts.samples };
+//! let mut file = vec![0u8; grid.file_len()];
 //! baked::write_file(&values, &info, &mut file).expect("a whole table");
 //! // ... and load it later: validated completely, a typed error for anything else.
 //! let info = baked::read_codes(&file, &mut values).expect("a file of this kernel");
+//! // (A file of unknown grid: `baked::read_file(&file)?.grid.len()` codes.)
 //! let m = &info.material;
 //! let b = Baked::new(&values, info.r_max, m.sigma_t, m.g, m.eta)
 //!     .expect("a file's material");

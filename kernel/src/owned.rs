@@ -374,7 +374,8 @@ impl OwnedBaked {
     pub fn from_file(
         bytes: &[u8],
     ) -> Result<(Self, crate::baked::FileInfo), crate::baked::BakedError> {
-        let mut values = alloc::vec![0u16; crate::baked::LEN];
+        let grid = crate::baked::read_file(bytes)?.grid;
+        let mut values = alloc::vec![0u16; grid.len()];
         let info = crate::baked::read_codes(bytes, &mut values)?;
         let m = &info.material;
         Ok((Self::new(values, info.r_max, m.sigma_t, m.g, m.eta)?, info))

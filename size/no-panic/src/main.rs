@@ -26,8 +26,10 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 
 static RUNTIME_BYTES: [u8; 4] = [0; 4];
 
-/// A baked table's values (zeros: the lookup's code, not its values, is what is proven).
-static BAKED: [u16; translucent::baked::LEN] = [0; translucent::baked::LEN];
+/// A baked table's values (zeros: the lookup's code, not its values, is what is proven; its
+/// length behind `black_box`, so that the lookup of every grid is linked).
+static BAKED: [u16; translucent::baked::Grid::Compact.len()] =
+    [0; translucent::baked::Grid::Compact.len()];
 
 /// Entry point.
 #[unsafe(no_mangle)]
@@ -65,12 +67,14 @@ pub extern "C" fn _start() -> ! {
         });
         let e: Evaluation = p.evaluate(&geo, &opts);
         black_box(e);
-        // The baked lookup, and a bake of one angle node (into a buffer on the stack).
-        let mut node = [0u16; translucent::baked::NODE_LEN];
+        // The baked lookup, and a bake of one angle node of either grid (into a buffer on the
+        // stack).
+        let mut node = [0u16; translucent::baked::Grid::Fine.node_len()];
         let first: usize = black_box(3);
         black_box(translucent::baked::bake(
             &p,
             &opts,
+            black_box(translucent::baked::Grid::Compact),
             black_box(20.0),
             first,
             &mut node,
@@ -90,6 +94,7 @@ pub extern "C" fn _start() -> ! {
         // their lengths are unknown and every path is linked).
         let mut file = [0u8; 16];
         let info = translucent::baked::FileInfo {
+            grid: black_box(translucent::baked::Grid::Compact),
             material: m,
             r_max: 20.0,
             samples: 8,

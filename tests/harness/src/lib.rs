@@ -155,8 +155,9 @@ pub fn extrapolation(data: &[u8]) {
 }
 
 /// The BSSRDF target: a material and a geometry from arbitrary bits, evaluated with the
-/// embedded tables at up to 32 samples, with and without the image source. Every output must
-/// be finite and non-negative, whatever the input.
+/// embedded tables at up to 32 samples, with and without the image source, and looked up in a
+/// baked table of either grid. Every output must be finite and non-negative, whatever the
+/// input.
 pub fn bssrdf(data: &[u8]) {
     use translucent::extrapolate::default_coefficients;
     use translucent::{DoubleModel, Geometry, Material, MultipleModel, Options, Prepared, Vec3};
@@ -203,11 +204,20 @@ pub fn bssrdf(data: &[u8]) {
     for x in e.double.iter().chain(&e.multiple) {
         assert!(x.is_finite() && *x >= 0.0, "{m:?} {geo:?} {opts:?}: {e:?}");
     }
-    // The baked lookup at the same geometry, over a table of codes spanning all 16 bits (the
-    // material's σt, η and an r_max from the input; refused ones must be refused cleanly).
-    static TABLE: std::sync::OnceLock<Vec<u16>> = std::sync::OnceLock::new();
-    let table = TABLE.get_or_init(|| {
-        (0..translucent::baked::LEN)
+    // The baked lookup at the same geometry, over a table of codes spanning all 16 bits on
+    // the grid that bit 6 of byte 93 selects (the material's σt, η and an r_max from the
+    // input; refused ones must be refused cleanly).
+    use translucent::baked::Grid;
+    let grid = if b(93) & 64 == 64 {
+        Grid::Fine
+    } else {
+        Grid::Compact
+    };
+    let k = grid as usize;
+    static TABLE: [std::sync::OnceLock<Vec<u16>>; 2] =
+        [std::sync::OnceLock::new(), std::sync::OnceLock::new()];
+    let table = TABLE[k].get_or_init(|| {
+        (0..grid.len())
             .map(|i| ((i as u32).wrapping_mul(2_654_435_761) >> 16) as u16)
             .collect()
     });
@@ -229,10 +239,12 @@ pub fn bssrdf(data: &[u8]) {
         );
     }
     // The same codes looked up in a file's bytes in place: the same bits as the buffer.
-    static FILE: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
-    static FROM_FILE: std::sync::OnceLock<translucent::baked::Baked<'static>> =
-        std::sync::OnceLock::new();
+    static FILE: [std::sync::OnceLock<Vec<u8>>; 2] =
+        [std::sync::OnceLock::new(), std::sync::OnceLock::new()];
+    static FROM_FILE: [std::sync::OnceLock<translucent::baked::Baked<'static>>; 2] =
+        [std::sync::OnceLock::new(), std::sync::OnceLock::new()];
     let info = translucent::baked::FileInfo {
+        grid,
         material: translucent::Material {
             sigma_t: [1.0, 2.0, 0.5],
             albedo: [0.9; 3],
@@ -242,9 +254,9 @@ pub fn bssrdf(data: &[u8]) {
         r_max: 40.0,
         samples: 8,
     };
-    let from_file = FROM_FILE.get_or_init(|| {
-        let file = FILE.get_or_init(|| {
-            let mut bytes = vec![0u8; translucent::baked::FILE_LEN];
+    let from_file = FROM_FILE[k].get_or_init(|| {
+        let file = FILE[k].get_or_init(|| {
+            let mut bytes = vec![0u8; grid.file_len()];
             translucent::baked::write_file(table, &info, &mut bytes).expect("a valid file");
             bytes
         });
