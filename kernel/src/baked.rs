@@ -224,7 +224,7 @@ impl Grid {
     }
 
     /// `f32` values of [`fit`]'s scratch: four tables and one value per cell and channel
-    /// (19 MB for [`Grid::Compact`], 137 MB for [`Grid::Fine`]).
+    /// (19 MB for [`Grid::Compact`], 142 MB for [`Grid::Fine`]).
     pub const fn fit_scratch_len(self) -> usize {
         4 * self.len() + self.centre_len()
     }
