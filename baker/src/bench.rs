@@ -64,6 +64,9 @@ pub enum Model {
     /// The material baked on this grid (`translucent::baked`, default options): one table
     /// lookup.
     Baked(Grid),
+    /// The same table over the same queries in a coherent order ([`coherent`]: sorted by
+    /// incidence, then exit angle, then distance, as neighbouring pixels of one light ask).
+    BakedCoherent(Grid),
     /// The first grid's table written as a file and looked up in its bytes in place
     /// (`Baked::from_file`: little-endian codes, no alignment).
     BakedFile,
@@ -92,6 +95,10 @@ impl Model {
                 "kernel, baked table (translucent::baked, {} grid, {} KiB, from 8 samples)",
                 g.name(),
                 g.len() * 2 / 1024
+            ),
+            Model::BakedCoherent(g) => format!(
+                "kernel, the same {} table, the queries sorted by θi, θo and r (coherent)",
+                g.name()
             ),
             Model::BakedFile => {
                 "kernel, the same baked table in a file's bytes (Baked::from_file)".into()
@@ -174,6 +181,27 @@ pub fn geometries() -> Vec<Geometry> {
             }
         })
         .collect()
+}
+
+/// `geos` in a coherent order: sorted by incidence angle in 16 bins, then exit angle in 16
+/// bins, then distance — what neighbouring pixels lit by one light ask of a table, against the
+/// random order's cache misses (a table lookup's cost depends on the order; the dipoles' does
+/// not).
+pub fn coherent(geos: &[Geometry]) -> Vec<Geometry> {
+    let bin = |cos: f32, max: f32| (cos.clamp(-1.0, 1.0).acos() / max * 16.0) as u32;
+    let mut out = geos.to_vec();
+    out.sort_by(|a, b| {
+        let key = |g: &Geometry| {
+            (
+                bin(-g.wi.dot(g.n), 1.4),
+                bin(g.wo.dot(g.n), 1.5),
+                (g.xo - g.xi).length(),
+            )
+        };
+        let (ka, kb) = (key(a), key(b));
+        (ka.0, ka.1).cmp(&(kb.0, kb.1)).then(ka.2.total_cmp(&kb.2))
+    });
+    out
 }
 
 type PerCall<'a> = Box<dyn Fn(&Geometry) -> f32 + 'a>;
@@ -370,8 +398,10 @@ pub fn run(
     }
     for b in &baked {
         let grid = b.grid();
-        let (a, b) = baked_fns(b);
-        models.push((Model::Baked(grid), a, b));
+        let (a, c) = baked_fns(b);
+        models.push((Model::Baked(grid), a, c));
+        let (a, c) = baked_fns(b);
+        models.push((Model::BakedCoherent(grid), a, c));
     }
     let (a, b) = baked_fns(from_file);
     models.push((Model::BakedFile, a, b));
@@ -394,20 +424,26 @@ pub fn run(
         .unwrap_or(0);
 
     let geos = geometries();
+    let sorted = coherent(&geos);
     let n = geos.len() as f64;
     // [model][round] of (per call, batch) ns.
     let mut times = vec![Vec::with_capacity(rounds); models.len()];
     for round in 0..rounds {
-        for (k, (_, per_call, batch)) in models.iter_mut().enumerate() {
+        for (k, (model, per_call, batch)) in models.iter_mut().enumerate() {
+            let geos = if matches!(model, Model::BakedCoherent(_)) {
+                &sorted
+            } else {
+                &geos
+            };
             // One untimed pass first: the other models ran since, and each is timed with its
             // tables and code as warm as a renderer shading it would keep them.
-            black_box(batch(black_box(&geos)));
+            black_box(batch(black_box(geos)));
             let t = Instant::now();
-            black_box(batch(black_box(&geos)));
+            black_box(batch(black_box(geos)));
             let b = t.elapsed().as_secs_f64() * 1e9 / n;
             let t = Instant::now();
             let mut acc = 0.0f32;
-            for g in &geos {
+            for g in geos {
                 acc += per_call(black_box(g));
             }
             black_box(acc);
@@ -500,11 +536,19 @@ pub fn table(b: &Bench) -> String {
         let Model::Baked(grid) = bk.model else {
             continue;
         };
+        let coherent = b
+            .get(Model::BakedCoherent(grid))
+            .map_or(String::new(), |c| {
+                format!(
+                    " ({:.1}× with the same queries in coherent order, `bench::coherent`)",
+                    c.ratio
+                )
+            });
         let _ = writeln!(
             md,
             "\nThe same material baked on the {} grid (`translucent::baked`, one lookup in a {} \
              KiB table baked from the default 8 samples; its accuracy is `baker \
-             baked-accuracy`'s, not the default's): {:.1}× the f32 classical dipole — {}.",
+             baked-accuracy`'s, not the default's): {:.1}× the f32 classical dipole — {}{coherent}.",
             grid.name(),
             grid.len() * 2 / 1024,
             bk.ratio,
@@ -556,13 +600,34 @@ mod tests {
         }
     }
 
+    /// The coherent order holds the same queries, their incidence angles in order.
+    #[test]
+    fn the_coherent_order_is_a_sorted_permutation() {
+        let geos = geometries();
+        let sorted = coherent(&geos);
+        assert_eq!(sorted.len(), geos.len());
+        let key = |g: &Geometry| (g.wi.z.to_bits(), g.wo.x.to_bits(), g.xo.x.to_bits());
+        let mut a: Vec<_> = geos.iter().map(key).collect();
+        let mut b: Vec<_> = sorted.iter().map(key).collect();
+        a.sort_unstable();
+        b.sort_unstable();
+        assert_eq!(a, b);
+        // -wi.z is cos θi: falling cosines, rising angles, bin by bin.
+        let bins: Vec<u32> = sorted
+            .iter()
+            .map(|g| ((-g.wi.z).acos() / 1.4 * 16.0) as u32)
+            .collect();
+        assert!(bins.windows(2).all(|w| w[0] <= w[1]));
+        assert_ne!(bins.first(), bins.last());
+    }
+
     /// One round times every model, the reference's ratio is 1, and the table names the goal.
     #[test]
     fn one_round_times_every_model() {
         let b = run(&[1, 8], 1, None, &[Grid::Compact], |_, _| {}).expect("no table given");
         // Two sample counts, double only, paper, table model, scene, owned, baked (from a buffer
-        // and from a file's bytes), four dipoles.
-        assert_eq!(b.rows.len(), 2 + 7 + 4);
+        // in random and in coherent order, and from a file's bytes), four dipoles.
+        assert_eq!(b.rows.len(), 2 + 8 + 4);
         for r in &b.rows {
             assert!(r.per_call > 0.0 && r.batch > 0.0 && r.ratio > 0.0, "{r:?}");
         }
@@ -570,6 +635,8 @@ mod tests {
         assert!(b.get(Model::Scene).is_some() && b.get(Model::Table).is_some());
         assert!(b.get(Model::Owned).is_some() && b.get(Model::Baked(Grid::Compact)).is_some());
         assert!(b.get(Model::BakedFile).is_some());
+        assert!(b.get(Model::BakedCoherent(Grid::Compact)).is_some());
+        assert!(table(&b).contains("with the same queries in coherent order"));
         assert!(table(&b).contains("Goal: the default quality (8 samples)"));
         assert!(table(&b).contains("The same material baked"));
     }
