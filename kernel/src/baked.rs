@@ -1418,6 +1418,13 @@ pub fn read_file(bytes: &[u8]) -> Result<FileInfo, BakedError> {
 /// another length. Never panics, never allocates.
 pub fn read_codes(bytes: &[u8], out: &mut [u16]) -> Result<FileInfo, BakedError> {
     let info = read_file(bytes)?;
+    copy_codes(bytes, &info, out)?;
+    Ok(info)
+}
+
+/// The codes of a file that [`read_file`] has validated (as `info`) into `out`, without
+/// validating it again; refuses an `out` of another length than its grid's.
+pub(crate) fn copy_codes(bytes: &[u8], info: &FileInfo, out: &mut [u16]) -> Result<(), BakedError> {
     if out.len() != info.grid.len() {
         return Err(BakedError::Length { got: out.len() });
     }
@@ -1426,7 +1433,7 @@ pub fn read_codes(bytes: &[u8], out: &mut [u16]) -> Result<FileInfo, BakedError>
             *q = u16::from_le_bytes(bytes_at(pair, 0));
         }
     }
-    Ok(info)
+    Ok(())
 }
 
 /// The interpolated value of `cell` in a buffer of codes ([`Baked::new`]).
@@ -2900,6 +2907,25 @@ mod tests {
             crate::owned::OwnedBaked::from_file(&bytes[..100]).unwrap_err(),
             BakedError::FileLength { got: 100 }
         );
+        // The codes are the file's: the same values as the table looked up in its bytes.
+        let (in_place, _) = Baked::from_file(&bytes).unwrap();
+        let geo = Geometry {
+            xi: Vec3::ZERO,
+            wi: Vec3::new(0.3, 0.0, -1.0).normalize(),
+            xo: Vec3::new(0.4, 0.2, 0.0),
+            wo: Vec3::new(0.2, -0.1, 1.0).normalize(),
+            n: Vec3::Z,
+        };
+        assert!(owned.evaluate(&geo)[0] > 0.0);
+        assert_eq!(owned.evaluate(&geo), in_place.evaluate(&geo));
+        // One code changed: the checksum refuses the file (validated once, still completely).
+        let mut damaged = bytes.clone();
+        let last = damaged.len() - 1;
+        damaged[last] ^= 1;
+        assert!(matches!(
+            crate::owned::OwnedBaked::from_file(&damaged).unwrap_err(),
+            BakedError::Checksum { .. }
+        ));
     }
 
     #[test]

@@ -368,15 +368,16 @@ impl OwnedBaked {
         Ok(Self { values, parked })
     }
 
-    /// A baked-table file ([`crate::baked::read_codes`]: validated completely) unpacked into
+    /// A baked-table file ([`crate::baked::read_file`]: validated completely, once) unpacked into
     /// owned values, evaluated with the `σt` and `η` it records; also what it records. Never
     /// panics.
     pub fn from_file(
         bytes: &[u8],
     ) -> Result<(Self, crate::baked::FileInfo), crate::baked::BakedError> {
-        let grid = crate::baked::read_file(bytes)?.grid;
-        let mut values = alloc::vec![0u16; grid.len()];
-        let info = crate::baked::read_codes(bytes, &mut values)?;
+        // Validated once (the checksum runs over the whole file), then copied.
+        let info = crate::baked::read_file(bytes)?;
+        let mut values = alloc::vec![0u16; info.grid.len()];
+        crate::baked::copy_codes(bytes, &info, &mut values)?;
         let m = &info.material;
         Ok((Self::new(values, info.r_max, m.sigma_t, m.g, m.eta)?, info))
     }
