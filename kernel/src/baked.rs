@@ -340,8 +340,8 @@ pub const SHAPE_L: f32 = 0.03;
 /// The largest of each of the far factor's two terms `1/(1 − μ)` ([`shape`]).
 const SHAPE_CAP: f32 = 16.0;
 /// The span, times `1/sin γ` for rays at an angle `γ`, along which the refracted rays pass
-/// near each other and over which the shape's singular factor does not fade ([`shape`]),
-/// mean free paths of the densest channel.
+/// near each other and over which the shape's singular factor does not fade (module docs,
+/// "The shape"), mean free paths of the densest channel.
 pub const SHAPE_FADE_SPAN: f32 = 0.6;
 /// The largest excess path that [`shape`]'s fade attenuates by, mean free paths (so that
 /// `u⁸` stays below 3·10⁸; the fade there is 5·10⁻⁹, nothing beside 1).
@@ -351,12 +351,12 @@ pub const SHAPE_G_GROWTH: f32 = 0.5;
 /// The `g` beyond which the singular factor's strength grows no more ([`singular_strength`]):
 /// the most forward-scattering material it was measured on (docs/baked.md).
 pub const SHAPE_G_MAX: f32 = 0.95;
-/// The distance over which the singular factor's growth with `g` fades ([`shape`]), mean free
-/// paths of the densest channel.
+/// The distance over which the singular factor's growth with `g` fades (module docs, "The
+/// shape"), mean free paths of the densest channel.
 pub const SHAPE_G_RANGE: f32 = 0.3;
 
-/// The strength `K₀` of the shape's singular factor ([`shape`]) at the entry point for the
-/// phase function's `g`: `1 + SHAPE_G_GROWTH · g/(1 − g)` with `g` clamped to
+/// The strength `K₀` of the shape's singular factor (module docs, "The shape") at the entry
+/// point for the phase function's `g`: `1 + SHAPE_G_GROWTH · g/(1 − g)` with `g` clamped to
 /// `[0, SHAPE_G_MAX]` (so 1 for isotropic and back-scattering materials, 10.5 from `g` = 0.95
 /// on). Near the meeting of the refracted rays a forward-scattering material's double
 /// scattering rises more steeply than the isotropic logarithm (the light scattered nearly
