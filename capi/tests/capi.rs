@@ -455,6 +455,27 @@ fn the_probe_sampler_is_the_kernels_and_outlives_its_material() {
     }
 }
 
+/// `tl_baked_evaluate` of `b` gives `kernel`'s values bit for bit at the first `n` geometries.
+///
+/// # Safety
+/// `b` is a live table from `tl_baked_new` or `tl_baked_from_file`.
+unsafe fn assert_baked_is_the_kernels(
+    b: *const TlBaked,
+    kernel: &translucent::baked::Baked<'_>,
+    n: u32,
+) {
+    for i in 0..n {
+        let (g, g_) = geometry(i);
+        let mut out = [f32::NAN; 3];
+        assert_eq!(
+            unsafe { tl_baked_evaluate(b, &g, out.as_mut_ptr()) },
+            TlStatus::Ok
+        );
+        let k = kernel.evaluate(&g_);
+        assert_eq!(out.map(f32::to_bits), k.map(f32::to_bits), "geometry {i}");
+    }
+}
+
 /// The baked table through C: the bake of a node is the kernel's, a table is refused or
 /// accepted as the kernel's `Baked::new` does, and evaluation is the kernel's bit for bit.
 #[test]
@@ -546,13 +567,7 @@ fn baked_tables_are_the_kernels() {
             TlStatus::Ok
         );
         let kernel = Baked::new(&values, r_max, m.sigma_t, m.g, m.eta).unwrap();
-        for i in 0..64 {
-            let (g, g_) = geometry(i);
-            let mut out = [f32::NAN; 3];
-            assert_eq!(tl_baked_evaluate(b, &g, out.as_mut_ptr()), TlStatus::Ok);
-            let k = kernel.evaluate(&g_);
-            assert_eq!(out.map(f32::to_bits), k.map(f32::to_bits), "geometry {i}");
-        }
+        assert_baked_is_the_kernels(b, &kernel, 64);
         let (g, _) = geometry(1);
         assert_eq!(tl_baked_evaluate(b, &g, null_mut()), TlStatus::NullPointer);
         assert_eq!(
@@ -622,13 +637,7 @@ fn baked_tables_are_the_kernels() {
         let status = tl_baked_from_file(file.as_ptr(), file.len(), &mut back, &mut rm, &mut b);
         assert_eq!((status, back, rm), (TlStatus::Ok, m, r_max));
         let kernel = Baked::new(&fitted, r_max, m.sigma_t, m.g, m.eta).unwrap();
-        for i in 0..16 {
-            let (g, g_) = geometry(i);
-            let mut out = [f32::NAN; 3];
-            assert_eq!(tl_baked_evaluate(b, &g, out.as_mut_ptr()), TlStatus::Ok);
-            let k = kernel.evaluate(&g_);
-            assert_eq!(out.map(f32::to_bits), k.map(f32::to_bits), "geometry {i}");
-        }
+        assert_baked_is_the_kernels(b, &kernel, 16);
         tl_baked_free(b);
         // Its refusals: a flipped byte, a short file, nulls; a short buffer to write.
         file[1000] ^= 1;
@@ -679,13 +688,7 @@ fn baked_tables_are_the_kernels() {
         let status = tl_baked_from_file(file.as_ptr(), file.len(), null_mut(), null_mut(), &mut b);
         assert_eq!(status, TlStatus::Ok);
         let kernel = Baked::new(&fine, r_max, m.sigma_t, m.g, m.eta).unwrap();
-        for i in 0..16 {
-            let (g, g_) = geometry(i);
-            let mut out = [f32::NAN; 3];
-            assert_eq!(tl_baked_evaluate(b, &g, out.as_mut_ptr()), TlStatus::Ok);
-            let k = kernel.evaluate(&g_);
-            assert_eq!(out.map(f32::to_bits), k.map(f32::to_bits), "geometry {i}");
-        }
+        assert_baked_is_the_kernels(b, &kernel, 16);
         tl_baked_free(b);
         tl_prepared_free(p);
     }
