@@ -183,7 +183,7 @@
 //! 16-bit log codes on the default [`baked::Grid`], 15 MB on the fine one, from
 //! [`Prepared::evaluate`] with the options you choose, fitted to the centres of its cells) and
 //! look it up: a multilinear lookup of the logarithm in a five-dimensional grid over the
-//! geometry, 1.7–2× an `f32` dipole's cost on the default grid and 2.3–3.3× on the fine one
+//! geometry, 1.7–2× an `f32` dipole's cost on the default grid and 2.3–3.8× on the fine one
 //! (1.9–2× over queries in a coherent order) instead of 150× (`baker bench-kernel`;
 //! [`baked::Baked::evaluate_many`] is the faster), at
 //! the grid's accuracy (`baker baked-accuracy`: pointwise 0.6–2.3 % in median from the
