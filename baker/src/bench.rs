@@ -190,16 +190,13 @@ pub fn geometries() -> Vec<Geometry> {
 pub fn coherent(geos: &[Geometry]) -> Vec<Geometry> {
     let bin = |cos: f32, max: f32| (cos.clamp(-1.0, 1.0).acos() / max * 16.0) as u32;
     let mut out = geos.to_vec();
-    out.sort_by(|a, b| {
-        let key = |g: &Geometry| {
-            (
-                bin(-g.wi.dot(g.n), 1.4),
-                bin(g.wo.dot(g.n), 1.5),
-                (g.xo - g.xi).length(),
-            )
-        };
-        let (ka, kb) = (key(a), key(b));
-        (ka.0, ka.1).cmp(&(kb.0, kb.1)).then(ka.2.total_cmp(&kb.2))
+    // Each key once; a distance is never negative, so its bits order as its value.
+    out.sort_by_cached_key(|g| {
+        (
+            bin(-g.wi.dot(g.n), 1.4),
+            bin(g.wo.dot(g.n), 1.5),
+            (g.xo - g.xi).length().to_bits(),
+        )
     });
     out
 }
