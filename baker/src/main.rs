@@ -181,9 +181,13 @@ struct RenderBeamArgs {
     /// Small and fast (48 pixels, 400 000 photons per channel).
     #[arg(long)]
     quick: bool,
-    /// Leave out the baked table's row (its bake takes seconds to a minute).
+    /// Leave out the baked table's rows (a bake takes seconds on the compact grid, a minute
+    /// or two on the fine one).
     #[arg(long)]
     no_baked: bool,
+    /// The grids to bake the material on, a row each (compact, fine).
+    #[arg(long, value_delimiter = ',', default_value = "compact", value_parser = parse_grid)]
+    grid: Vec<translucent::baked::Grid>,
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
@@ -2641,7 +2645,7 @@ fn render_beam(a: RenderBeamArgs) -> Result<(), String> {
     o.supersample = a.supersample.unwrap_or(o.supersample);
     o.photons = a.photons.unwrap_or(o.photons);
     o.seed = a.seed.unwrap_or(o.seed);
-    o.baked = !a.no_baked;
+    o.baked = if a.no_baked { Vec::new() } else { a.grid };
     let command = as_invoked();
     let beam = render_beam(
         &o,

@@ -11,7 +11,8 @@
 //! - **kernel** (default options, and the paper's method `Options::paper()`): `evaluate` at
 //!   `supersample²` stratified points per pixel, averaged;
 //! - **baked table** ([`BeamOptions::baked`]): the material baked from the default options into
-//!   `translucent::baked` and looked up at the same points (orders ≥ 2 only);
+//!   `translucent::baked` on each grid asked for and looked up at the same points (orders ≥ 2
+//!   only);
 //! - **classical and better dipoles** (orders ≥ 2 only: they do not separate orders);
 //! - **single scattering**, shared by every model: exact, by quadrature along the refracted
 //!   beam (each depth's collision density and its next-event estimate, the reference's own
@@ -30,7 +31,7 @@ use glam::DVec3;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::time::Instant;
-use translucent::baked::Baked;
+use translucent::baked::{Baked, Grid};
 use translucent::{
     Geometry, Material, Options, Prepared, Vec3, default_coefficients, default_density,
     default_profiles,
@@ -66,9 +67,10 @@ pub struct BeamOptions {
     pub threads: usize,
     /// Seed of the reference.
     pub seed: u64,
-    /// Also the material baked into a lookup table (`translucent::baked`, baked from the
-    /// default options before its images: seconds to a minute on 2 cores).
-    pub baked: bool,
+    /// The material also baked into a lookup table (`translucent::baked`, baked from the
+    /// default options before its images: seconds on 2 cores for the compact grid, a minute
+    /// or two for the fine one), a row per grid; none if empty.
+    pub baked: Vec<Grid>,
 }
 
 impl BeamOptions {
@@ -90,7 +92,7 @@ impl BeamOptions {
             batches: 20,
             threads,
             seed: 7,
-            baked: true,
+            baked: vec![Grid::Compact],
         }
     }
 
@@ -223,7 +225,7 @@ pub struct Beam {
     pub noise: [Image; 2],
     /// The standard error of the reference's single-scattering total per channel.
     pub single_stderr: [f64; 3],
-    /// Reference first, then the kernel (default), the baked table (if asked for), the kernel
+    /// Reference first, then the kernel (default), the baked tables (if asked for), the kernel
     /// (paper's method), the dipoles.
     pub models: Vec<ModelImages>,
 }
@@ -403,25 +405,19 @@ fn geometry(o: &BeamOptions) -> impl Fn(f64, f64) -> Geometry {
     }
 }
 
-/// The material baked from the default options into a `translucent::baked` table (its
-/// `default_r_max`, on `o.threads` threads) and looked up at the same points as the kernel:
-/// orders ≥ 2 only (the table does not separate double scattering).
+/// The material baked from the default options into a `translucent::baked` table on `grid`
+/// (its `default_r_max`, on `o.threads` threads) and looked up at the same points as the
+/// kernel: orders ≥ 2 only (the table does not separate double scattering).
 fn baked(
     o: &BeamOptions,
     p: &Prepared<'_>,
     m: &Material,
     single: &Image,
+    grid: Grid,
 ) -> Result<ModelImages, String> {
     let t = Instant::now();
     let r_max = translucent::baked::default_r_max(p);
-    let table = crate::baked::bake(
-        p,
-        &Options::default(),
-        translucent::baked::Grid::default(),
-        r_max,
-        o.threads,
-        |_, _| {},
-    );
+    let table = crate::baked::bake(p, &Options::default(), grid, r_max, o.threads, |_, _| {});
     let b = Baked::new(&table, r_max, m.sigma_t, m.g, m.eta)
         .map_err(|e| format!("render-beam: baked table: {e}"))?;
     let prepare = t.elapsed().as_secs_f64();
@@ -432,13 +428,23 @@ fn baked(
         [v, v]
     });
     Ok(ModelImages {
-        name: "kernel (baked table)".into(),
+        name: baked_name(grid),
         single_double: None,
         all: add(single, &ge2),
         ge2,
         seconds: t.elapsed().as_secs_f64(),
         prepare_seconds: Some(prepare),
     })
+}
+
+/// The baked table's row name: `kernel (baked table)` on the default grid, with the grid's
+/// name on another.
+fn baked_name(grid: Grid) -> String {
+    if grid == Grid::default() {
+        "kernel (baked table)".into()
+    } else {
+        format!("kernel (baked table, {} grid)", grid.name())
+    }
 }
 
 /// Renders everything (module docs).
@@ -488,9 +494,9 @@ pub fn render_beam(o: &BeamOptions, progress: &mut Progress) -> Result<Beam, Str
         &Options::default(),
         progress,
     ));
-    if o.baked {
-        progress.message("render-beam: kernel (baked table): bake");
-        models.push(baked(o, &p, &m, &single)?);
+    for &grid in &o.baked {
+        progress.message(&format!("render-beam: {}: bake", baked_name(grid)));
+        models.push(baked(o, &p, &m, &single, grid)?);
     }
     models.push(with_kernel(
         "kernel (paper's method)",

@@ -5,6 +5,7 @@
 
 use baker::progress::Progress;
 use baker::render::{BeamOptions, render_beam, total};
+use translucent::baked::Grid;
 
 fn small() -> BeamOptions {
     BeamOptions {
@@ -12,7 +13,7 @@ fn small() -> BeamOptions {
         supersample: 1,
         photons: 200_000,
         batches: 8,
-        baked: false,
+        baked: Vec::new(),
         ..BeamOptions::figure7(2)
     }
 }
@@ -21,7 +22,7 @@ fn small() -> BeamOptions {
 fn a_small_render_has_every_image_and_a_png_and_summary_of_the_right_shape() {
     // With the baked table's row (one bake of the material, a few seconds).
     let o = BeamOptions {
-        baked: true,
+        baked: vec![Grid::Compact],
         ..small()
     };
     let b = render_beam(&o, &mut Progress::hidden()).unwrap();
