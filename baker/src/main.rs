@@ -590,6 +590,10 @@ struct BakedAccuracyArgs {
     /// seven times the bake time; `translucent::baked::Grid`).
     #[arg(long, default_value = "compact", value_parser = parse_grid)]
     grid: translucent::baked::Grid,
+    /// Samples of the evaluation baked from, the source (`Options::samples`; 8, the
+    /// default's, unless told): the default's own double scattering against exact stays at 8.
+    #[arg(long, default_value_t = 8)]
+    samples: u32,
 }
 
 /// The refracted rays' miss distance (mean free paths) below which `baked-accuracy` counts a
@@ -2050,13 +2054,18 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
     let list = energy_materials(&a.material)?;
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let full = translucent::Options::default();
+    // The evaluation baked from: the default's unless `--samples` says otherwise.
+    let source = translucent::Options {
+        samples: a.samples,
+        ..full
+    };
     let double_only = translucent::Options {
         multiple: false,
-        ..full
+        ..source
     };
     let geometries = da::cases(a.cases, a.seed);
     println!(
-        "Baked tables (`translucent::baked`, {} grid, {} 16-bit log codes, {} KiB, fitted to the cells' centres) against their sources: \
+        "Baked tables (`translucent::baked`, {} grid, {} 16-bit log codes, {} KiB, fitted to the cells' centres) against their sources (the evaluation at {} samples): \
          pointwise at {} seeded geometries per material (`double-accuracy`'s distribution, seed \
          {}; median / worst |baked/source − 1| where the source is ≥ 1e−3 of its largest, and \
          Σ|baked − source| / Σ source), the double-only bake against the exact double \
@@ -2065,11 +2074,12 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         a.grid.name(),
         a.grid.len(),
         a.grid.len() * 2 / 1024,
+        a.samples,
         a.cases,
         a.seed
     );
     println!(
-        "| α, g, η, θi | r_max (mfp) | bake s | orders ≥ 2: baked / default (median / worst / weighted) | the same at r ≥ 0.5 mfp | double: baked / exact | double: default / exact | R≥2 baked / default | ∫\\|baked − default\\| / R≥2 default | R≥2 baked / simulator | R≥2 default / simulator |"
+        "| α, g, η, θi | r_max (mfp) | bake s | orders ≥ 2: baked / source (median / worst / weighted) | the same at r ≥ 0.5 mfp | double: baked / exact | double: default / exact | R≥2 baked / source | ∫\\|baked − source\\| / R≥2 source | R≥2 baked / simulator | R≥2 source / simulator |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
     // Per material, where the double-only bake's error lives (printed after the table).
@@ -2080,7 +2090,7 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         let label = format!("baked-accuracy {albedo},{g},{eta},{theta}");
         let (table, bake_seconds) = timed_bake(
             &p,
-            &full,
+            &source,
             a.grid,
             r_max,
             threads,
@@ -2112,6 +2122,11 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
                 // integral with or without orders ≥ 3).
                 let e = p.evaluate(&geo, &full);
                 let d = e.double[0];
+                let src = if a.samples == full.samples {
+                    e.orders_ge2()[0]
+                } else {
+                    p.evaluate(&geo, &source).orders_ge2()[0]
+                };
                 let exact = baker::exact::double(
                     &c.channel(),
                     &c.geometry(),
@@ -2119,7 +2134,7 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
                 )
                 .total();
                 (
-                    (bk::baked_at(&b, c), f64::from(e.orders_ge2()[0])),
+                    (bk::baked_at(&b, c), f64::from(src)),
                     (bk::baked_at(&b2, c), exact),
                     (f64::from(d), exact),
                 )
@@ -2143,7 +2158,7 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         let [e_baked, e_source, l1] = bk::surface_integrals(theta, threads, |geo| {
             let (x, y) = (
                 f64::from(b.evaluate(geo)[0]),
-                f64::from(p.evaluate(geo, &full).orders_ge2()[0]),
+                f64::from(p.evaluate(geo, &source).orders_ge2()[0]),
             );
             [x, y, (x - y).abs()]
         });
