@@ -1799,15 +1799,19 @@ impl<'a> Baked<'a> {
         let (fr, fp) = (cell.fr, cell.fp);
         let lo = (1.0 - fr) * lo0 + fr * lo1;
         let hi = (1.0 - fr) * hi0 + fr * hi1;
-        let v = [
+        // The three channels' codes in three lanes, decoded together (`code_value`'s
+        // arithmetic through `math::exp4`: an interpolated code lies within `[0, 65535]`, its
+        // exponent within `[−33.3, 11.1]`).
+        let q = Vec4::new(
             (1.0 - fp) * lo.x + fp * lo.w,
             (1.0 - fp) * lo.y + fp * hi.x,
             (1.0 - fp) * lo.z + fp * hi.y,
-        ];
-        v.map(|v| {
-            let y = cell.scale * code_value(v);
-            if y.is_finite() && y > 0.0 { y } else { 0.0 }
-        })
+            0.0,
+        );
+        let y =
+            cell.scale * math::exp4((q * (1.0 / LOG_STEPS) + LOG_FLOOR) * core::f32::consts::LN_2);
+        let y = Vec4::select(y.is_finite_mask() & y.cmpgt(Vec4::ZERO), y, Vec4::ZERO);
+        [y.x, y.y, y.z]
     }
 
     /// [`Baked::evaluate`] at every geometry of `geos`, into `out` (as many as the shorter of
@@ -2255,7 +2259,7 @@ mod tests {
     }
 
     /// At a node's own geometry the lookup of an unfitted table is the evaluation it was baked
-    /// from, to the codes' rounding (relative 2^(1/2048) − 1 = 3.4e−4), `exp_fast`'s and the
+    /// from, to the codes' rounding (relative 2^(1/2048) − 1 = 3.4e−4), `math::exp4`'s and the
     /// single-precision rounding of the axes.
     #[test]
     fn the_lookup_is_its_source_at_the_nodes() {

@@ -7,11 +7,15 @@
 //! Three functions are our own, for the evaluation's inner loops, where libm's calls were a
 //! third of the time (`perf`): [`exp_fast`] (the density's attenuation, the line integral's
 //! sample weights, the profile's flux) and [`asinh_fast`] (the inverse of the tables' sinh
-//! axes), and for the baked lookup's azimuth ([`crate::baked`]) [`atan2_fast`]. All three are
+//! axes), and for the baked lookup's azimuth ([`crate::baked`]) [`atan2_fast`]; and, crate-
+//! private, `exp4`, four lanes of `exp_fast` (the quadrature model's attenuations, the baked
+//! lookup's three channels). All are
 //! plain f32 arithmetic, so they too are bit-identical on every target; their error bounds
 //! against libm are documented and tested, and what the first two changed in the kernel's
 //! values was measured against the exact reference before they landed (at most 9e−7 relative
 //! at the 200 `baker double-accuracy` geometries).
+
+use glam::Vec4;
 
 /// `acos(x)` in radians, `x` clamped to `[−1, 1]` (NaN stays NaN).
 #[inline]
@@ -112,6 +116,43 @@ pub fn exp_fast(x: f32) -> f32 {
     p * f32::from_bits(((k + 127) as u32) << 23)
 }
 
+/// `eʸ` of four lanes, `y` clamped to `[−87, 88]` first (a NaN lane stays NaN): [`exp_fast`]'s reduction and polynomial (evaluated in another order), with `k`
+/// rounded to nearest (even) by adding and subtracting `1.5·2²³` and `2^k` built from the bits
+/// of `k + 127 + 2²³`, so no lane leaves the float registers (`exp_fast` rounds ties away from
+/// zero, so the two can differ in the last bit where `y log₂e` is a half-integer). Relative
+/// error against libm's `expf` below 3e−7 on `[−87, 88]` (tested). Never panics.
+#[inline]
+pub(crate) fn exp4(y: Vec4) -> Vec4 {
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    const ROUND: f32 = 12_582_912.0; // 1.5·2²³
+    let y = clamp4(y, -87.0, 88.0);
+    // |y log₂e| ≤ 127: k exact, f ∈ [−ln 2/2, ln 2/2].
+    let k = (y * core::f32::consts::LOG2_E + ROUND) - ROUND;
+    let f = (y - k * LN2_HI) - k * LN2_LO;
+    // The degree-7 Taylor polynomial by Estrin's scheme: three levels of independent
+    // multiply-adds instead of Horner's chain of seven.
+    let f2 = f * f;
+    let f4 = f2 * f2;
+    let p01 = Vec4::ONE + f;
+    let p23 = 0.5 + f * (1.0 / 6.0);
+    let p45 = (1.0 / 24.0) + f * (1.0 / 120.0);
+    let p67 = (1.0 / 720.0) + f * (1.0 / 5040.0);
+    let p = (p01 + f2 * p23) + f4 * (p45 + f2 * p67);
+    // k + 127 ∈ [1, 254] sits in the low mantissa bits of k + 127 + 2²³; shifted into the
+    // exponent field (the higher bits fall off) it is the normal number 2^k.
+    let biased = (k + (127.0 + 8_388_608.0)).to_array();
+    let scale = Vec4::from_array(biased.map(|b| f32::from_bits(b.to_bits() << 23)));
+    p * scale
+}
+
+/// `x` clamped to `[lo, hi]` per lane, as [`clamp`] for finite lanes.
+#[inline]
+pub(crate) fn clamp4(x: Vec4, lo: f32, hi: f32) -> Vec4 {
+    let x = Vec4::select(x.cmplt(Vec4::splat(lo)), Vec4::splat(lo), x);
+    Vec4::select(x.cmpgt(Vec4::splat(hi)), Vec4::splat(hi), x)
+}
+
 /// `asinh x` for the table axes' inverse mapping, inlined: `sign(x) · ln(|x| + √(x² + 1))`
 /// with the logarithm by its exponent and the series `2 atanh s` of the mantissa folded into
 /// `[1/√2, √2]` (`|s| ≤ 0.172`, five terms). Error against [`asinh`] at most
@@ -206,5 +247,30 @@ pub fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
         hi
     } else {
         x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exp4_is_expf_to_3e_7_within_its_range_and_clamps_beyond() {
+        let n = 400_001;
+        for k in 0..n {
+            let y = -87.0 + 175.0 * k as f32 / (n - 1) as f32;
+            // Each lane a different input, so that no lane leans on another.
+            let ys = Vec4::new(y, -y.min(87.0), 0.5 * y, y * 1e-3);
+            let got = exp4(ys).to_array();
+            for (g, x) in got.iter().zip(ys.to_array()) {
+                let e = exp(x);
+                assert!(((g - e) / e).abs() <= 3e-7, "at {x}: {g} vs {e}");
+            }
+        }
+        let edges = Vec4::new(-1e30, -87.5, 88.5, f32::INFINITY);
+        let got = exp4(edges).to_array();
+        assert_eq!([got[0], got[1]], [exp4(Vec4::splat(-87.0)).x; 2]);
+        assert_eq!([got[2], got[3]], [exp4(Vec4::splat(88.0)).x; 2]);
+        assert!(exp4(Vec4::new(f32::NAN, 0.0, 0.0, 0.0)).x.is_nan());
     }
 }

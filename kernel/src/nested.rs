@@ -56,7 +56,7 @@
 //! `docs/double-scattering.md` quote it). Never panics, never allocates; finite for every input the BSSRDF passes.
 
 use crate::bssrdf::{RHO_REG, closest_approach};
-use crate::math;
+use crate::math::{self, clamp4};
 use glam::{Vec3, Vec4};
 
 /// Most Gauss–Legendre nodes per strategy of the inner integral ([`inner_counts`]).
@@ -413,34 +413,10 @@ impl InnerRule {
 }
 
 /// [`decay`] of four lanes, for `x ≥ −88` (what the model passes: `t + ℓ ≥ 0` up to
-/// rounding), 0 beyond 87: [`math::exp_fast`]'s reduction and polynomial (evaluated in another order), with `k` rounded to
-/// nearest (even) by adding and subtracting `1.5·2²³` and `2^k` built from the bits of
-/// `k + 127 + 2²³`, so no lane leaves the float registers (`exp_fast` rounds ties away from
-/// zero, so the two can differ in the last bit where `−x log₂e` is a half-integer). Relative
-/// error against libm's `expf` below 3e−7 (tested).
+/// rounding), 0 beyond 87: [`math::exp4`] of `−x`.
 #[inline]
 fn decay4(x: Vec4) -> Vec4 {
-    const LN2_HI: f32 = 0.693_145_75;
-    const LN2_LO: f32 = 1.428_606_8e-6;
-    const ROUND: f32 = 12_582_912.0; // 1.5·2²³
-    let y = clamp4(-x, -87.0, 88.0);
-    // |y log₂e| ≤ 127: k exact, f ∈ [−ln 2/2, ln 2/2].
-    let k = (y * core::f32::consts::LOG2_E + ROUND) - ROUND;
-    let f = (y - k * LN2_HI) - k * LN2_LO;
-    // The degree-7 Taylor polynomial by Estrin's scheme: three levels of independent
-    // multiply-adds instead of Horner's chain of seven.
-    let f2 = f * f;
-    let f4 = f2 * f2;
-    let p01 = Vec4::ONE + f;
-    let p23 = 0.5 + f * (1.0 / 6.0);
-    let p45 = (1.0 / 24.0) + f * (1.0 / 120.0);
-    let p67 = (1.0 / 720.0) + f * (1.0 / 5040.0);
-    let p = (p01 + f2 * p23) + f4 * (p45 + f2 * p67);
-    // k + 127 ∈ [1, 254] sits in the low mantissa bits of k + 127 + 2²³; shifted into the
-    // exponent field (the higher bits fall off) it is the normal number 2^k.
-    let biased = (k + (127.0 + 8_388_608.0)).to_array();
-    let scale = Vec4::from_array(biased.map(|b| f32::from_bits(b.to_bits() << 23)));
-    Vec4::select(x.cmpgt(Vec4::splat(87.0)), Vec4::ZERO, p * scale)
+    Vec4::select(x.cmpgt(Vec4::splat(87.0)), Vec4::ZERO, math::exp4(-x))
 }
 
 /// `ln x` of four lanes for normal positive `x` (what the model passes: `(0, 1]` above
@@ -459,13 +435,6 @@ fn ln4(x: Vec4) -> Vec4 {
     let s2 = s * s;
     let p = Vec4::ONE + s2 * ((1.0 / 3.0) + s2 * (0.2 + s2 * ((1.0 / 7.0) + s2 * (1.0 / 9.0))));
     k * core::f32::consts::LN_2 + 2.0 * s * p
-}
-
-/// `x` clamped to `[lo, hi]` per lane, as [`math::clamp`] for finite lanes.
-#[inline]
-fn clamp4(x: Vec4, lo: f32, hi: f32) -> Vec4 {
-    let x = Vec4::select(x.cmplt(Vec4::splat(lo)), Vec4::splat(lo), x);
-    Vec4::select(x.cmpgt(Vec4::splat(hi)), Vec4::splat(hi), x)
 }
 
 /// The two parts of [`henyey_greenstein4`]: its numerator `(1 − g²)/(4π)` and the four
