@@ -2078,10 +2078,18 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         a.cases,
         a.seed
     );
+    let (src_head, src_rule) = if a.samples == full.samples {
+        (String::new(), "")
+    } else {
+        (
+            format!(" double: source ({} samples) / exact |", a.samples),
+            "---|",
+        )
+    };
     println!(
-        "| α, g, η, θi | r_max (mfp) | bake s | orders ≥ 2: baked / source (median / worst / weighted) | the same at r ≥ 0.5 mfp | double: baked / exact | double: default / exact | R≥2 baked / source | ∫\\|baked − source\\| / R≥2 source | R≥2 baked / simulator | R≥2 source / simulator |"
+        "| α, g, η, θi | r_max (mfp) | bake s | orders ≥ 2: baked / source (median / worst / weighted) | the same at r ≥ 0.5 mfp | double: baked / exact | double: default / exact |{src_head} R≥2 baked / source | ∫\\|baked − source\\| / R≥2 source | R≥2 baked / simulator | R≥2 source / simulator |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|{src_rule}---|---|---|---|");
     // Per material, where the double-only bake's error lives (printed after the table).
     let mut located = Vec::new();
     for [albedo, g, eta, theta] in list {
@@ -2123,9 +2131,9 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
                 let e = p.evaluate(&geo, &full);
                 let d = e.double[0];
                 let src = if a.samples == full.samples {
-                    e.orders_ge2()[0]
+                    e
                 } else {
-                    p.evaluate(&geo, &source).orders_ge2()[0]
+                    p.evaluate(&geo, &source)
                 };
                 let exact = baker::exact::double(
                     &c.channel(),
@@ -2134,9 +2142,10 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
                 )
                 .total();
                 (
-                    (bk::baked_at(&b, c), f64::from(src)),
+                    (bk::baked_at(&b, c), f64::from(src.orders_ge2()[0])),
                     (bk::baked_at(&b2, c), exact),
                     (f64::from(d), exact),
+                    (f64::from(src.double[0]), exact),
                 )
             },
             |d, n| report(d as u64, n as u64, 0.0),
@@ -2149,10 +2158,11 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
             .map(|(r, _)| r.0)
             .collect();
         let far = agreement(&far);
-        let (all, dbl, dflt) = (
+        let (all, dbl, dflt, src) = (
             agreement(&rows.iter().map(|r| r.0).collect::<Vec<_>>()),
             agreement(&rows.iter().map(|r| r.1).collect::<Vec<_>>()),
             agreement(&rows.iter().map(|r| r.2).collect::<Vec<_>>()),
+            agreement(&rows.iter().map(|r| r.3).collect::<Vec<_>>()),
         );
         // Baked, source and |baked − source| over the surface and the hemisphere.
         let [e_baked, e_source, l1] = bk::surface_integrals(theta, threads, |geo| {
@@ -2173,8 +2183,14 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
             ("–".into(), "–".into())
         };
         let f = agreement_cell;
+        // The source's own double scattering against exact, where it is not the default.
+        let src_cell = if a.samples == full.samples {
+            String::new()
+        } else {
+            format!(" {} |", f(src))
+        };
         println!(
-            "| {albedo}, {g}, {eta}, {theta}° | {r_max:.0} | {bake_seconds:.1} | {} | {} ({} cases) | {} | {} | {:.4} | {:.1} % | {vs_sim} | {src_sim} |",
+            "| {albedo}, {g}, {eta}, {theta}° | {r_max:.0} | {bake_seconds:.1} | {} | {} ({} cases) | {} | {} |{src_cell} {:.4} | {:.1} % | {vs_sim} | {src_sim} |",
             f(all),
             f(far),
             far.counted,
