@@ -183,13 +183,13 @@
 //! 16-bit log codes on the default [`baked::Grid`], 15 MB on the fine one, from
 //! [`Prepared::evaluate`] with the options you choose, fitted to the centres of its cells) and
 //! look it up: a multilinear lookup of the logarithm in a five-dimensional grid over the
-//! geometry, 1.7–2× an `f32` dipole's cost on the default grid and 2.3–3.8× on the fine one
-//! (1.9–2× over queries in a coherent order) instead of the evaluation's 160–176× (`baker
-//! bench-kernel`; [`baked::Baked::evaluate_many`] is the faster), at the grid's accuracy
-//! (`baker baked-accuracy`: pointwise 0.6–2.3 % in median from the evaluation it was baked from
-//! for 18 materials on the default grid, 0.3–0.7 % for the four measured on the fine one, tens
-//! of percent at worst near the entry point and for forward scattering, the energy of orders
-//! ≥ 2 within 1 % of it).
+//! geometry, 1.7–2× an `f32` dipole's cost on the default grid and 2.3–4.7× on the fine one
+//! (1.8–3.1× over queries in a coherent order) instead of the evaluation's 160–240× (`baker
+//! bench-kernel` on two machines; [`baked::Baked::evaluate_many`] is the faster), at the
+//! grid's accuracy (`baker baked-accuracy`: pointwise 0.6–2.3 % in median from the evaluation
+//! it was baked from for 18 materials on the default grid, 0.3–0.7 % for the four measured on
+//! the fine one, tens of percent at worst near the entry point and for forward scattering, the
+//! energy of orders ≥ 2 within 1 % of it).
 //! The table holds the ratios of the channels' `σt`, not their scale, so one bake serves any
 //! density of the material. A table travels as a file of its codes and what it was baked from
 //! ([`baked::write_file`]; `baker bake-material` writes one), looked up in its bytes in place
