@@ -1181,13 +1181,7 @@ pub fn encode_log(v: f32) -> u16 {
 /// The value of a code, `2^(q/LOG_STEPS + LOG_FLOOR)` (to `math::exp_fast`'s relative 3e−7):
 /// [`encode_log`]'s inverse on its codes. Never panics.
 pub fn decode_log(q: u16) -> f32 {
-    code_value(f32::from(q))
-}
-
-/// [`decode_log`] of a code interpolated between codes.
-#[inline]
-fn code_value(q: f32) -> f32 {
-    math::exp_fast((q * (1.0 / LOG_STEPS) + LOG_FLOOR) * core::f32::consts::LN_2)
+    math::exp_fast((f32::from(q) * (1.0 / LOG_STEPS) + LOG_FLOOR) * core::f32::consts::LN_2)
 }
 
 /// The first eight bytes of a baked-table file ([`write_file`], [`read_file`]).
@@ -1799,7 +1793,7 @@ impl<'a> Baked<'a> {
         let (fr, fp) = (cell.fr, cell.fp);
         let lo = (1.0 - fr) * lo0 + fr * lo1;
         let hi = (1.0 - fr) * hi0 + fr * hi1;
-        // The three channels' codes in three lanes, decoded together (`code_value`'s
+        // The three channels' codes in three lanes, decoded together ([`decode_log`]'s
         // arithmetic through `math::exp4`: an interpolated code lies within `[0, 65535]`, its
         // exponent within `[−33.3, 11.1]`).
         let q = Vec4::new(

@@ -7,10 +7,10 @@
 //! Three functions are our own, for the evaluation's inner loops, where libm's calls were a
 //! third of the time (`perf`): [`exp_fast`] (the density's attenuation, the line integral's
 //! sample weights, the profile's flux) and [`asinh_fast`] (the inverse of the tables' sinh
-//! axes), and for the baked lookup's azimuth ([`crate::baked`]) [`atan2_fast`]; and, crate-
-//! private, `exp4`, four lanes of `exp_fast` (the quadrature model's attenuations, the baked
-//! lookup's three channels). All are
-//! plain f32 arithmetic, so they too are bit-identical on every target; their error bounds
+//! axes), and for the baked lookup's azimuth ([`crate::baked`]) [`atan2_fast`]; and, private
+//! to the crate, `exp4`, an exponential of four lanes to `exp_fast`'s accuracy (the quadrature
+//! model's attenuations, the baked lookup's three channels). All are plain f32 arithmetic, so
+//! they too are bit-identical on every target; their error bounds
 //! against libm are documented and tested, and what the first two changed in the kernel's
 //! values was measured against the exact reference before they landed (at most 9e−7 relative
 //! at the 200 `baker double-accuracy` geometries).
@@ -116,11 +116,12 @@ pub fn exp_fast(x: f32) -> f32 {
     p * f32::from_bits(((k + 127) as u32) << 23)
 }
 
-/// `eʸ` of four lanes, `y` clamped to `[−87, 88]` first (a NaN lane stays NaN): [`exp_fast`]'s reduction and polynomial (evaluated in another order), with `k`
-/// rounded to nearest (even) by adding and subtracting `1.5·2²³` and `2^k` built from the bits
-/// of `k + 127 + 2²³`, so no lane leaves the float registers (`exp_fast` rounds ties away from
-/// zero, so the two can differ in the last bit where `y log₂e` is a half-integer). Relative
-/// error against libm's `expf` below 3e−7 on `[−87, 88]` (tested). Never panics.
+/// `eʸ` of four lanes, `y` clamped to `[−87, 88]` first (a NaN lane stays NaN): [`exp_fast`]'s
+/// reduction and polynomial (evaluated in another order), with `k` rounded to nearest (even) by
+/// adding and subtracting `1.5·2²³` and `2^k` built from the bits of `k + 127 + 2²³`, so no
+/// lane leaves the float registers (`exp_fast` rounds ties away from zero, so the two can
+/// differ in the last bit where `y log₂e` is a half-integer). Relative error against libm's
+/// `expf` below 3e−7 on `[−87, 88]` (tested). Never panics.
 #[inline]
 pub(crate) fn exp4(y: Vec4) -> Vec4 {
     const LN2_HI: f32 = 0.693_145_75;
