@@ -2054,7 +2054,9 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
     let list = energy_materials(&a.material)?;
     let threads = a.threads.unwrap_or_else(default_threads).max(1);
     let full = translucent::Options::default();
-    // The evaluation baked from: the default's unless `--samples` says otherwise.
+    // The evaluation baked from: the default's unless `--samples` says otherwise (then it has
+    // a column of its own).
+    let own_source = a.samples != full.samples;
     let source = translucent::Options {
         samples: a.samples,
         ..full
@@ -2078,13 +2080,13 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         a.cases,
         a.seed
     );
-    let (src_head, src_rule) = if a.samples == full.samples {
-        (String::new(), "")
-    } else {
+    let (src_head, src_rule) = if own_source {
         (
             format!(" double: source ({} samples) / exact |", a.samples),
             "---|",
         )
+    } else {
+        (String::new(), "")
     };
     println!(
         "| α, g, η, θi | r_max (mfp) | bake s | orders ≥ 2: baked / source (median / worst / weighted) | the same at r ≥ 0.5 mfp | double: baked / exact | double: default / exact |{src_head} R≥2 baked / source | ∫\\|baked − source\\| / R≥2 source | R≥2 baked / simulator | R≥2 source / simulator |"
@@ -2130,10 +2132,10 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
                 // integral with or without orders ≥ 3).
                 let e = p.evaluate(&geo, &full);
                 let d = e.double[0];
-                let src = if a.samples == full.samples {
-                    e
-                } else {
+                let src = if own_source {
                     p.evaluate(&geo, &source)
+                } else {
+                    e
                 };
                 let exact = baker::exact::double(
                     &c.channel(),
@@ -2184,10 +2186,10 @@ fn baked_accuracy(a: BakedAccuracyArgs) -> Result<(), String> {
         };
         let f = agreement_cell;
         // The source's own double scattering against exact, where it is not the default.
-        let src_cell = if a.samples == full.samples {
-            String::new()
-        } else {
+        let src_cell = if own_source {
             format!(" {} |", f(src))
+        } else {
+            String::new()
         };
         println!(
             "| {albedo}, {g}, {eta}, {theta}° | {r_max:.0} | {bake_seconds:.1} | {} | {} ({} cases) | {} | {} |{src_cell} {:.4} | {:.1} % | {vs_sim} | {src_sim} |",

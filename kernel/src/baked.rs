@@ -1181,7 +1181,17 @@ pub fn encode_log(v: f32) -> u16 {
 /// The value of a code, `2^(q/LOG_STEPS + LOG_FLOOR)` (to `math::exp_fast`'s relative 3e−7):
 /// [`encode_log`]'s inverse on its codes. Never panics.
 pub fn decode_log(q: u16) -> f32 {
-    math::exp_fast((f32::from(q) * (1.0 / LOG_STEPS) + LOG_FLOOR) * core::f32::consts::LN_2)
+    math::exp_fast(code_exponent(f32::from(q)))
+}
+
+/// The natural exponent of a code's value, `(q/LOG_STEPS + LOG_FLOOR) ln 2`: one expression for
+/// [`decode_log`]'s scalar and the lookup's lanes.
+#[inline]
+fn code_exponent<T>(q: T) -> T
+where
+    T: core::ops::Mul<f32, Output = T> + core::ops::Add<f32, Output = T>,
+{
+    (q * (1.0 / LOG_STEPS) + LOG_FLOOR) * core::f32::consts::LN_2
 }
 
 /// The first eight bytes of a baked-table file ([`write_file`], [`read_file`]).
@@ -1793,17 +1803,16 @@ impl<'a> Baked<'a> {
         let (fr, fp) = (cell.fr, cell.fp);
         let lo = (1.0 - fr) * lo0 + fr * lo1;
         let hi = (1.0 - fr) * hi0 + fr * hi1;
-        // The three channels' codes in three lanes, decoded together ([`decode_log`]'s
-        // arithmetic through `math::exp4`: an interpolated code lies within `[0, 65535]`, its
-        // exponent within `[−33.3, 11.1]`).
+        // The three channels' codes in three lanes, decoded together (`code_exponent` through
+        // `math::exp4`: an interpolated code lies within `[0, 65535]`, its exponent within
+        // `[−33.3, 11.1]`).
         let q = Vec4::new(
             (1.0 - fp) * lo.x + fp * lo.w,
             (1.0 - fp) * lo.y + fp * hi.x,
             (1.0 - fp) * lo.z + fp * hi.y,
             0.0,
         );
-        let y =
-            cell.scale * math::exp4((q * (1.0 / LOG_STEPS) + LOG_FLOOR) * core::f32::consts::LN_2);
+        let y = cell.scale * math::exp4(code_exponent(q));
         let y = Vec4::select(y.is_finite_mask() & y.cmpgt(Vec4::ZERO), y, Vec4::ZERO);
         [y.x, y.y, y.z]
     }
