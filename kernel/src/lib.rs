@@ -183,8 +183,8 @@
 //! 16-bit log codes on the default [`baked::Grid`], 15 MB on the fine one, from
 //! [`Prepared::evaluate`] with the options you choose, fitted to the centres of its cells) and
 //! look it up: a multilinear lookup of the logarithm in a five-dimensional grid over the
-//! geometry, 1.7–2× an `f32` dipole's cost on the default grid and 2.3–4.7× on the fine one
-//! (1.8–3.1× over queries in a coherent order) instead of the evaluation's 160–240× (`baker
+//! geometry, 1.7–2× an `f32` dipole's cost on the default grid and 2.3–4.5× on the fine one
+//! (1.8–2.5× over queries in a coherent order) instead of the evaluation's 160–240× (`baker
 //! bench-kernel` on two machines; [`baked::Baked::evaluate_many`] is the faster), at the
 //! grid's accuracy (`baker baked-accuracy`: pointwise 0.6–2.3 % in median from the evaluation
 //! it was baked from for 18 materials on the default grid, 0.3–0.7 % for the four measured on
